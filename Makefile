@@ -1,0 +1,39 @@
+# One entry point for everything: `make demo` runs the paper's walk, `make test` the suite.
+# Both create the virtual environment on first use, so a fresh machine needs nothing else.
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+OUT    ?= out
+
+.PHONY: help venv demo test lint bench clean
+
+help:
+	@echo "make demo   - set up, then run the paper's simulations (figures + timing table in $(OUT)/)"
+	@echo "make test   - set up, then run the whole test suite"
+	@echo "make lint   - ruff and mypy"
+	@echo "make bench  - benchmarks (writes benchmarks/results/)"
+
+$(BIN)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test,plot,proxsuite]'
+	touch $@
+
+venv: $(BIN)/.installed
+
+demo: venv
+	$(BIN)/vhwalkgen demo --out $(OUT)
+
+test: venv
+	$(BIN)/python -m pytest -q
+
+lint: venv
+	$(BIN)/python -m pip install --quiet ruff mypy
+	$(BIN)/ruff check src tests
+	$(BIN)/mypy
+
+bench: venv
+	$(BIN)/vhwalkgen bench --out benchmarks/results
+
+clean:
+	rm -rf $(VENV) $(OUT) build *.egg-info src/*.egg-info .pytest_cache

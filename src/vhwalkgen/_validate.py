@@ -1,0 +1,69 @@
+"""Checks used at every boundary; each failure is one :class:`ConfigError` naming the field."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen.errors import ConfigError
+
+Array = NDArray[np.float64]
+
+
+def real(field: str, value: Any, *, minimum: float | None = None, exclusive: bool = False) -> float:
+    """A finite real number, optionally ``>= minimum`` (``> minimum`` when ``exclusive``)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ConfigError(field, value, "a finite number")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ConfigError(field, value, "a finite number")
+    if minimum is not None:
+        if exclusive and not number > minimum:
+            raise ConfigError(field, value, f"a number > {minimum:g}")
+        if not exclusive and not number >= minimum:
+            raise ConfigError(field, value, f"a number >= {minimum:g}")
+    return number
+
+
+def integer(field: str, value: Any, *, minimum: int) -> int:
+    """A whole number ``>= minimum``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ConfigError(field, value, f"a whole number >= {minimum}")
+    return int(value)
+
+
+def array(field: str, value: Any, shape: Sequence[int]) -> Array:
+    """A finite float array of exactly ``shape`` (a fresh copy; the caller's data stays untouched)."""
+    try:
+        out = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(field, value, f"numbers shaped {tuple(shape)}") from None
+    if out.shape != tuple(shape):
+        raise ConfigError(field, value, f"numbers shaped {tuple(shape)}, not {out.shape}")
+    if not np.all(np.isfinite(out)):
+        raise ConfigError(field, value, "finite numbers (no NaN or Inf)")
+    out.setflags(write=False)
+    return out
+
+
+def interval(field: str, value: Any) -> tuple[float, float]:
+    """A pair ``[min, max]`` of finite numbers with ``min <= max``."""
+    pair = array(field, value, (2,))
+    if pair[0] > pair[1]:
+        raise ConfigError(field, value, "[min, max] with min <= max")
+    return float(pair[0]), float(pair[1])
+
+
+def per_axis(field: str, value: Any, *, minimum: float = 0.0) -> tuple[float, float, float]:
+    """A weight given once for all axes or as ``[x, y, z]``, each ``>= minimum``."""
+    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+        number = real(field, value, minimum=minimum)
+        return (number, number, number)
+    values = array(field, value, (3,))
+    for axis, number in zip("xyz", values):
+        real(f"{field}.{axis}", float(number), minimum=minimum)
+    return (float(values[0]), float(values[1]), float(values[2]))

@@ -1,0 +1,260 @@
+"""The walking pattern generator: built once, called every control tick.
+
+>>> from vhwalkgen import GeneratorConfig, WalkingGenerator
+>>> generator = WalkingGenerator(GeneratorConfig(steps=16, dt=0.1, phases=4))  # doctest: +SKIP
+>>> plan = generator.solve(horizon)                                             # doctest: +SKIP
+>>> plan.status, plan.jerk[0]                                                   # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen import _validate as v
+from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps.support import Support
+from vhwalkgen.model.integrator import prediction_matrices
+from vhwalkgen.model.zmp import zmp_from_state
+from vhwalkgen.mpc.bounds import Bounds
+from vhwalkgen.mpc.constraints import HorizonConstraints
+from vhwalkgen.mpc.goal import QuadraticGoal
+from vhwalkgen.mpc.horizon import HorizonInput
+from vhwalkgen.mpc.layout import DecisionLayout
+from vhwalkgen.mpc.weights import Weights
+from vhwalkgen.qp import DEFAULT_BACKEND, BACKENDS, make_backend
+from vhwalkgen.sqp.settings import SQPSettings
+from vhwalkgen.sqp.solver import SQPSolver
+from vhwalkgen.sqp.status import IterationStats, SolveStatus
+from vhwalkgen.terrain.base import Terrain
+from vhwalkgen.terrain.flat import FlatTerrain
+
+__all__ = ["GeneratorConfig", "WalkingGenerator", "Plan"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class GeneratorConfig:
+    """Everything that stays fixed while the generator runs.
+
+    Attributes:
+        steps: Preview steps N (paper: 16).
+        dt: Preview step [s] (paper: 0.1).
+        phases: Support phases M in the decision vector; every horizon passed to
+            :meth:`WalkingGenerator.solve` must have exactly this many (trailing phases that no
+            preview step reaches are fine).
+        gravity: [m/s^2].
+        weights: Goal weights (paper's Table I by default).
+        bounds: ZMP box, foot-distance limits and contact margin.
+        terrain: The ground the feet stand on.
+        constant_height: Hold the z jerk at zero (the linear-MPC special case).
+        sqp: Iteration cap and tolerances.
+        backend: QP backend name (see :mod:`vhwalkgen.qp`).
+    """
+
+    steps: int = 16
+    dt: float = 0.1
+    phases: int = 4
+    gravity: float = 9.81
+    weights: Weights = field(default_factory=Weights)
+    bounds: Bounds = field(default_factory=Bounds)
+    terrain: Terrain = field(default_factory=FlatTerrain)
+    constant_height: bool = False
+    sqp: SQPSettings = field(default_factory=SQPSettings)
+    backend: str = DEFAULT_BACKEND
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "steps", v.integer("horizon.steps", self.steps, minimum=1))
+        object.__setattr__(self, "dt", v.real("horizon.dt", self.dt, minimum=0.0, exclusive=True))
+        object.__setattr__(self, "phases", v.integer("phases", self.phases, minimum=1))
+        object.__setattr__(self, "gravity", v.real("gravity", self.gravity, minimum=0.0, exclusive=True))
+        for name, cls in (("weights", Weights), ("bounds", Bounds), ("terrain", Terrain), ("sqp", SQPSettings)):
+            if not isinstance(getattr(self, name), cls):
+                raise ConfigError(name, getattr(self, name), f"a {cls.__name__}")
+        if self.backend not in BACKENDS:
+            raise ConfigError("backend", self.backend, f"one of {sorted(BACKENDS)}")
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What the generator planned for one horizon.
+
+    Attributes:
+        status: Outcome of the solve; ``status.ok`` tells whether the QPs succeeded.
+        iterations: SQP iterations done.
+        objective: Goal value, constant terms included.
+        max_violation: Worst constraint violation (metres; m/s^2 for the contact margin).
+        violations: Worst violation per constraint family.
+        jerk: ``(N, 3)`` jerk over each preview interval [m/s^3]; ``jerk[0]`` drives the robot now.
+        com_position: ``(N, 3)`` COM at preview steps 1..N [m].
+        com_velocity: ``(N, 3)`` [m/s].
+        com_acceleration: ``(N, 3)`` [m/s^2].
+        zmp: ``(N, 2)`` ZMP at steps 1..N by eq. 2 [m].
+        support_centre: ``(N, 3)`` support-polygon centre at steps 1..N [m].
+        feet: ``(M, 2, 3)`` position of each foot (left, right) in each phase [m].
+        decision: ``(n,)`` the decision vector chi (for hot starts).
+        stats: One row per SQP iteration.
+        build_ms: Time to set up the tick's problem [ms].
+        linearize_ms: Time evaluating and linearising constraints [ms].
+        qp_ms: Time in the QP backend [ms].
+    """
+
+    status: SolveStatus
+    iterations: int
+    objective: float
+    max_violation: float
+    violations: dict[str, float]
+    jerk: Array
+    com_position: Array
+    com_velocity: Array
+    com_acceleration: Array
+    zmp: Array
+    support_centre: Array
+    feet: Array
+    decision: Array
+    stats: tuple[IterationStats, ...]
+    build_ms: float
+    linearize_ms: float
+    qp_ms: float
+
+    @property
+    def solve_ms(self) -> float:
+        """Time spent after building: linearising plus QP solving [ms]."""
+        return self.linearize_ms + self.qp_ms
+
+    def to_dict(self) -> dict[str, Any]:
+        """The solution-file form (see ``docs/problem-format.md``)."""
+        return {
+            "status": self.status.value,
+            "iterations": self.iterations,
+            "objective": self.objective,
+            "max_violation": self.max_violation,
+            "violations": dict(self.violations),
+            "jerk": self.jerk.tolist(),
+            "com": {
+                "position": self.com_position.tolist(),
+                "velocity": self.com_velocity.tolist(),
+                "acceleration": self.com_acceleration.tolist(),
+            },
+            "zmp": self.zmp.tolist(),
+            "support_centre": self.support_centre.tolist(),
+            "feet": {"left": self.feet[:, 0].tolist(), "right": self.feet[:, 1].tolist()},
+            "stats": [s._asdict() for s in self.stats],
+            "timing_ms": {"build": self.build_ms, "linearize": self.linearize_ms, "qp": self.qp_ms},
+        }
+
+
+class WalkingGenerator:
+    """Variable-height COM and footstep generator (the paper's QCQP, solved by SQP).
+
+    Built once: prediction matrices, the goal Hessian and its factorisation, the constraint
+    structure. Each :meth:`solve` then only writes what the tick changes.
+
+    Args:
+        config: Fixed parameters.
+    """
+
+    def __init__(self, config: GeneratorConfig | None = None) -> None:
+        self.config = config or GeneratorConfig()
+        c = self.config
+        self.layout = DecisionLayout(c.steps, c.phases)
+        self.prediction = prediction_matrices(c.steps, c.dt)
+        self.goal = QuadraticGoal(self.layout, self.prediction, c.weights)
+        self.constraints = HorizonConstraints(
+            self.layout, self.prediction, c.bounds, c.terrain, c.gravity, c.constant_height
+        )
+        self.backend = make_backend(c.backend)
+        self.sqp = SQPSolver(self.goal, self.constraints, self.backend)
+        self._last: Array | None = None
+
+    def check(self, horizon: HorizonInput) -> None:
+        """Raise :class:`ConfigError` when ``horizon`` does not fit this generator's N and M."""
+        if horizon.steps != self.config.steps:
+            raise ConfigError(
+                "com_reference", f"{horizon.steps} rows", f"{self.config.steps} rows (horizon.steps)"
+            )
+        if horizon.phases != self.config.phases:
+            raise ConfigError("support", f"{horizon.phases} phases", f"{self.config.phases} phases (phases)")
+
+    def initial_guess(self, horizon: HorizonInput) -> Array:
+        """A cold start: zero jerks, feet at their references (committed in phase 0), z on the terrain."""
+        feet = np.array(horizon.foot_reference, dtype=float)
+        feet[0, :, :2] = horizon.feet_committed
+        feet[:, :, 2] = self.config.terrain.height(feet[:, :, 0], feet[:, :, 1])
+        return self.layout.pack(np.zeros((self.config.steps, 3)), feet)
+
+    def reset(self) -> None:
+        """Forget the hot start (and the QP warm start)."""
+        self._last = None
+        self.backend.reset()
+
+    def solve(
+        self, horizon: HorizonInput, *, start: Array | None = None, settings: SQPSettings | None = None
+    ) -> Plan:
+        """Plan one horizon.
+
+        Args:
+            horizon: The tick's data; its N and M must match the configuration.
+            start: ``(n,)`` decision vector to start from; by default the previous plan's when
+                ``sqp.hot_start`` is on and there is one, else :meth:`initial_guess`.
+            settings: Override the configured SQP settings for this call.
+
+        Returns:
+            The plan. Numerical trouble is reported in ``plan.status``, never raised.
+        """
+        t0 = time.perf_counter()
+        self.check(horizon)
+        settings = settings or self.config.sqp
+        if start is not None:
+            chi0 = v.array("start", start, (self.layout.size,))
+        elif settings.hot_start and self._last is not None:
+            chi0 = self._last
+        else:
+            chi0 = self.initial_guess(horizon)
+        self.goal.set_tick(horizon.com_state, horizon.com_reference, horizon.foot_reference)
+        self.constraints.set_tick(horizon)
+        build_ms = 1e3 * (time.perf_counter() - t0)
+        result = self.sqp.run(chi0, settings)
+        if result.status.ok:
+            self._last = result.chi
+        return self._plan(horizon, result, build_ms)
+
+    def _plan(self, horizon: HorizonInput, result: Any, build_ms: float) -> Plan:
+        P, L, chi = self.prediction, self.layout, result.chi
+        jerks = L.jerks_of(chi)
+        state = horizon.com_state
+        position = (state @ P.pos_s.T + jerks.T @ P.pos_u.T).T
+        velocity = (state @ P.vel_s.T + jerks.T @ P.vel_u.T).T
+        acceleration = (state @ P.acc_s.T + jerks.T @ P.acc_u.T).T
+        feet = L.feet_of(chi)
+        weights = np.array([s.centre_weights for s in horizon.support])[horizon.preview_phase]
+        centre = np.einsum("js,jsa->ja", weights, feet[horizon.preview_phase])
+        return Plan(
+            status=result.status,
+            iterations=result.iterations,
+            objective=result.objective,
+            max_violation=result.max_violation,
+            violations=result.violations,
+            jerk=jerks.copy(),
+            com_position=position,
+            com_velocity=velocity,
+            com_acceleration=acceleration,
+            zmp=zmp_from_state(position, acceleration, centre[:, 2], self.config.gravity),
+            support_centre=centre,
+            feet=feet.copy(),
+            decision=chi.copy(),
+            stats=tuple(result.stats),
+            build_ms=build_ms,
+            linearize_ms=result.linearize_ms,
+            qp_ms=result.qp_ms,
+        )
+
+
+def support_names(supports: tuple[Support, ...]) -> list[str]:
+    """Support states as their file names."""
+    return [s.value for s in supports]

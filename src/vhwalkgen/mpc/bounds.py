@@ -1,0 +1,61 @@
+"""Bounds of the inequality constraints: ZMP box, foot distance, unilateral contact."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from vhwalkgen import _validate as v
+from vhwalkgen.errors import ConfigError
+
+__all__ = ["Bounds"]
+
+Interval = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Bounds:
+    r"""Limits on the ZMP, the feet and the vertical acceleration.
+
+    Attributes:
+        zmp_x: ``(min, max)`` of ZMP minus support centre along x [m] (eq. 1; signed, so a
+            +-0.1 m box is ``(-0.1, 0.1)``).
+        zmp_y: The same along y [m].
+        foot_distance_x: ``(min, max)`` of left minus right foot along x, every phase [m] (eq. 30).
+        foot_distance_y: The same along y [m]; positive means the left foot is on the left.
+        min_zdd_plus_g: Lower bound on :math:`\ddot z + g` at every preview step [m/s^2], > 0.
+            Eq. 3 is eq. 1-2 multiplied by :math:`\ddot z + g`, valid only while that is positive
+            (the feet can only push); this margin keeps it so. Default 0.1 g.
+    """
+
+    zmp_x: Interval = (-0.1, 0.1)
+    zmp_y: Interval = (-0.1, 0.1)
+    foot_distance_x: Interval = (-0.6, 0.6)
+    foot_distance_y: Interval = (0.1, 0.4)
+    min_zdd_plus_g: float = field(default=0.981)
+
+    def __post_init__(self) -> None:
+        for name in ("zmp_x", "zmp_y", "foot_distance_x", "foot_distance_y"):
+            object.__setattr__(self, name, v.interval(name, getattr(self, name)))
+        for name in ("zmp_x", "zmp_y"):
+            low, high = getattr(self, name)
+            if not low <= 0.0 <= high:
+                raise ConfigError(name, (low, high), "[min, max] with min <= 0 <= max (a box around the centre)")
+        object.__setattr__(
+            self, "min_zdd_plus_g", v.real("min_zdd_plus_g", self.min_zdd_plus_g, minimum=0.0, exclusive=True)
+        )
+
+    @property
+    def zmp(self) -> tuple[Interval, Interval]:
+        """``(zmp_x, zmp_y)``."""
+        return (self.zmp_x, self.zmp_y)
+
+    @property
+    def foot_distance(self) -> tuple[Interval, Interval]:
+        """``(foot_distance_x, foot_distance_y)``."""
+        return (self.foot_distance_x, self.foot_distance_y)
+
+    @classmethod
+    def symmetric(cls, zmp: float, **kwargs: Any) -> Bounds:
+        """A ``+-zmp`` box in x and y [m], other bounds as given or default."""
+        return cls(zmp_x=(-zmp, zmp), zmp_y=(-zmp, zmp), **kwargs)

@@ -1,0 +1,267 @@
+r"""All constraint rows of one horizon, kept in preallocated arrays and linearised in place.
+
+Every row reads ``lower <= A chi <= upper``. Linear rows are written once (structure) or once
+per tick (bounds); the nonlinear rows (ZMP, terrain) are re-linearised at each SQP iterate
+:math:`\chi_k` as ``g(chi_k) + J (chi - chi_k) <= 0``, i.e. ``J chi <= J chi_k - g(chi_k)``, so
+that the QP's unknown is the next iterate itself and its linear cost term stays that of the goal.
+
+Row blocks, in order (N preview steps, M phases):
+
+===================  ===========  =====================================================
+block                rows         meaning
+===================  ===========  =====================================================
+``committed``        4            x, y of both feet in phase 0 equal the committed feet (eq. 28)
+``no_slide``         4 (M - 1)    a foot in contact in phase k keeps x, y in phase k+1 (eq. 25-27)
+``terrain``          2 M          foot z = terrain height at the foot's x, y (eq. 29, an equality)
+``constant_height``  N or 0       z jerk = 0 (only with ``constant_height``)
+``zmp``              4 N          ZMP box, x upper, x lower, y upper, y lower (eq. 3-4, 19-24)
+``contact``          N            :math:`\ddot z_j + g \ge` margin (unilateral contact)
+``foot_distance``    2 M          left minus right in x and y within limits (eq. 30)
+===================  ===========  =====================================================
+
+The ZMP rows use the bilinear structure of eq. 3 rather than dense n-by-n matrices. With the
+affine forms :math:`a_j = x_j - x^{sup}_j`, :math:`b_j = \ddot z_j + g`,
+:math:`c_j = z_j - z^{sup}_j`, :math:`d_j = \ddot x_j`, eq. 3 reads
+
+.. math::
+    w_j = a_j b_j - c_j d_j, \qquad x_{min} b_j \le w_j \le x_{max} b_j ,
+
+and :math:`\nabla w_j = b_j \nabla a_j + a_j \nabla b_j - d_j \nabla c_j - c_j \nabla d_j`, each
+gradient of an affine form being one row of a prediction matrix or of the support-centre map.
+Divided by :math:`b_j > 0` this is exactly eq. 1 with eq. 2.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen.footsteps.support import Support
+from vhwalkgen.model.integrator import PredictionMatrices
+from vhwalkgen.mpc.bounds import Bounds
+from vhwalkgen.mpc.horizon import HorizonInput
+from vhwalkgen.mpc.layout import DecisionLayout
+from vhwalkgen.terrain.base import Terrain
+
+__all__ = ["HorizonConstraints", "RowBlock", "CONSTRAINT_FAMILIES"]
+
+Array = NDArray[np.float64]
+
+#: Names of the row blocks, in row order. ``max_violation`` reports each in its own unit:
+#: metres for all but ``contact`` [m/s^2]; ``zmp`` is the ZMP excursion from its box [m].
+CONSTRAINT_FAMILIES = (
+    "committed",
+    "no_slide",
+    "terrain",
+    "constant_height",
+    "zmp",
+    "contact",
+    "foot_distance",
+)
+
+
+class RowBlock(NamedTuple):
+    """Rows ``start:stop`` of the constraint matrix."""
+
+    start: int
+    stop: int
+
+    @property
+    def rows(self) -> slice:
+        """The rows as a slice."""
+        return slice(self.start, self.stop)
+
+
+class HorizonConstraints:
+    """The constraint rows of one horizon.
+
+    Usage per tick: :meth:`set_tick`, then per SQP iterate :meth:`evaluate` and
+    :meth:`linearize`; ``A``, ``lower``, ``upper`` and ``equality`` then hold the QP's rows.
+
+    Args:
+        layout: Decision layout.
+        prediction: Prediction matrices.
+        bounds: ZMP, foot-distance and contact bounds.
+        terrain: Terrain the feet stand on.
+        gravity: [m/s^2].
+        constant_height: Add rows that keep the z jerk at zero.
+    """
+
+    def __init__(
+        self,
+        layout: DecisionLayout,
+        prediction: PredictionMatrices,
+        bounds: Bounds,
+        terrain: Terrain,
+        gravity: float,
+        constant_height: bool = False,
+    ) -> None:
+        self.layout, self.prediction, self.bounds, self.terrain = layout, prediction, bounds, terrain
+        self.gravity = gravity
+        N, M = layout.steps, layout.phases
+        sizes = {
+            "committed": 4,
+            "no_slide": 4 * (M - 1),
+            "terrain": 2 * M,
+            "constant_height": N if constant_height else 0,
+            "zmp": 4 * N,
+            "contact": N,
+            "foot_distance": 2 * M,
+        }
+        self.blocks: dict[str, RowBlock] = {}
+        start = 0
+        for name in CONSTRAINT_FAMILIES:
+            self.blocks[name] = RowBlock(start, start + sizes[name])
+            start += sizes[name]
+        m, n = start, layout.size
+        self.A = np.zeros((m, n))
+        self.lower = np.full(m, -np.inf)
+        self.upper = np.full(m, np.inf)
+        self.equality = np.zeros(m, dtype=bool)
+        self._write_linear_structure()
+        # Foot coordinates in the order of the foot block of chi: axis, side, phase.
+        sides, phases = np.meshgrid(np.arange(2), np.arange(M), indexing="ij")
+        self._foot_xyz = np.stack([layout.foot(a, sides.ravel(), phases.ravel()) for a in range(3)])  # (3, 2M)
+        self._terrain_rows = np.arange(*self.blocks["terrain"])
+        self._zmp_rows = np.arange(*self.blocks["zmp"]).reshape(2, 2, N)  # axis, (upper, lower), step
+        self._chi = np.zeros(n)
+
+    # ----------------------------------------------------------------------------------- setup
+    def _write_linear_structure(self) -> None:
+        L, P, A = self.layout, self.prediction, self.A
+        N, M = L.steps, L.phases
+        r = self.blocks["committed"].start
+        for side in range(2):
+            for axis in range(2):
+                A[r, L.foot(axis, side, 0)] = 1.0
+                r += 1
+        r = self.blocks["no_slide"].start
+        for k in range(M - 1):
+            for side in range(2):
+                for axis in range(2):
+                    A[r, L.foot(axis, side, k + 1)] = 1.0
+                    A[r, L.foot(axis, side, k)] = -1.0
+                    r += 1
+        for t, row in enumerate(range(*self.blocks["terrain"])):
+            A[row, L.foot(2, t // M, t % M)] = 1.0
+        rows = self.blocks["constant_height"].rows
+        A[rows, L.jerk(2)] = np.eye(N)[: rows.stop - rows.start]
+        self.lower[rows] = self.upper[rows] = 0.0
+        A[self.blocks["contact"].rows, L.jerk(2)] = P.acc_u
+        r = self.blocks["foot_distance"].start
+        for axis in range(2):
+            for k in range(M):
+                A[r, L.foot(axis, 0, k)] = 1.0
+                A[r, L.foot(axis, 1, k)] = -1.0
+                self.lower[r], self.upper[r] = self.bounds.foot_distance[axis]
+                r += 1
+
+    def set_tick(self, horizon: HorizonInput) -> None:
+        """Write the rows and bounds that depend on this tick's support sequence and state."""
+        L, P = self.layout, self.prediction
+        self._state = horizon.com_state
+        # Committed feet (eq. 28): left x, left y, right x, right y.
+        rows = self.blocks["committed"].rows
+        self.lower[rows] = self.upper[rows] = horizon.feet_committed.ravel()
+        # No sliding (eq. 25-27): active for the feet in contact during phase k.
+        r = self.blocks["no_slide"].start
+        for k in range(L.phases - 1):
+            contact = horizon.support[k].contact
+            for side in range(2):
+                low, high = (0.0, 0.0) if contact[side] else (-np.inf, np.inf)
+                self.lower[r : r + 2], self.upper[r : r + 2] = low, high
+                r += 2
+        # Unilateral contact: P_as z0 + P_au u_z + g >= margin.
+        rows = self.blocks["contact"].rows
+        self.lower[rows] = self.bounds.min_zdd_plus_g - self.gravity - P.acc_s @ horizon.com_state[2]
+        # Support centre of each preview step (eq. 19-21): weights and foot columns.
+        weights = np.array([s.centre_weights for s in horizon.support])[horizon.preview_phase]  # (N, 2)
+        self._w_left, self._w_right = weights[:, 0].copy(), weights[:, 1].copy()
+        self._col_left = np.stack([L.foot(a, 0, horizon.preview_phase) for a in range(3)])  # (3, N)
+        self._col_right = np.stack([L.foot(a, 1, horizon.preview_phase) for a in range(3)])
+        self.A[self.blocks["zmp"].rows, L.foot_offset :] = 0.0
+        self.support: tuple[Support, ...] = horizon.support
+        self.preview_phase = horizon.preview_phase
+        self.equality[:] = self.lower == self.upper
+        self.equality[self.blocks["terrain"].rows] = True
+
+    # ------------------------------------------------------------------------------ evaluation
+    def evaluate(self, chi: Array) -> None:
+        """Evaluate the nonlinear quantities at ``chi`` (kept for :meth:`linearize`)."""
+        L, P = self.layout, self.prediction
+        N = L.steps
+        self._chi[:] = chi
+        jerks = chi[: 3 * N].reshape(3, N)
+        self.position = self._state @ P.pos_s.T + jerks @ P.pos_u.T  # (3, N)
+        self.acceleration = self._state @ P.acc_s.T + jerks @ P.acc_u.T  # (3, N)
+        self.centre = self._w_left * chi[self._col_left] + self._w_right * chi[self._col_right]  # (3, N)
+        self._a = self.position[:2] - self.centre[:2]  # (2, N)
+        self._b = self.acceleration[2] + self.gravity  # (N,)
+        self._c = self.position[2] - self.centre[2]  # (N,)
+        self._d = self.acceleration[:2]  # (2, N)
+        self.moment = self._a * self._b - self._c * self._d  # (2, N): (zmp - centre) (zdd + g)
+        fx, fy, fz = (chi[idx] for idx in self._foot_xyz)
+        self._foot = (fx, fy, fz)
+        self._height = self.terrain.height(fx, fy)
+
+    def linearize(self) -> None:
+        """Write the Jacobian rows and bounds of the nonlinear constraints at the evaluated iterate."""
+        P, L = self.prediction, self.layout
+        A, chi = self.A, self._chi
+        b, c = self._b, self._c
+        uz = L.jerk(2)
+        for axis in range(2):
+            up, lo = self._zmp_rows[axis]
+            ue = L.jerk(axis)
+            a, d = self._a[axis], self._d[axis]
+            dw_de = b[:, None] * P.pos_u - c[:, None] * P.acc_u  # d w / d jerk_e
+            A[up[0] : up[-1] + 1, ue] = dw_de
+            A[lo[0] : lo[-1] + 1, ue] = -dw_de
+            dw_dz = -d[:, None] * P.pos_u  # d w / d jerk_z, the a*db term added per bound below
+            low, high = self.bounds.zmp[axis]
+            A[up[0] : up[-1] + 1, uz] = dw_dz + (a - high)[:, None] * P.acc_u
+            A[lo[0] : lo[-1] + 1, uz] = -dw_dz - (a - low)[:, None] * P.acc_u
+            for rows, sign in ((up, 1.0), (lo, -1.0)):
+                A[rows, self._col_left[axis]] = -sign * b * self._w_left
+                A[rows, self._col_right[axis]] = -sign * b * self._w_right
+                A[rows, self._col_left[2]] = sign * d * self._w_left
+                A[rows, self._col_right[2]] = sign * d * self._w_right
+            g_up = self.moment[axis] - high * b
+            g_lo = low * b - self.moment[axis]
+            self.upper[up] = A[up] @ chi - g_up
+            self.upper[lo] = A[lo] @ chi - g_lo
+        fx, fy, _ = self._foot
+        hx, hy = self.terrain.gradient(fx, fy)
+        rows = self._terrain_rows
+        A[rows, self._foot_xyz[0]] = -hx
+        A[rows, self._foot_xyz[1]] = -hy
+        self.lower[rows] = self.upper[rows] = self._height - hx * fx - hy * fy
+
+    # ------------------------------------------------------------------------------ violations
+    def zmp_excursion(self) -> Array:
+        """``(2, N)`` distance [m] by which the ZMP leaves its box at each step (0 inside)."""
+        b = np.maximum(self._b, 1e-12)
+        offset = self.moment / b  # ZMP minus support centre, eq. 2
+        out = np.empty_like(offset)
+        for axis in range(2):
+            low, high = self.bounds.zmp[axis]
+            out[axis] = np.maximum(np.maximum(offset[axis] - high, low - offset[axis]), 0.0)
+        return out
+
+    def violations(self) -> dict[str, float]:
+        """Worst violation of each constraint family at the evaluated iterate (units in CONSTRAINT_FAMILIES)."""
+        chi = self._chi
+        out: dict[str, float] = {}
+        for name in ("committed", "no_slide", "constant_height", "foot_distance"):
+            rows = self.blocks[name].rows
+            if rows.stop == rows.start:
+                out[name] = 0.0
+                continue
+            r = self.A[rows] @ chi
+            out[name] = float(max(0.0, np.max(self.lower[rows] - r), np.max(r - self.upper[rows])))
+        out["terrain"] = float(np.max(np.abs(self._foot[2] - self._height)))
+        out["zmp"] = float(np.max(self.zmp_excursion()))
+        out["contact"] = float(max(0.0, np.max(self.bounds.min_zdd_plus_g - self._b)))
+        return out

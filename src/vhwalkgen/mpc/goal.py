@@ -1,0 +1,92 @@
+r"""The quadratic goal of eq. 17-18, written as :math:`f(\chi) = \tfrac12 \chi^T H \chi + q^T \chi + c`.
+
+Per axis e, with positions :math:`p = P_{ps} \bar e_0 + P_{pu} u` and velocities
+:math:`v = P_{vs} \bar e_0 + P_{vu} u`:
+
+.. math::
+    H_{ee} = R_e I + \alpha_e P_{vu}^T P_{vu} + \beta_e P_{pu}^T P_{pu}, \quad
+    q_e = \alpha_e P_{vu}^T P_{vs} \bar e_0 + \beta_e P_{pu}^T (P_{ps} \bar e_0 - e^{ref}),
+
+and for the feet :math:`H = \gamma_e I`, :math:`q = -\gamma_e L^{ref}_e`. H (twice the paper's
+:math:`Q_{goal}`) depends only on the weights, N and dt: it is built and factorised once.
+The constant c makes :meth:`QuadraticGoal.value` the true goal, not just its variable part.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen.model.integrator import PredictionMatrices
+from vhwalkgen.mpc.layout import DecisionLayout
+from vhwalkgen.mpc.weights import Weights
+
+__all__ = ["QuadraticGoal"]
+
+Array = NDArray[np.float64]
+
+
+class QuadraticGoal:
+    """The goal's constant Hessian, and its linear and constant terms for one tick.
+
+    Args:
+        layout: Decision-vector layout.
+        prediction: Prediction matrices of the preview grid.
+        weights: Goal weights.
+
+    Attributes:
+        hessian: ``(n, n)`` constant Hessian H.
+        linear: ``(n,)`` q of the current tick (after :meth:`set_tick`).
+        constant: c of the current tick.
+    """
+
+    def __init__(self, layout: DecisionLayout, prediction: PredictionMatrices, weights: Weights) -> None:
+        self.layout = layout
+        self.prediction = prediction
+        n = layout.size
+        self.hessian = np.zeros((n, n))
+        self._foot_weight = np.zeros(n - layout.foot_offset)
+        P = prediction
+        for axis in range(3):
+            jerk, velocity, com, foot = weights.axis(axis)
+            block = layout.jerk(axis)
+            self.hessian[block, block] = (
+                jerk * np.eye(layout.steps) + velocity * P.vel_u.T @ P.vel_u + com * P.pos_u.T @ P.pos_u
+            )
+            feet = slice(axis * 2 * layout.phases, (axis + 1) * 2 * layout.phases)
+            self._foot_weight[feet] = foot
+        foot_index = np.arange(layout.foot_offset, n)
+        self.hessian[foot_index, foot_index] = self._foot_weight
+        self._weights = weights
+        self.linear = np.zeros(n)
+        self.constant = 0.0
+
+    def set_tick(self, com_state: Array, com_reference: Array, foot_reference: Array) -> None:
+        """Compute q and c for a tick.
+
+        Args:
+            com_state: ``(3, 3)`` COM state, rows x, y, z; columns p [m], v [m/s], a [m/s^2].
+            com_reference: ``(N, 3)`` COM reference [m].
+            foot_reference: ``(M, 2, 3)`` foot references [m].
+        """
+        P = self.prediction
+        layout = self.layout
+        free_position = com_state @ P.pos_s.T - com_reference.T  # (3, N): p - ref with zero jerk
+        free_velocity = com_state @ P.vel_s.T  # (3, N)
+        constant = 0.0
+        for axis in range(3):
+            _, velocity, com, _ = self._weights.axis(axis)
+            self.linear[layout.jerk(axis)] = velocity * P.vel_u.T @ free_velocity[axis] + com * P.pos_u.T @ free_position[axis]
+            constant += 0.5 * velocity * free_velocity[axis] @ free_velocity[axis]
+            constant += 0.5 * com * free_position[axis] @ free_position[axis]
+        feet_ref = foot_reference.transpose(2, 1, 0).ravel()
+        self.linear[layout.foot_offset :] = -self._foot_weight * feet_ref
+        self.constant = constant + 0.5 * float(self._foot_weight @ (feet_ref * feet_ref))
+
+    def value(self, chi: Array) -> float:
+        """Goal value at ``chi``, constant terms included."""
+        return float(0.5 * chi @ self.hessian @ chi + self.linear @ chi + self.constant)
+
+    def gradient(self, chi: Array) -> Array:
+        """``(n,)`` gradient ``H chi + q``."""
+        return self.hessian @ chi + self.linear

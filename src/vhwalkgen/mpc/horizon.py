@@ -1,0 +1,96 @@
+"""What changes every control tick: COM state, support sequence, references, committed feet."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen import _validate as v
+from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps.support import Support
+
+__all__ = ["HorizonInput"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class HorizonInput:
+    """One horizon's data, as the controller knows it at a tick.
+
+    Arrays are copied and made read-only on construction; the caller's arrays are never changed.
+
+    Attributes:
+        com_state: ``(3, 3)`` COM state now; row = axis (x, y, z), column = position [m],
+            velocity [m/s], acceleration [m/s^2].
+        com_reference: ``(N, 3)`` COM position reference at preview steps 1..N [m].
+        support: ``M`` support states, one per phase; ``support[0]`` is the current phase.
+        preview_phase: ``(N,)`` index (0-based) into ``support`` of the phase of each preview
+            step 1..N; non-decreasing. Trailing phases that no step uses are allowed.
+        foot_reference: ``(M, 2, 3)`` reference position of each foot (left, right) in each
+            phase [m].
+        feet_committed: ``(2, 2)`` x, y of the left and right foot during the current phase [m]
+            (eq. 28).
+    """
+
+    com_state: Array
+    com_reference: Array
+    support: tuple[Support, ...]
+    preview_phase: NDArray[np.int64]
+    foot_reference: Array
+    feet_committed: Array
+
+    def __post_init__(self) -> None:
+        support = self.support
+        if isinstance(support, (str, Support)) or not isinstance(support, Sequence) or len(support) == 0:
+            raise ConfigError("support", support, 'a non-empty list of "left", "right" or "double"')
+        parsed = []
+        for k, s in enumerate(support):
+            try:
+                parsed.append(Support(s))
+            except ValueError:
+                raise ConfigError(f"support[{k}]", s, 'one of "left", "right", "double"') from None
+        object.__setattr__(self, "support", tuple(parsed))
+        phases = len(parsed)
+        try:
+            steps = len(self.com_reference)
+        except TypeError:
+            steps = 0
+        if steps < 1:
+            raise ConfigError("com_reference", self.com_reference, "one [x, y, z] row per preview step (N >= 1)")
+        object.__setattr__(self, "com_state", v.array("com_state", self.com_state, (3, 3)))
+        object.__setattr__(self, "com_reference", v.array("com_reference", self.com_reference, (steps, 3)))
+        object.__setattr__(self, "foot_reference", v.array("foot_reference", self.foot_reference, (phases, 2, 3)))
+        object.__setattr__(self, "feet_committed", v.array("feet_committed", self.feet_committed, (2, 2)))
+        object.__setattr__(self, "preview_phase", _phase_indices(self.preview_phase, steps, phases))
+
+    @property
+    def steps(self) -> int:
+        """Preview steps N."""
+        return int(self.com_reference.shape[0])
+
+    @property
+    def phases(self) -> int:
+        """Support phases M."""
+        return len(self.support)
+
+
+def _phase_indices(value: Any, steps: int, phases: int) -> NDArray[np.int64]:
+    try:
+        raw = np.array(value)
+    except (TypeError, ValueError):
+        raw = np.array([None])
+    allowed = f"{steps} whole numbers in 0..{phases - 1}, non-decreasing (one per preview step)"
+    if raw.shape != (steps,) or raw.dtype.kind not in "iu" and not (
+        raw.dtype.kind == "f" and np.all(np.isfinite(raw)) and np.all(raw == np.round(raw))
+    ):
+        raise ConfigError("preview_phase", value, allowed)
+    out = raw.astype(np.int64)
+    if out.min() < 0 or out.max() >= phases or np.any(np.diff(out) < 0):
+        raise ConfigError("preview_phase", value, allowed)
+    out.setflags(write=False)
+    return out

@@ -1,0 +1,250 @@
+"""Footstep plans: the timed sequence of support phases and the reference footholds.
+
+A plan is a list of :class:`Phase` objects that tile time from 0 to infinity (the last phase is
+a double support that never ends). Each phase holds the reference position of both feet: a foot
+in contact stands where it is, and a swinging foot keeps the position it lifted off from (its
+landing point is the position it has in the next phase). This matches the decision vector, in
+which a foot's phase-k position is tied to phase k+1 only while it is in contact during phase k.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen import _validate as v
+from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT, RIGHT, Support
+from vhwalkgen.terrain.base import Terrain
+
+__all__ = ["Phase", "FootstepPlan", "WalkCommand", "Footstep", "HorizonWindow"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One support phase.
+
+    Attributes:
+        support: Which feet are in contact.
+        start: Start time [s].
+        end: End time [s] (``inf`` for the final phase).
+        feet: ``(2, 3)`` reference position of the left and right foot [m].
+    """
+
+    support: Support
+    start: float
+    end: float
+    feet: Array
+
+
+@dataclass(frozen=True)
+class Footstep:
+    """One step of an explicit plan: foot ``side`` lands at ``(x, y)`` after swinging.
+
+    Attributes:
+        side: ``"left"`` or ``"right"``, the swinging foot.
+        x: Landing x [m].
+        y: Landing y [m].
+        single_support: Swing duration [s] (the other foot supports).
+        double_support: Double support after landing [s].
+    """
+
+    side: str
+    x: float
+    y: float
+    single_support: float = 0.8
+    double_support: float = 0.2
+
+    def __post_init__(self) -> None:
+        if self.side not in FOOT_NAMES:
+            raise ConfigError("footstep.side", self.side, '"left" or "right"')
+        for name in ("x", "y"):
+            v.real(f"footstep.{name}", getattr(self, name))
+        v.real("footstep.single_support", self.single_support, minimum=0.0, exclusive=True)
+        v.real("footstep.double_support", self.double_support, minimum=0.0, exclusive=True)
+
+
+@dataclass(frozen=True)
+class WalkCommand:
+    """A straight walk: alternate steps of fixed length and width.
+
+    Attributes:
+        steps: Number of steps (each moves one foot), >= 0.
+        step_length: Forward distance between consecutive footholds [m].
+        step_width: Lateral distance between the feet [m].
+        single_support: Duration of each single-support phase [s].
+        double_support: Duration of each double-support phase between steps [s].
+        initial_double_support: Standing time before the first step [s].
+        first_swing: The foot that steps first (``"left"`` or ``"right"``).
+        start_x: x of both feet at the start [m]; the feet stand at ``y = +-step_width/2``.
+    """
+
+    steps: int = 13
+    step_length: float = 0.25
+    step_width: float = 0.2
+    single_support: float = 0.8
+    double_support: float = 0.2
+    initial_double_support: float = 1.0
+    first_swing: str = "left"
+    start_x: float = 0.0
+
+    def __post_init__(self) -> None:
+        v.integer("walk.steps", self.steps, minimum=0)
+        v.real("walk.step_length", self.step_length)
+        v.real("walk.step_width", self.step_width, minimum=0.0, exclusive=True)
+        for name in ("single_support", "double_support", "initial_double_support"):
+            v.real(f"walk.{name}", getattr(self, name), minimum=0.0, exclusive=True)
+        v.real("walk.start_x", self.start_x)
+        if self.first_swing not in FOOT_NAMES:
+            raise ConfigError("walk.first_swing", self.first_swing, '"left" or "right"')
+
+    def footsteps(self) -> list[Footstep]:
+        """The steps of this walk."""
+        out = []
+        side = FOOT_NAMES.index(self.first_swing)
+        for k in range(self.steps):
+            x = self.start_x + (k + 1) * self.step_length
+            y = self.step_width / 2 if side == LEFT else -self.step_width / 2
+            out.append(Footstep(FOOT_NAMES[side], x, y, self.single_support, self.double_support))
+            side = 1 - side
+        return out
+
+
+@dataclass(frozen=True)
+class HorizonWindow:
+    """The plan seen from one tick: M phases from the current one, sampled on the preview grid.
+
+    Attributes:
+        phase_index: ``(M,)`` index in the plan of each window phase (the last ones may repeat
+            the final phase of the plan).
+        support: ``M`` support states.
+        preview_phase: ``(N,)`` window phase of each preview step 1..N.
+        foot_reference: ``(M, 2, 3)`` reference footholds [m].
+        step_time: ``(N,)`` time of each preview step [s].
+    """
+
+    phase_index: NDArray[np.int64]
+    support: tuple[Support, ...]
+    preview_phase: NDArray[np.int64]
+    foot_reference: Array
+    step_time: Array
+
+
+@dataclass(frozen=True)
+class FootstepPlan:
+    """A timed phase sequence with reference footholds on a terrain.
+
+    Build one with :meth:`walk` or :meth:`from_footsteps`.
+
+    Attributes:
+        phases: The phases, in time order, tiling ``[0, inf)``.
+    """
+
+    phases: tuple[Phase, ...]
+    _starts: Array = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not self.phases or not math.isinf(self.phases[-1].end):
+            raise ConfigError("plan.phases", len(self.phases), "phases ending with an endless double support")
+        object.__setattr__(self, "_starts", np.array([p.start for p in self.phases]))
+
+    @classmethod
+    def from_footsteps(
+        cls,
+        footsteps: Sequence[Footstep],
+        terrain: Terrain,
+        *,
+        left: Sequence[float] = (0.0, 0.1),
+        right: Sequence[float] = (0.0, -0.1),
+        initial_double_support: float = 1.0,
+    ) -> FootstepPlan:
+        """A plan from explicit steps, starting in double support with the feet at ``left``, ``right``.
+
+        Raises:
+            ConfigError: A step whose feet would cross (left foot not left of the right foot) or
+                two steps in a row with the same foot.
+        """
+        feet = np.zeros((2, 3))
+        feet[LEFT, :2] = v.array("plan.left", left, (2,))
+        feet[RIGHT, :2] = v.array("plan.right", right, (2,))
+        feet[:, 2] = terrain.height(feet[:, 0], feet[:, 1])
+        v.real("plan.initial_double_support", initial_double_support, minimum=0.0, exclusive=True)
+        t = float(initial_double_support)
+        phases = [Phase(Support.DOUBLE, 0.0, t, feet.copy())]
+        previous = None
+        for k, step in enumerate(footsteps):
+            side = FOOT_NAMES.index(step.side)
+            if previous == side:
+                raise ConfigError(f"footsteps[{k}].side", step.side, "alternating feet (the other foot stepped last)")
+            previous = side
+            stance = Support.RIGHT if side == LEFT else Support.LEFT
+            phases.append(Phase(stance, t, t + step.single_support, feet.copy()))
+            t += step.single_support
+            feet[side] = (step.x, step.y, float(terrain.height(step.x, step.y)))
+            if feet[LEFT, 1] <= feet[RIGHT, 1]:
+                raise ConfigError(f"footsteps[{k}]", (step.side, step.x, step.y), "feet that do not cross (left y > right y)")
+            end = t + step.double_support if k + 1 < len(footsteps) else math.inf
+            phases.append(Phase(Support.DOUBLE, t, end, feet.copy()))
+            t = end
+        if not footsteps:
+            phases[0] = Phase(Support.DOUBLE, 0.0, math.inf, feet.copy())
+        return cls(tuple(phases))
+
+    @classmethod
+    def walk(cls, command: WalkCommand, terrain: Terrain) -> FootstepPlan:
+        """A straight walk along x."""
+        half = command.step_width / 2
+        return cls.from_footsteps(
+            command.footsteps(),
+            terrain,
+            left=(command.start_x, half),
+            right=(command.start_x, -half),
+            initial_double_support=command.initial_double_support,
+        )
+
+    def phase_at(self, t: float) -> int:
+        """Index of the phase containing time ``t`` [s] (``start <= t < end``)."""
+        return max(int(np.searchsorted(self._starts, t, side="right")) - 1, 0)
+
+    def window(self, t: float, steps: int, dt: float, phases: int) -> HorizonWindow:
+        """The next ``phases`` phases from time ``t`` and the phase of each preview step.
+
+        Raises:
+            ConfigError: The preview reaches more phases than ``phases``.
+        """
+        first = self.phase_at(t)
+        last_plan = len(self.phases) - 1
+        index = np.minimum(first + np.arange(phases), last_plan)
+        step_time = t + dt * np.arange(1, steps + 1)
+        # A grid point on a switch belongs to the phase that starts there.
+        plan_phase = np.searchsorted(self._starts, step_time + 1e-9, side="right") - 1
+        preview = plan_phase - first
+        if preview.max() >= phases:
+            raise ConfigError("phases", phases, f">= {int(preview.max()) + 1} phases to cover this horizon at t={t:.3f} s")
+        reference = np.stack([self.phases[i].feet for i in index])
+        return HorizonWindow(
+            phase_index=index,
+            support=tuple(self.phases[i].support for i in index),
+            preview_phase=preview.astype(np.int64),
+            foot_reference=reference,
+            step_time=step_time,
+        )
+
+    @property
+    def duration(self) -> float:
+        """Start of the final (endless) phase [s]: when the last step has landed."""
+        return self.phases[-1].start
+
+    def to_dict(self) -> list[dict[str, Any]]:
+        """Phases as plain data (for summaries)."""
+        return [
+            {"support": p.support.value, "start": p.start, "end": p.end, "left": p.feet[0].tolist(), "right": p.feet[1].tolist()}
+            for p in self.phases
+        ]

@@ -1,0 +1,232 @@
+"""Scenarios: a whole closed-loop run described in one TOML file.
+
+Shipped scenarios (``vhwalkgen simulate NAME``): ``paper-sim1``, ``paper-sim2``, ``flat``.
+A scenario file has top-level keys ``name``, ``description``, ``duration`` [s], ``tick`` [s],
+``com_height`` [m], ``paper_faithful`` and the tables ``horizon`` (``steps``, ``dt`` [s],
+``phases``), ``weights``, ``bounds``, ``terrain``, ``walk`` (or an array of ``footsteps``),
+``sqp`` (``max_iterations``, ``backend``) and an optional array of ``disturbance``
+(``time`` [s], ``velocity_change`` [m/s, m/s, m/s]). Every key has a default; see
+``docs/scenarios.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from vhwalkgen import _validate as v
+from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, WalkCommand
+from vhwalkgen.generator import GeneratorConfig
+from vhwalkgen.mpc.bounds import Bounds
+from vhwalkgen.mpc.weights import Weights
+from vhwalkgen.qp import BACKENDS
+from vhwalkgen.sim.plant import Impulse
+from vhwalkgen.sqp.settings import SQPSettings
+from vhwalkgen.terrain.base import terrain_from_dict
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["Scenario", "load_scenario", "shipped_scenarios"]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A closed-loop run.
+
+    Attributes:
+        name: Short name.
+        description: One line.
+        duration: Simulated time [s].
+        tick: Control period [s].
+        com_height: Nominal COM height above the support centre [m].
+        paper_faithful: The paper's formulation as printed (grid-point ZMP rows, fixed
+            double-support centre).
+        generator: Generator configuration.
+        walk: The walking command (when ``footsteps`` is empty).
+        footsteps: Explicit steps (override ``walk``).
+        disturbances: Pushes.
+    """
+
+    name: str = "custom"
+    description: str = ""
+    duration: float = 15.0
+    tick: float = 0.005
+    com_height: float = 0.8
+    paper_faithful: bool = True
+    generator: GeneratorConfig = field(default_factory=lambda: GeneratorConfig(phases=5))
+    walk: WalkCommand = field(default_factory=WalkCommand)
+    footsteps: tuple[Footstep, ...] = ()
+    disturbances: tuple[Impulse, ...] = ()
+
+    def __post_init__(self) -> None:
+        v.real("duration", self.duration, minimum=0.0, exclusive=True)
+        v.real("tick", self.tick, minimum=0.0, exclusive=True)
+        v.real("com_height", self.com_height, minimum=0.0, exclusive=True)
+        if self.tick > self.generator.dt:
+            raise ConfigError("tick", self.tick, f"a control period <= horizon.dt = {self.generator.dt}")
+
+    @property
+    def ticks(self) -> int:
+        """Number of control ticks."""
+        return int(round(self.duration / self.tick))
+
+    def footstep_plan(self) -> FootstepPlan:
+        """The plan this scenario walks."""
+        terrain = self.generator.terrain
+        if self.footsteps:
+            half = self.walk.step_width / 2
+            return FootstepPlan.from_footsteps(
+                self.footsteps, terrain, left=(self.walk.start_x, half), right=(self.walk.start_x, -half),
+                initial_double_support=self.walk.initial_double_support,
+            )
+        return FootstepPlan.walk(self.walk, terrain)
+
+    def replace(self, **changes: Any) -> Scenario:
+        """A copy with fields changed (``generator`` fields too: ``bounds=..., sqp=...``)."""
+        generator_fields = {f.name for f in dataclasses.fields(GeneratorConfig)}
+        gen = {k: changes.pop(k) for k in list(changes) if k in generator_fields}
+        out = dataclasses.replace(self, **changes)
+        if gen:
+            out = dataclasses.replace(out, generator=dataclasses.replace(out.generator, **gen))
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as plain data, in the file's layout."""
+        g = self.generator
+        return {
+            "name": self.name,
+            "description": self.description,
+            "duration": self.duration,
+            "tick": self.tick,
+            "com_height": self.com_height,
+            "paper_faithful": self.paper_faithful,
+            "horizon": {"steps": g.steps, "dt": g.dt, "phases": g.phases},
+            "gravity": g.gravity,
+            "weights": g.weights.to_dict(),
+            "bounds": {
+                "zmp_x": list(g.bounds.zmp_x),
+                "zmp_y": list(g.bounds.zmp_y),
+                "foot_distance_x": list(g.bounds.foot_distance_x),
+                "foot_distance_y": list(g.bounds.foot_distance_y),
+                "min_zdd_plus_g": g.bounds.min_zdd_plus_g,
+            },
+            "terrain": g.terrain.to_dict(),
+            "walk": dataclasses.asdict(self.walk),
+            "footsteps": [dataclasses.asdict(s) for s in self.footsteps],
+            "sqp": {"max_iterations": g.sqp.max_iterations, "backend": g.backend},
+            "disturbance": [{"time": d.time, "velocity_change": list(d.velocity_change)} for d in self.disturbances],
+        }
+
+
+_TOP = {"name", "description", "duration", "tick", "com_height", "paper_faithful", "horizon", "gravity",
+        "weights", "bounds", "terrain", "walk", "footsteps", "sqp", "disturbance"}
+
+
+def _table(data: dict[str, Any], key: str, known: set[str]) -> dict[str, Any]:
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise ConfigError(key, value, "a table")
+    unknown = sorted(set(value) - known)
+    if unknown:
+        raise ConfigError(f"{key}.{unknown[0]}", value[unknown[0]], f"one of {sorted(known)}")
+    return value
+
+
+def _build(cls: Any, field_name: str, kwargs: dict[str, Any]) -> Any:
+    try:
+        return cls(**kwargs)
+    except TypeError as error:
+        raise ConfigError(field_name, kwargs, f"valid keys ({error})") from None
+
+
+def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
+    """Build a scenario from parsed TOML.
+
+    Raises:
+        ConfigError: Unknown or invalid field (named with its table, e.g. ``bounds.zmp_x``).
+    """
+    if not isinstance(data, dict):
+        raise ConfigError(source, data, "a TOML table")
+    unknown = sorted(set(data) - _TOP)
+    if unknown:
+        raise ConfigError(unknown[0], data[unknown[0]], f"one of the scenario keys {sorted(_TOP)}")
+    horizon = _table(data, "horizon", {"steps", "dt", "phases"})
+    bounds = _table(data, "bounds", {f.name for f in dataclasses.fields(Bounds)})
+    walk = _table(data, "walk", {f.name for f in dataclasses.fields(WalkCommand)})
+    sqp = _table(data, "sqp", {"max_iterations", "backend", "step_tolerance", "violation_tolerance"})
+    backend = sqp.pop("backend", "daqp") if sqp else "daqp"
+    if backend not in BACKENDS:
+        raise ConfigError("sqp.backend", backend, f"one of {sorted(BACKENDS)}")
+    terrain = terrain_from_dict(data.get("terrain", {"kind": "flat"}))
+    weights = Weights.from_dict(data.get("weights", {}))
+    generator = GeneratorConfig(
+        steps=horizon.get("steps", 16),
+        dt=horizon.get("dt", 0.1),
+        phases=horizon.get("phases", 5),
+        gravity=data.get("gravity", 9.81),
+        weights=weights,
+        bounds=_build(Bounds, "bounds", bounds),
+        terrain=terrain,
+        sqp=_build(SQPSettings, "sqp", sqp),
+        backend=backend,
+    )
+    steps = data.get("footsteps", [])
+    if not isinstance(steps, list):
+        raise ConfigError("footsteps", steps, "an array of tables {side, x, y, single_support, double_support}")
+    footsteps = tuple(_build(Footstep, f"footsteps[{k}]", dict(s)) if isinstance(s, dict) else
+                      _build(Footstep, f"footsteps[{k}]", {"side": s}) for k, s in enumerate(steps))
+    pushes = data.get("disturbance", [])
+    if not isinstance(pushes, list):
+        raise ConfigError("disturbance", pushes, "an array of tables {time, velocity_change}")
+    disturbances = tuple(_build(Impulse, f"disturbance[{k}]", dict(p)) for k, p in enumerate(pushes))
+    paper = data.get("paper_faithful", True)
+    if not isinstance(paper, bool):
+        raise ConfigError("paper_faithful", paper, "true or false")
+    return Scenario(
+        name=str(data.get("name", source)),
+        description=str(data.get("description", "")),
+        duration=data.get("duration", 15.0),
+        tick=data.get("tick", 0.005),
+        com_height=data.get("com_height", 0.8),
+        paper_faithful=paper,
+        generator=generator,
+        walk=_build(WalkCommand, "walk", walk),
+        footsteps=footsteps,
+        disturbances=disturbances,
+    )
+
+
+def shipped_scenarios() -> list[str]:
+    """Names of the scenarios shipped with the package."""
+    files = resources.files("vhwalkgen.scenarios")
+    return sorted(p.name[:-5] for p in files.iterdir() if p.name.endswith(".toml"))
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a shipped scenario by name, or a scenario file by path.
+
+    Raises:
+        ConfigError: Neither a shipped name nor a readable TOML file, or an invalid field.
+    """
+    text: str
+    source = str(name_or_path)
+    if source in shipped_scenarios():
+        text = resources.files("vhwalkgen.scenarios").joinpath(f"{source}.toml").read_text()
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise ConfigError("scenario", source, f"a shipped scenario ({', '.join(shipped_scenarios())}) or a TOML file")
+        text = path.read_text()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ConfigError("scenario", source, f"valid TOML ({error})") from None
+    return scenario_from_dict(data, source)

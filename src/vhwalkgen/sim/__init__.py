@@ -1,0 +1,7 @@
+"""Closed-loop walking: the receding-horizon controller, the pendulum-cart plant and its log."""
+
+from vhwalkgen.sim.controller import TickOutcome, WalkingController
+from vhwalkgen.sim.plant import Impulse, PendulumCart
+from vhwalkgen.sim.run import SimulationResult, simulate
+
+__all__ = ["WalkingController", "TickOutcome", "PendulumCart", "Impulse", "simulate", "SimulationResult"]

@@ -1,0 +1,156 @@
+"""The receding-horizon controller: every tick, sample the plan, solve, and keep the adapted feet.
+
+Each tick (paper, Sec. III):
+
+* the remaining footstep plan is sampled on the preview grid (N steps of dt from now);
+* the committed feet are the feet of the current phase as the generator placed them earlier
+  (a foot lands where the generator put it);
+* the COM reference is the support centre of the previous tick's foot solution in x and y, and
+  that centre's height plus the nominal COM height in z;
+* the generator runs its capped SQP, hot-started from the previous tick's solution (its foot
+  block shifted when a phase has ended).
+
+If a tick's solve fails, the previous plan is reused one tick later (its jerk at this time) and
+the feet stay where they are; the status says so.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen.footsteps.plan import FootstepPlan, HorizonWindow
+from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
+from vhwalkgen.generator import Plan, WalkingGenerator
+from vhwalkgen.mpc.horizon import HorizonInput
+
+__all__ = ["WalkingController", "TickOutcome"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TickOutcome:
+    """What one control tick decided.
+
+    Attributes:
+        jerk: ``(3,)`` jerk to apply over the tick [m/s^3].
+        plan: The generator's plan (or the reused one, when ``fallback``).
+        support: Support state now.
+        support_centre: ``(3,)`` centre of the support region now [m].
+        feet: ``(2, 3)`` left and right foot now [m] (a swinging foot: on its way to its landing).
+        fallback: Whether this tick reused the previous plan.
+        build_ms: Time to build the tick's problem [ms].
+    """
+
+    jerk: Array
+    plan: Plan
+    support: Support
+    support_centre: Array
+    feet: Array
+    fallback: bool
+    build_ms: float
+
+
+class WalkingController:
+    """Drives a :class:`WalkingGenerator` along a :class:`FootstepPlan`.
+
+    Args:
+        generator: The generator (its N, dt and M define the preview).
+        plan: The footstep plan to follow.
+        com_height: Nominal COM height above the support centre [m].
+        swing_height: Apex of the (logged) swing-foot arc [m]; cosmetic, it does not affect the plan.
+    """
+
+    def __init__(self, generator: WalkingGenerator, plan: FootstepPlan, com_height: float = 0.8,
+                 swing_height: float = 0.05) -> None:
+        self.generator = generator
+        self.footsteps = plan
+        self.com_height = com_height
+        self.swing_height = swing_height
+        config = generator.config
+        self._steps, self._dt, self._phases = config.steps, config.dt, config.phases
+        self._terrain = config.terrain
+        self._window: HorizonWindow | None = None
+        self._plan: Plan | None = None
+        self._plan_time = 0.0
+        first = plan.phases[0].feet
+        self._committed = first[:, :2].copy()
+
+    def _shift(self, window: HorizonWindow) -> tuple[int, Array | None]:
+        """Phases elapsed since the previous window, and the previous feet re-indexed to this one."""
+        if self._window is None or self._plan is None:
+            return 0, None
+        shift = int(window.phase_index[0] - self._window.phase_index[0])
+        index = np.minimum(np.arange(self._phases) + shift, self._phases - 1)
+        return shift, self._plan.feet[index]
+
+    def tick(self, t: float, state: Array) -> TickOutcome:
+        """Plan at time ``t`` [s] from COM ``state`` ``(3, 3)`` and return the jerk to apply."""
+        t0 = time.perf_counter()
+        gen = self.generator
+        window = self.footsteps.window(t, self._steps, self._dt, self._phases)
+        shift, previous_feet = self._shift(window)
+        if previous_feet is not None and shift > 0:
+            self._committed = previous_feet[0, :, :2].copy()
+        feet_for_reference = previous_feet if previous_feet is not None else window.foot_reference
+        weights = np.array([s.centre_weights for s in window.support])
+        centre = np.einsum("ms,msa->ma", weights, feet_for_reference)[window.preview_phase]
+        com_reference = centre.copy()
+        com_reference[:, 2] += self.com_height
+        horizon = HorizonInput(
+            com_state=state,
+            com_reference=com_reference,
+            support=window.support,
+            preview_phase=window.preview_phase,
+            foot_reference=window.foot_reference,
+            feet_committed=self._committed,
+        )
+        start = None
+        if self._plan is not None:
+            start = self._plan.decision
+            if shift > 0:
+                start = self._shifted_decision(start, shift)
+        build_ms = 1e3 * (time.perf_counter() - t0)
+        plan = gen.solve(horizon, start=start)
+        fallback = not plan.status.ok and self._plan is not None
+        if fallback:
+            assert self._plan is not None
+            plan = self._plan
+            k = min(int((t - self._plan_time) / self._dt), self._steps - 1)
+            jerk = plan.jerk[k]
+        else:
+            jerk = plan.jerk[0]
+            self._plan, self._plan_time, self._window = plan, t, window
+        support = window.support[0]
+        feet = self._feet_now(t, window, plan.feet)
+        centre_now = np.array(support.centre_weights) @ feet
+        return TickOutcome(jerk.copy(), plan, support, centre_now, feet, fallback, build_ms + plan.build_ms)
+
+    def _shifted_decision(self, chi: Array, shift: int) -> Array:
+        layout = self.generator.layout
+        out = chi.copy()
+        feet = layout.feet_of(chi)
+        index = np.minimum(np.arange(self._phases) + shift, self._phases - 1)
+        out[layout.foot_offset :] = layout.pack(np.zeros((self._steps, 3)), feet[index])[layout.foot_offset :]
+        return out
+
+    def _feet_now(self, t: float, window: HorizonWindow, planned: Array) -> Array:
+        """Both feet at ``t``: stance feet at their committed place, a swing foot on an arc."""
+        support = window.support[0]
+        feet = np.zeros((2, 3))
+        feet[:, :2] = self._committed
+        feet[:, 2] = self._terrain.height(feet[:, 0], feet[:, 1])
+        if support is Support.DOUBLE:
+            return feet
+        swing = RIGHT if support is Support.LEFT else LEFT
+        phase = self.footsteps.phases[int(window.phase_index[0])]
+        s = min(max((t - phase.start) / (phase.end - phase.start), 0.0), 1.0)
+        blend = s * s * (3.0 - 2.0 * s)
+        landing = planned[1, swing] if self._phases > 1 else feet[swing]
+        feet[swing] = (1.0 - blend) * feet[swing] + blend * landing
+        feet[swing, 2] += self.swing_height * np.sin(np.pi * s)
+        return feet

@@ -1,0 +1,91 @@
+"""The per-tick log of a closed-loop run, and its ``trajectory.csv`` form.
+
+Columns (units): ``t`` [s]; ``com_{x,y,z}`` [m], ``com_v{x,y,z}`` [m/s], ``com_a{x,y,z}`` [m/s^2];
+``zmp_{x,y}`` [m] from the logged state by eq. 2; ``support`` (left/right/double);
+``support_{x,y,z}`` [m], the centre of the ZMP box actually used; ``zmp_{x,y}_{min,max}`` [m],
+the box bounds relative to that centre; ``left_{x,y,z}``, ``right_{x,y,z}`` [m];
+``status``; ``iterations``; ``max_violation`` (the plan's own, at its grid points) [m];
+``objective``; ``fallback`` (0/1); ``build_ms``, ``solve_ms`` (linearising + QP), ``qp_ms`` [ms].
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["TrajectoryLog", "COLUMNS", "write_atomic"]
+
+NUMERIC = (
+    ["t"]
+    + [f"com_{a}" for a in "xyz"]
+    + [f"com_v{a}" for a in "xyz"]
+    + [f"com_a{a}" for a in "xyz"]
+    + ["zmp_x", "zmp_y", "support_x", "support_y", "support_z", "zmp_x_min", "zmp_x_max", "zmp_y_min", "zmp_y_max"]
+    + [f"{side}_{a}" for side in ("left", "right") for a in "xyz"]
+    + ["iterations", "max_violation", "objective", "fallback", "build_ms", "solve_ms", "qp_ms"]
+)
+TEXT = ["support", "status"]
+COLUMNS = NUMERIC[:12] + ["support"] + NUMERIC[12:] + ["status"]
+
+
+class TrajectoryLog:
+    """Preallocated columns, one row per tick.
+
+    Args:
+        ticks: Number of rows.
+    """
+
+    def __init__(self, ticks: int) -> None:
+        self.size = ticks
+        self.numeric = {name: np.zeros(ticks) for name in NUMERIC}
+        self.text = {name: np.empty(ticks, dtype=object) for name in TEXT}
+
+    def __getitem__(self, name: str) -> NDArray:
+        return self.numeric[name] if name in self.numeric else self.text[name]
+
+    def write_csv(self, path: Path) -> None:
+        """Write ``trajectory.csv`` atomically."""
+        def body(handle: object) -> None:
+            writer = csv.writer(handle)  # type: ignore[arg-type]
+            writer.writerow(COLUMNS)
+            columns = [self[name] for name in COLUMNS]
+            for i in range(self.size):
+                writer.writerow([c[i] if c.dtype == object else repr(float(c[i])) for c in columns])
+
+        write_atomic(path, body)
+
+    @classmethod
+    def read_csv(cls, path: Path) -> TrajectoryLog:
+        """Read a ``trajectory.csv`` written by :meth:`write_csv`."""
+        with open(path, newline="") as handle:
+            rows = list(csv.DictReader(handle))
+        log = cls(len(rows))
+        for name in NUMERIC:
+            if rows and name in rows[0]:
+                log.numeric[name][:] = [float(r[name]) for r in rows]
+        for name in TEXT:
+            if rows and name in rows[0]:
+                log.text[name][:] = [r[name] for r in rows]
+        return log
+
+
+def write_atomic(path: Path, body: object, mode: str = "w") -> None:
+    """Write a file through a temporary sibling and ``os.replace``: never half-written."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as handle:
+            if callable(body):
+                body(handle)
+            else:
+                handle.write(body)  # type: ignore[arg-type]
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,157 @@
+"""Run a scenario in closed loop and summarise it."""
+
+from __future__ import annotations
+
+import platform
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from vhwalkgen.generator import WalkingGenerator
+from vhwalkgen.model.zmp import zmp_from_state
+from vhwalkgen.sim.controller import WalkingController
+from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.plant import PendulumCart
+
+__all__ = ["simulate", "SimulationResult", "zmp_excursion", "excursion_stats"]
+
+
+@dataclass
+class SimulationResult:
+    """A closed-loop run.
+
+    Attributes:
+        scenario: The scenario as run.
+        log: One row per tick.
+        summary: Statistics (the content of ``summary.json``).
+    """
+
+    scenario: Any
+    log: TrajectoryLog
+    summary: dict[str, Any]
+
+
+def zmp_excursion(log: TrajectoryLog) -> np.ndarray:
+    """``(ticks,)`` distance [m] by which the logged ZMP leaves its logged box (0 inside)."""
+    out = np.zeros(log.size)
+    for axis in "xy":
+        offset = log[f"zmp_{axis}"] - log[f"support_{axis}"]
+        out = np.maximum(out, np.maximum(offset - log[f"zmp_{axis}_max"], log[f"zmp_{axis}_min"] - offset))
+    return np.maximum(out, 0.0)
+
+
+def excursion_stats(excursion: np.ndarray, tick: float, tolerance: float = 1e-3) -> dict[str, float]:
+    """Worst excursion [m], ticks and time beyond ``tolerance`` [m], and the longest such stretch [s]."""
+    out = excursion > tolerance
+    longest = run = 0
+    for flag in out:
+        run = run + 1 if flag else 0
+        longest = max(longest, run)
+    return {
+        "worst_m": float(excursion.max(initial=0.0)),
+        "tolerance_m": tolerance,
+        "ticks_out": int(out.sum()),
+        "fraction_out": float(out.mean()) if out.size else 0.0,
+        "time_out_s": float(out.sum() * tick),
+        "longest_out_s": float(longest * tick),
+    }
+
+
+def _timing(values: np.ndarray) -> dict[str, float]:
+    return {
+        "mean_ms": float(values.mean()),
+        "median_ms": float(np.median(values)),
+        "p99_ms": float(np.percentile(values, 99)),
+        "min_ms": float(values.min()),
+        "max_ms": float(values.max()),
+    }
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python and the numerical stack."""
+    import scipy
+
+    import vhwalkgen
+
+    out = {"vhwalkgen": vhwalkgen.__version__, "python": platform.python_version(), "numpy": np.__version__,
+           "scipy": scipy.__version__, "machine": platform.machine(), "processor": platform.processor()}
+    for name in ("daqp", "quadprog", "proxsuite"):
+        try:
+            module = __import__(name)
+            out[name] = str(getattr(module, "__version__", "installed"))
+        except ImportError:
+            pass
+    return out
+
+
+def simulate(scenario: Any, progress: Callable[[int], None] | None = None) -> SimulationResult:
+    """Walk ``scenario`` (a :class:`vhwalkgen.scenario.Scenario`) in closed loop.
+
+    Args:
+        scenario: What to run.
+        progress: Called with the number of ticks done, every 100 ticks.
+
+    Returns:
+        The log and its summary. Solver failures are logged per tick, never raised.
+    """
+    generator = WalkingGenerator(scenario.generator)
+    plan = scenario.footstep_plan()
+    controller = WalkingController(generator, plan, scenario.com_height)
+    bounds = scenario.generator.bounds
+    g = scenario.generator.gravity
+    first = plan.phases[0].feet
+    state = np.zeros((3, 3))
+    state[:, 0] = first.mean(axis=0)
+    state[2, 0] += scenario.com_height
+    plant = PendulumCart(state, scenario.tick, scenario.disturbances)
+    log = TrajectoryLog(scenario.ticks)
+    n, t_start = log.numeric, time.perf_counter()
+    for i in range(scenario.ticks):
+        t = i * scenario.tick
+        x = plant.state
+        outcome = controller.tick(t, x)
+        p = outcome.plan
+        n["t"][i] = t
+        for k, a in enumerate("xyz"):
+            n[f"com_{a}"][i], n[f"com_v{a}"][i], n[f"com_a{a}"][i] = x[k]
+        zmp = zmp_from_state(x[:, 0], x[:, 2], outcome.support_centre[2], g)
+        n["zmp_x"][i], n["zmp_y"][i] = zmp
+        n["support_x"][i], n["support_y"][i], n["support_z"][i] = outcome.support_centre
+        n["zmp_x_min"][i], n["zmp_x_max"][i] = bounds.zmp_x
+        n["zmp_y_min"][i], n["zmp_y_max"][i] = bounds.zmp_y
+        for s, side in enumerate(("left", "right")):
+            n[f"{side}_x"][i], n[f"{side}_y"][i], n[f"{side}_z"][i] = outcome.feet[s]
+        log.text["support"][i] = outcome.support.value
+        log.text["status"][i] = "fallback" if outcome.fallback else p.status.value
+        n["iterations"][i] = p.iterations
+        n["max_violation"][i] = p.max_violation
+        n["objective"][i] = p.objective
+        n["fallback"][i] = float(outcome.fallback)
+        n["build_ms"][i] = outcome.build_ms
+        n["solve_ms"][i] = p.solve_ms
+        n["qp_ms"][i] = p.qp_ms
+        plant.advance(outcome.jerk)
+        if progress is not None and (i + 1) % 100 == 0:
+            progress(i + 1)
+    wall = time.perf_counter() - t_start
+    total = n["build_ms"] + n["solve_ms"]
+    landed = sum(1 for ph in plan.phases[1:] if ph.support.value == "double" and ph.start <= scenario.duration)
+    planned = sum(1 for ph in plan.phases[1:] if ph.support.value == "double")
+    summary = {
+        "scenario": scenario.to_dict(),
+        "versions": versions(),
+        "ticks": scenario.ticks,
+        "wall_time_s": wall,
+        "steps_planned": planned,
+        "steps_landed": landed,
+        "timing": {"tick": _timing(total), "build": _timing(n["build_ms"]), "solve": _timing(n["solve_ms"]),
+                   "qp": _timing(n["qp_ms"])},
+        "zmp_excursion": excursion_stats(zmp_excursion(log), scenario.tick),
+        "status_counts": dict(Counter(log.text["status"])),
+        "sqp_iterations": {"mean": float(n["iterations"].mean()), "max": int(n["iterations"].max())},
+    }
+    return SimulationResult(scenario, log, summary)

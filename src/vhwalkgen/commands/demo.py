@@ -1,0 +1,49 @@
+"""``vhwalkgen demo --out DIR``: the paper's two simulations, figures 2-4 and Table II."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+
+@click.command()
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"), show_default=True)
+@click.option("--plot/--no-plot", default=True, show_default=True)
+@click.option("--quiet", is_flag=True, help="No progress bars.")
+def demo(out: Path, plot: bool, quiet: bool) -> None:
+    """Run paper-sim1 and paper-sim2 in both modes; write figures and the Table II timing table."""
+    from tqdm import tqdm
+
+    from vhwalkgen.scenario import load_scenario
+    from vhwalkgen.sim.log import write_atomic
+    from vhwalkgen.sim.output import write_run
+    from vhwalkgen.sim.run import simulate
+    from vhwalkgen.viz.table import timing_table
+
+    modes = (("paper", True), ("inside", False))
+    rows = []
+    results = {}
+    for mode, faithful in modes:
+        for name in ("paper-sim1", "paper-sim2"):
+            sc = load_scenario(name).replace(paper_faithful=faithful)
+            with tqdm(total=sc.ticks, desc=f"{name} ({mode})", unit="tick", disable=quiet, leave=False) as bar:
+                result = simulate(sc, progress=lambda k, bar=bar: bar.update(k - bar.n))
+            folder = out / f"{name}-{mode}"
+            write_run(result, folder, plot=plot)
+            results[(name, mode)] = folder
+            label = f"{'Sim 1' if name.endswith('1') else 'Sim 2'} ({'paper-faithful' if faithful else 'ZMP inside'})"
+            rows.append((label, result.summary))
+    if plot:
+        from vhwalkgen.sim.output import load_run
+        from vhwalkgen.viz.figures import figure_bounds_comparison
+
+        for mode, _ in modes:
+            tight, _s = load_run(results[("paper-sim2", mode)])
+            loose, _s = load_run(results[("paper-sim1", mode)])
+            figure_bounds_comparison(tight, loose, out / f"fig4_bounds_{mode}.png",
+                                     f"Fig. 4 ({mode}): ZMP with 0.04 m bounds over the 0.1 m run")
+    table = timing_table(rows)
+    write_atomic(out / "table_ii.md", "# Table II: ZMP bound and calculation time (building + solving, per tick)\n\n" + table)
+    click.echo(table)
+    click.echo(f"wrote {out}/ (runs, figures, table_ii.md)")

@@ -1,0 +1,61 @@
+"""``vhwalkgen simulate SCENARIO|FILE --out DIR``: one closed-loop run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from vhwalkgen.qp import BACKENDS
+
+
+@click.command()
+@click.argument("scenario")
+@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
+              help="Folder for trajectory.csv, summary.json and the figures.")
+@click.option("--paper-faithful/--inside", "paper_faithful", default=None,
+              help="Override the scenario's mode: the paper's formulation, or ZMP kept inside at every tick.")
+@click.option("--iterations", type=click.IntRange(min=1), default=None, help="SQP iterations per tick.")
+@click.option("--backend", type=click.Choice(sorted(BACKENDS)), default=None, help="QP backend.")
+@click.option("--duration", type=click.FloatRange(min=0.0, min_open=True), default=None, help="Simulated time [s].")
+@click.option("--plot/--no-plot", default=True, show_default=True, help="Draw the figures (needs matplotlib).")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def simulate(scenario: str, out: Path, paper_faithful: bool | None, iterations: int | None, backend: str | None,
+             duration: float | None, plot: bool, quiet: bool) -> None:
+    """Walk SCENARIO (a shipped name such as paper-sim1, or a TOML file) and write the run to --out."""
+    import dataclasses
+
+    from tqdm import tqdm
+
+    from vhwalkgen.scenario import load_scenario
+    from vhwalkgen.sim.output import write_run
+    from vhwalkgen.sim.run import simulate as run
+
+    sc = load_scenario(scenario)
+    changes: dict[str, object] = {}
+    if paper_faithful is not None:
+        changes["paper_faithful"] = paper_faithful
+    if duration is not None:
+        changes["duration"] = duration
+    if iterations is not None:
+        changes["sqp"] = dataclasses.replace(sc.generator.sqp, max_iterations=iterations)
+    if backend is not None:
+        changes["backend"] = backend
+    sc = sc.replace(**changes)
+    with tqdm(total=sc.ticks, desc=sc.name, unit="tick", disable=quiet, leave=False) as bar:
+        done = [0]
+
+        def progress(k: int) -> None:
+            bar.update(k - done[0])
+            done[0] = k
+
+        result = run(sc, progress=progress)
+    write_run(result, out, plot=plot)
+    s = result.summary
+    tick = s["timing"]["tick"]
+    exc = s["zmp_excursion"]
+    click.echo(
+        f"{sc.name}: {s['ticks']} ticks, {s['steps_landed']}/{s['steps_planned']} steps landed; tick "
+        f"{tick['mean_ms']:.3f} ms mean, {tick['max_ms']:.3f} ms max; ZMP worst excursion "
+        f"{1e3 * exc['worst_m']:.2f} mm ({exc['ticks_out']} ticks > 1 mm); wrote {out}"
+    )

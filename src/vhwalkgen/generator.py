@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.support import Support
-from vhwalkgen.model.integrator import prediction_matrices
+from vhwalkgen.model.integrator import prediction_matrices, sample_matrices
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.constraints import HorizonConstraints
@@ -53,6 +53,10 @@ class GeneratorConfig:
         bounds: ZMP box, foot-distance limits and contact margin.
         terrain: The ground the feet stand on.
         constant_height: Hold the z jerk at zero (the linear-MPC special case).
+        zmp_sample_times: Extra times after now [s], in ``(0, steps * dt]``, at which the ZMP is
+            bounded too, besides the grid steps; ``(tick,)`` bounds it at the next control tick,
+            the state the robot actually reaches. Each horizon then gives their phases
+            (``HorizonInput.sample_phase``).
         sqp: Iteration cap and tolerances.
         backend: QP backend name (see :mod:`vhwalkgen.qp`).
     """
@@ -65,6 +69,7 @@ class GeneratorConfig:
     bounds: Bounds = field(default_factory=Bounds)
     terrain: Terrain = field(default_factory=FlatTerrain)
     constant_height: bool = False
+    zmp_sample_times: tuple[float, ...] = ()
     sqp: SQPSettings = field(default_factory=SQPSettings)
     backend: str = DEFAULT_BACKEND
 
@@ -76,6 +81,13 @@ class GeneratorConfig:
         for name, cls in (("weights", Weights), ("bounds", Bounds), ("terrain", Terrain), ("sqp", SQPSettings)):
             if not isinstance(getattr(self, name), cls):
                 raise ConfigError(name, getattr(self, name), f"a {cls.__name__}")
+        times = tuple(
+            v.real(f"zmp_sample_times[{k}]", t, minimum=0.0, exclusive=True) for k, t in enumerate(self.zmp_sample_times)
+        )
+        for k, t in enumerate(times):
+            if t > self.steps * self.dt + 1e-12:
+                raise ConfigError(f"zmp_sample_times[{k}]", t, f"a time in (0, {self.steps * self.dt:g}] s (the horizon)")
+        object.__setattr__(self, "zmp_sample_times", times)
         if self.backend not in BACKENDS:
             raise ConfigError("backend", self.backend, f"one of {sorted(BACKENDS)}")
 
@@ -165,8 +177,9 @@ class WalkingGenerator:
         self.layout = DecisionLayout(c.steps, c.phases)
         self.prediction = prediction_matrices(c.steps, c.dt)
         self.goal = QuadraticGoal(self.layout, self.prediction, c.weights)
+        samples = sample_matrices(np.array(c.zmp_sample_times), c.steps, c.dt) if c.zmp_sample_times else None
         self.constraints = HorizonConstraints(
-            self.layout, self.prediction, c.bounds, c.terrain, c.gravity, c.constant_height
+            self.layout, self.prediction, c.bounds, c.terrain, c.gravity, c.constant_height, samples
         )
         self.backend = make_backend(c.backend)
         self.sqp = SQPSolver(self.goal, self.constraints, self.backend)
@@ -180,6 +193,10 @@ class WalkingGenerator:
             )
         if horizon.phases != self.config.phases:
             raise ConfigError("support", f"{horizon.phases} phases", f"{self.config.phases} phases (phases)")
+        if len(horizon.sample_phase) != len(self.config.zmp_sample_times):
+            raise ConfigError(
+                "sample_phase", list(horizon.sample_phase), f"{len(self.config.zmp_sample_times)} phases (zmp_sample_times)"
+            )
 
     def initial_guess(self, horizon: HorizonInput) -> Array:
         """A cold start: zero jerks, feet at their references (committed in phase 0), z on the terrain."""
@@ -232,7 +249,10 @@ class WalkingGenerator:
         velocity = (state @ P.vel_s.T + jerks.T @ P.vel_u.T).T
         acceleration = (state @ P.acc_s.T + jerks.T @ P.acc_u.T).T
         feet = L.feet_of(chi)
-        weights = np.array([s.centre_weights for s in horizon.support])[horizon.preview_phase]
+        if horizon.centre_weights is None:
+            weights = np.array([s.centre_weights for s in horizon.support])[horizon.preview_phase]
+        else:
+            weights = horizon.centre_weights[: self.config.steps]
         centre = np.einsum("js,jsa->ja", weights, feet[horizon.preview_phase])
         return Plan(
             status=result.status,

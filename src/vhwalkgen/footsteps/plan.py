@@ -22,7 +22,11 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT, RIGHT, Support
 from vhwalkgen.terrain.base import Terrain
 
-__all__ = ["Phase", "FootstepPlan", "WalkCommand", "Footstep", "HorizonWindow"]
+__all__ = ["Phase", "FootstepPlan", "WalkCommand", "Footstep", "HorizonWindow", "FINAL_TRANSITION"]
+
+#: Duration [s] over which the moving support centre returns to the midpoint after the last step.
+FINAL_TRANSITION = 1.0
+_SWITCH_TOLERANCE = 1e-9
 
 Array = NDArray[np.float64]
 
@@ -209,9 +213,35 @@ class FootstepPlan:
             initial_double_support=command.initial_double_support,
         )
 
-    def phase_at(self, t: float) -> int:
-        """Index of the phase containing time ``t`` [s] (``start <= t < end``)."""
-        return max(int(np.searchsorted(self._starts, t, side="right")) - 1, 0)
+    def phase_at(self, t: float | Array) -> Any:
+        """Index of the phase containing time ``t`` [s] (``start <= t < end``; a time within
+        1 ns of a switch belongs to the phase that starts there)."""
+        index = np.searchsorted(self._starts, np.asarray(t) + _SWITCH_TOLERANCE, side="right") - 1
+        return np.maximum(index, 0) if np.ndim(index) else max(int(index), 0)
+
+    def centre_weights(self, t: float | Array, *, moving: bool = False) -> Array:
+        """``(..., 2)`` weights of the left and right foot in the support centre at time ``t`` [s].
+
+        Single support: the stance foot. Double support: the midpoint (the paper, eq. 20), or with
+        ``moving`` a point that travels at constant speed from the previous stance foot to the
+        next one (from or to the midpoint at the start and end of the walk; the final transition
+        takes ``FINAL_TRANSITION`` seconds). The moving centre is continuous in time.
+        """
+        times = np.asarray(t, dtype=float)
+        index = np.atleast_1d(self.phase_at(times))
+        flat_t = np.atleast_1d(times)
+        out = np.empty((index.size, 2))
+        for k, (i, tk) in enumerate(zip(index, flat_t)):
+            phase = self.phases[int(i)]
+            if phase.support is not Support.DOUBLE or not moving:
+                out[k] = phase.support.centre_weights
+                continue
+            before = self.phases[i - 1].support if i > 0 else Support.DOUBLE
+            after = self.phases[i + 1].support if i + 1 < len(self.phases) else Support.DOUBLE
+            duration = phase.end - phase.start if math.isfinite(phase.end) else FINAL_TRANSITION
+            s = min(max((tk - phase.start) / duration, 0.0), 1.0)
+            out[k] = (1.0 - s) * np.array(before.centre_weights) + s * np.array(after.centre_weights)
+        return out.reshape(times.shape + (2,))
 
     def window(self, t: float, steps: int, dt: float, phases: int) -> HorizonWindow:
         """The next ``phases`` phases from time ``t`` and the phase of each preview step.
@@ -223,9 +253,7 @@ class FootstepPlan:
         last_plan = len(self.phases) - 1
         index = np.minimum(first + np.arange(phases), last_plan)
         step_time = t + dt * np.arange(1, steps + 1)
-        # A grid point on a switch belongs to the phase that starts there.
-        plan_phase = np.searchsorted(self._starts, step_time + 1e-9, side="right") - 1
-        preview = plan_phase - first
+        preview = self.phase_at(step_time) - first
         if preview.max() >= phases:
             raise ConfigError("phases", phases, f">= {int(preview.max()) + 1} phases to cover this horizon at t={t:.3f} s")
         reference = np.stack([self.phases[i].feet for i in index])

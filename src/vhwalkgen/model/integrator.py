@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["PredictionMatrices", "prediction_matrices", "propagate", "transition"]
+__all__ = ["PredictionMatrices", "prediction_matrices", "sample_matrices", "propagate", "transition"]
 
 Array = NDArray[np.float64]
 
@@ -98,4 +98,35 @@ def prediction_matrices(steps: int, dt: float) -> PredictionMatrices:
         pos_u=jerk_rows[..., 0].copy(),
         vel_u=jerk_rows[..., 1].copy(),
         acc_u=jerk_rows[..., 2].copy(),
+    )
+
+
+def sample_matrices(times: NDArray[np.float64], steps: int, dt: float) -> PredictionMatrices:
+    """Prediction rows at arbitrary times ``0 < t <= steps * dt`` [s] (not only on the grid).
+
+    A sample in interval i (``i dt < t <= (i+1) dt``) is the state at step i advanced by the
+    constant jerk ``u_i`` over ``t - i dt``. Rows come in the order of ``times``.
+    """
+    times = np.asarray(times, dtype=float).reshape(-1)
+    grid = prediction_matrices(steps, dt)
+    rows: dict[str, list[Array]] = {k: [] for k in ("pos_s", "vel_s", "acc_s", "pos_u", "vel_u", "acc_u")}
+    for t in times:
+        i = min(max(int(np.ceil(t / dt - 1e-9)) - 1, 0), steps - 1)
+        tau = t - i * dt
+        A, B = transition(tau)
+        if i == 0:
+            state_s, state_u = np.eye(3), np.zeros((3, steps))
+        else:
+            state_s = np.stack([grid.pos_s[i - 1], grid.vel_s[i - 1], grid.acc_s[i - 1]])
+            state_u = np.stack([grid.pos_u[i - 1], grid.vel_u[i - 1], grid.acc_u[i - 1]])
+        out_s = A @ state_s
+        out_u = A @ state_u
+        out_u[:, i] += B
+        for k, name in enumerate(("pos", "vel", "acc")):
+            rows[f"{name}_s"].append(out_s[k])
+            rows[f"{name}_u"].append(out_u[k])
+    shape_s, shape_u = (len(times), 3), (len(times), steps)
+    return PredictionMatrices(
+        dt=float(dt),
+        **{k: (np.array(v).reshape(shape_s if k.endswith("_s") else shape_u)) for k, v in rows.items()},
     )

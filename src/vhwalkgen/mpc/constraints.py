@@ -14,7 +14,8 @@ block                rows         meaning
 ``no_slide``         4 (M - 1)    a foot in contact in phase k keeps x, y in phase k+1 (eq. 25-27)
 ``terrain``          2 M          foot z = terrain height at the foot's x, y (eq. 29, an equality)
 ``constant_height``  N or 0       z jerk = 0 (only with ``constant_height``)
-``zmp``              4 N          ZMP box, x upper, x lower, y upper, y lower (eq. 3-4, 19-24)
+``zmp``              4 (N + K)    ZMP box at N grid steps and K extra sample times, x upper,
+                                 x lower, y upper, y lower (eq. 3-4, 19-24)
 ``contact``          N            :math:`\ddot z_j + g \ge` margin (unilateral contact)
 ``foot_distance``    2 M          left minus right in x and y within limits (eq. 30)
 ===================  ===========  =====================================================
@@ -87,6 +88,8 @@ class HorizonConstraints:
         terrain: Terrain the feet stand on.
         gravity: [m/s^2].
         constant_height: Add rows that keep the z jerk at zero.
+        samples: Prediction rows at K extra times where the ZMP is also bounded (for instance
+            the next control tick); ``None`` for none.
     """
 
     def __init__(
@@ -97,16 +100,23 @@ class HorizonConstraints:
         terrain: Terrain,
         gravity: float,
         constant_height: bool = False,
+        samples: PredictionMatrices | None = None,
     ) -> None:
         self.layout, self.prediction, self.bounds, self.terrain = layout, prediction, bounds, terrain
         self.gravity = gravity
         N, M = layout.steps, layout.phases
+        K = 0 if samples is None else samples.pos_u.shape[0]
+        self.extra_samples = K
+        # ZMP sample rows: the N grid steps, then the K extra times.
+        stack = (lambda name: np.vstack([getattr(prediction, name)] + ([getattr(samples, name)] if K else [])))
+        self._zp = {name: stack(name) for name in ("pos_s", "acc_s", "pos_u", "acc_u")}
+        S = N + K
         sizes = {
             "committed": 4,
             "no_slide": 4 * (M - 1),
             "terrain": 2 * M,
             "constant_height": N if constant_height else 0,
-            "zmp": 4 * N,
+            "zmp": 4 * S,
             "contact": N,
             "foot_distance": 2 * M,
         }
@@ -125,7 +135,7 @@ class HorizonConstraints:
         sides, phases = np.meshgrid(np.arange(2), np.arange(M), indexing="ij")
         self._foot_xyz = np.stack([layout.foot(a, sides.ravel(), phases.ravel()) for a in range(3)])  # (3, 2M)
         self._terrain_rows = np.arange(*self.blocks["terrain"])
-        self._zmp_rows = np.arange(*self.blocks["zmp"]).reshape(2, 2, N)  # axis, (upper, lower), step
+        self._zmp_rows = np.arange(*self.blocks["zmp"]).reshape(2, 2, S)  # axis, (upper, lower), sample
         self._chi = np.zeros(n)
 
     # ----------------------------------------------------------------------------------- setup
@@ -176,11 +186,17 @@ class HorizonConstraints:
         # Unilateral contact: P_as z0 + P_au u_z + g >= margin.
         rows = self.blocks["contact"].rows
         self.lower[rows] = self.bounds.min_zdd_plus_g - self.gravity - P.acc_s @ horizon.com_state[2]
-        # Support centre of each preview step (eq. 19-21): weights and foot columns.
-        weights = np.array([s.centre_weights for s in horizon.support])[horizon.preview_phase]  # (N, 2)
+        # Support centre at each ZMP sample (eq. 19-21): weights and foot columns.
+        if len(horizon.sample_phase) != self.extra_samples:
+            raise ValueError(f"horizon has {len(horizon.sample_phase)} sample phases, generator {self.extra_samples}")
+        phase_of = np.concatenate([horizon.preview_phase, horizon.sample_phase])
+        if horizon.centre_weights is None:
+            weights = np.array([s.centre_weights for s in horizon.support])[phase_of]  # (S, 2)
+        else:
+            weights = horizon.centre_weights
         self._w_left, self._w_right = weights[:, 0].copy(), weights[:, 1].copy()
-        self._col_left = np.stack([L.foot(a, 0, horizon.preview_phase) for a in range(3)])  # (3, N)
-        self._col_right = np.stack([L.foot(a, 1, horizon.preview_phase) for a in range(3)])
+        self._col_left = np.stack([L.foot(a, 0, phase_of) for a in range(3)])  # (3, S)
+        self._col_right = np.stack([L.foot(a, 1, phase_of) for a in range(3)])
         self.A[self.blocks["zmp"].rows, L.foot_offset :] = 0.0
         self.support: tuple[Support, ...] = horizon.support
         self.preview_phase = horizon.preview_phase
@@ -190,25 +206,26 @@ class HorizonConstraints:
     # ------------------------------------------------------------------------------ evaluation
     def evaluate(self, chi: Array) -> None:
         """Evaluate the nonlinear quantities at ``chi`` (kept for :meth:`linearize`)."""
-        L, P = self.layout, self.prediction
+        L, Z = self.layout, self._zp
         N = L.steps
         self._chi[:] = chi
         jerks = chi[: 3 * N].reshape(3, N)
-        self.position = self._state @ P.pos_s.T + jerks @ P.pos_u.T  # (3, N)
-        self.acceleration = self._state @ P.acc_s.T + jerks @ P.acc_u.T  # (3, N)
-        self.centre = self._w_left * chi[self._col_left] + self._w_right * chi[self._col_right]  # (3, N)
-        self._a = self.position[:2] - self.centre[:2]  # (2, N)
-        self._b = self.acceleration[2] + self.gravity  # (N,)
-        self._c = self.position[2] - self.centre[2]  # (N,)
-        self._d = self.acceleration[:2]  # (2, N)
-        self.moment = self._a * self._b - self._c * self._d  # (2, N): (zmp - centre) (zdd + g)
+        self.position = self._state @ Z["pos_s"].T + jerks @ Z["pos_u"].T  # (3, S)
+        self.acceleration = self._state @ Z["acc_s"].T + jerks @ Z["acc_u"].T  # (3, S)
+        self.centre = self._w_left * chi[self._col_left] + self._w_right * chi[self._col_right]  # (3, S)
+        self._a = self.position[:2] - self.centre[:2]  # (2, S)
+        self._b = self.acceleration[2] + self.gravity  # (S,); the first N are the grid steps
+        self._c = self.position[2] - self.centre[2]  # (S,)
+        self._d = self.acceleration[:2]  # (2, S)
+        self.moment = self._a * self._b - self._c * self._d  # (2, S): (zmp - centre) (zdd + g)
         fx, fy, fz = (chi[idx] for idx in self._foot_xyz)
         self._foot = (fx, fy, fz)
         self._height = self.terrain.height(fx, fy)
 
     def linearize(self) -> None:
         """Write the Jacobian rows and bounds of the nonlinear constraints at the evaluated iterate."""
-        P, L = self.prediction, self.layout
+        Z, L = self._zp, self.layout
+        pos_u, acc_u = Z["pos_u"], Z["acc_u"]
         A, chi = self.A, self._chi
         b, c = self._b, self._c
         uz = L.jerk(2)
@@ -216,13 +233,13 @@ class HorizonConstraints:
             up, lo = self._zmp_rows[axis]
             ue = L.jerk(axis)
             a, d = self._a[axis], self._d[axis]
-            dw_de = b[:, None] * P.pos_u - c[:, None] * P.acc_u  # d w / d jerk_e
+            dw_de = b[:, None] * pos_u - c[:, None] * acc_u  # d w / d jerk_e
             A[up[0] : up[-1] + 1, ue] = dw_de
             A[lo[0] : lo[-1] + 1, ue] = -dw_de
-            dw_dz = -d[:, None] * P.pos_u  # d w / d jerk_z, the a*db term added per bound below
+            dw_dz = -d[:, None] * pos_u  # d w / d jerk_z, the a*db term added per bound below
             low, high = self.bounds.zmp[axis]
-            A[up[0] : up[-1] + 1, uz] = dw_dz + (a - high)[:, None] * P.acc_u
-            A[lo[0] : lo[-1] + 1, uz] = -dw_dz - (a - low)[:, None] * P.acc_u
+            A[up[0] : up[-1] + 1, uz] = dw_dz + (a - high)[:, None] * acc_u
+            A[lo[0] : lo[-1] + 1, uz] = -dw_dz - (a - low)[:, None] * acc_u
             for rows, sign in ((up, 1.0), (lo, -1.0)):
                 A[rows, self._col_left[axis]] = -sign * b * self._w_left
                 A[rows, self._col_right[axis]] = -sign * b * self._w_right
@@ -241,7 +258,7 @@ class HorizonConstraints:
 
     # ------------------------------------------------------------------------------ violations
     def zmp_excursion(self) -> Array:
-        """``(2, N)`` distance [m] by which the ZMP leaves its box at each step (0 inside)."""
+        """``(2, N + K)`` distance [m] by which the ZMP leaves its box at each sample (0 inside)."""
         b = np.maximum(self._b, 1e-12)
         offset = self.moment / b  # ZMP minus support centre, eq. 2
         out = np.empty_like(offset)
@@ -263,5 +280,5 @@ class HorizonConstraints:
             out[name] = float(max(0.0, np.max(self.lower[rows] - r), np.max(r - self.upper[rows])))
         out["terrain"] = float(np.max(np.abs(self._foot[2] - self._height)))
         out["zmp"] = float(np.max(self.zmp_excursion()))
-        out["contact"] = float(max(0.0, np.max(self.bounds.min_zdd_plus_g - self._b)))
+        out["contact"] = float(max(0.0, np.max(self.bounds.min_zdd_plus_g - self._b[: self.layout.steps])))
         return out

@@ -35,6 +35,12 @@ class HorizonInput:
             phase [m].
         feet_committed: ``(2, 2)`` x, y of the left and right foot during the current phase [m]
             (eq. 28).
+        sample_phase: ``(K,)`` phase of each extra ZMP sample time of the generator
+            (``GeneratorConfig.zmp_sample_times``); empty when it has none.
+        centre_weights: ``(N + K, 2)`` weights of the left and right foot in the support centre
+            at each preview step, then at each extra sample; ``None`` gives the paper's centre
+            (the stance foot, or the midpoint in double support). Each row is >= 0 and sums to 1;
+            a weight may be non-zero only for a foot in contact.
     """
 
     com_state: Array
@@ -43,6 +49,8 @@ class HorizonInput:
     preview_phase: NDArray[np.int64]
     foot_reference: Array
     feet_committed: Array
+    sample_phase: NDArray[np.int64] = ()  # type: ignore[assignment]
+    centre_weights: Array | None = None
 
     def __post_init__(self) -> None:
         support = self.support
@@ -67,6 +75,22 @@ class HorizonInput:
         object.__setattr__(self, "foot_reference", v.array("foot_reference", self.foot_reference, (phases, 2, 3)))
         object.__setattr__(self, "feet_committed", v.array("feet_committed", self.feet_committed, (2, 2)))
         object.__setattr__(self, "preview_phase", _phase_indices(self.preview_phase, steps, phases))
+        try:
+            samples = len(self.sample_phase)
+        except TypeError:
+            samples = -1
+        object.__setattr__(
+            self, "sample_phase", _phase_indices(self.sample_phase, samples, phases, "sample_phase", monotone=False)
+        )
+        if self.centre_weights is not None:
+            weights = v.array("centre_weights", self.centre_weights, (steps + samples, 2))
+            phase_of = np.concatenate([self.preview_phase, self.sample_phase])
+            contact = np.array([s.contact for s in self.support], dtype=bool)[phase_of]
+            if np.any(weights < 0) or np.any(np.abs(weights.sum(axis=1) - 1.0) > 1e-9) or np.any(weights[~contact] != 0):
+                raise ConfigError(
+                    "centre_weights", self.centre_weights, "rows >= 0 summing to 1, zero for a foot not in contact"
+                )
+            object.__setattr__(self, "centre_weights", weights)
 
     @property
     def steps(self) -> int:
@@ -79,18 +103,24 @@ class HorizonInput:
         return len(self.support)
 
 
-def _phase_indices(value: Any, steps: int, phases: int) -> NDArray[np.int64]:
+def _phase_indices(
+    value: Any, steps: int, phases: int, field: str = "preview_phase", monotone: bool = True
+) -> NDArray[np.int64]:
     try:
         raw = np.array(value)
     except (TypeError, ValueError):
         raw = np.array([None])
-    allowed = f"{steps} whole numbers in 0..{phases - 1}, non-decreasing (one per preview step)"
+    allowed = f"{max(steps, 0)} whole numbers in 0..{phases - 1}" + (", non-decreasing (one per preview step)" if monotone else "")
+    if steps == 0 and raw.size == 0:
+        out = np.zeros(0, dtype=np.int64)
+        out.setflags(write=False)
+        return out
     if raw.shape != (steps,) or raw.dtype.kind not in "iu" and not (
         raw.dtype.kind == "f" and np.all(np.isfinite(raw)) and np.all(raw == np.round(raw))
     ):
-        raise ConfigError("preview_phase", value, allowed)
+        raise ConfigError(field, value, allowed)
     out = raw.astype(np.int64)
-    if out.min() < 0 or out.max() >= phases or np.any(np.diff(out) < 0):
-        raise ConfigError("preview_phase", value, allowed)
+    if out.min() < 0 or out.max() >= phases or (monotone and np.any(np.diff(out) < 0)):
+        raise ConfigError(field, value, allowed)
     out.setflags(write=False)
     return out

@@ -62,12 +62,18 @@ class WalkingController:
         generator: The generator (its N, dt and M define the preview).
         plan: The footstep plan to follow.
         com_height: Nominal COM height above the support centre [m].
+        moving_centre: Use the moving double-support centre (see
+            :meth:`FootstepPlan.centre_weights`) for the ZMP box and the COM reference, and bound the
+            ZMP at the generator's extra sample times (configure ``zmp_sample_times=(tick,)`` to
+            keep the executed ZMP inside its box at every tick). ``False`` is the paper's loop.
         swing_height: Apex of the (logged) swing-foot arc [m]; cosmetic, it does not affect the plan.
     """
 
     def __init__(self, generator: WalkingGenerator, plan: FootstepPlan, com_height: float = 0.8,
-                 swing_height: float = 0.05) -> None:
+                 moving_centre: bool = False, swing_height: float = 0.05) -> None:
         self.generator = generator
+        self.moving_centre = moving_centre
+        self._sample_times = np.array(generator.config.zmp_sample_times)
         self.footsteps = plan
         self.com_height = com_height
         self.swing_height = swing_height
@@ -97,8 +103,17 @@ class WalkingController:
         if previous_feet is not None and shift > 0:
             self._committed = previous_feet[0, :, :2].copy()
         feet_for_reference = previous_feet if previous_feet is not None else window.foot_reference
-        weights = np.array([s.centre_weights for s in window.support])
-        centre = np.einsum("ms,msa->ma", weights, feet_for_reference)[window.preview_phase]
+        first = int(window.phase_index[0])
+        sample_phase = np.zeros(0, dtype=np.int64)
+        centre_weights = None
+        if self.moving_centre:
+            sample_t = t + self._sample_times
+            sample_phase = np.minimum(self.footsteps.phase_at(sample_t) - first, self._phases - 1)
+            centre_weights = self.footsteps.centre_weights(np.concatenate([window.step_time, sample_t]), moving=True)
+            grid_weights = centre_weights[: self._steps]
+        else:
+            grid_weights = np.array([s.centre_weights for s in window.support])[window.preview_phase]
+        centre = np.einsum("js,jsa->ja", grid_weights, feet_for_reference[window.preview_phase])
         com_reference = centre.copy()
         com_reference[:, 2] += self.com_height
         horizon = HorizonInput(
@@ -108,6 +123,8 @@ class WalkingController:
             preview_phase=window.preview_phase,
             foot_reference=window.foot_reference,
             feet_committed=self._committed,
+            sample_phase=sample_phase,
+            centre_weights=centre_weights,
         )
         start = None
         if self._plan is not None:
@@ -127,7 +144,8 @@ class WalkingController:
             self._plan, self._plan_time, self._window = plan, t, window
         support = window.support[0]
         feet = self._feet_now(t, window, plan.feet)
-        centre_now = np.array(support.centre_weights) @ feet
+        weights_now = self.footsteps.centre_weights(t, moving=self.moving_centre)
+        centre_now = weights_now @ feet
         return TickOutcome(jerk.copy(), plan, support, centre_now, feet, fallback, build_ms + plan.build_ms)
 
     def _shifted_decision(self, chi: Array, shift: int) -> Array:

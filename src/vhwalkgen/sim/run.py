@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import platform
 import time
 from collections import Counter
@@ -98,9 +99,12 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None) -> Si
     Returns:
         The log and its summary. Solver failures are logged per tick, never raised.
     """
-    generator = WalkingGenerator(scenario.generator)
+    config = scenario.generator
+    if not scenario.paper_faithful:
+        config = dataclasses.replace(config, zmp_sample_times=(scenario.tick,))
+    generator = WalkingGenerator(config)
     plan = scenario.footstep_plan()
-    controller = WalkingController(generator, plan, scenario.com_height)
+    controller = WalkingController(generator, plan, scenario.com_height, moving_centre=not scenario.paper_faithful)
     bounds = scenario.generator.bounds
     g = scenario.generator.gravity
     first = plan.phases[0].feet

@@ -57,6 +57,9 @@ class GeneratorConfig:
             bounded too, besides the grid steps; ``(tick,)`` bounds it at the next control tick,
             the state the robot actually reaches. Each horizon then gives their phases
             (``HorizonInput.sample_phase``).
+        capture_height: When set [m], bound the DCM at step N (``xi = p + v / omega`` with
+            ``omega = sqrt(gravity / capture_height)``) to the ZMP box around a target (see
+            ``HorizonInput.capture_point``), so that the horizon ends in a recoverable state.
         sqp: Iteration cap and tolerances.
         backend: QP backend name (see :mod:`vhwalkgen.qp`).
     """
@@ -70,6 +73,7 @@ class GeneratorConfig:
     terrain: Terrain = field(default_factory=FlatTerrain)
     constant_height: bool = False
     zmp_sample_times: tuple[float, ...] = ()
+    capture_height: float | None = None
     sqp: SQPSettings = field(default_factory=SQPSettings)
     backend: str = DEFAULT_BACKEND
 
@@ -88,6 +92,10 @@ class GeneratorConfig:
             if t > self.steps * self.dt + 1e-12:
                 raise ConfigError(f"zmp_sample_times[{k}]", t, f"a time in (0, {self.steps * self.dt:g}] s (the horizon)")
         object.__setattr__(self, "zmp_sample_times", times)
+        if self.capture_height is not None:
+            object.__setattr__(
+                self, "capture_height", v.real("capture_height", self.capture_height, minimum=0.0, exclusive=True)
+            )
         if self.backend not in BACKENDS:
             raise ConfigError("backend", self.backend, f"one of {sorted(BACKENDS)}")
 
@@ -179,7 +187,8 @@ class WalkingGenerator:
         self.goal = QuadraticGoal(self.layout, self.prediction, c.weights)
         samples = sample_matrices(np.array(c.zmp_sample_times), c.steps, c.dt) if c.zmp_sample_times else None
         self.constraints = HorizonConstraints(
-            self.layout, self.prediction, c.bounds, c.terrain, c.gravity, c.constant_height, samples
+            self.layout, self.prediction, c.bounds, c.terrain, c.gravity, c.constant_height, samples,
+            None if c.capture_height is None else float(np.sqrt(c.gravity / c.capture_height)),
         )
         self.backend = make_backend(c.backend)
         self.sqp = SQPSolver(self.goal, self.constraints, self.backend)

@@ -153,11 +153,26 @@ class FootstepPlan:
 
     phases: tuple[Phase, ...]
     _starts: Array = field(init=False, repr=False, compare=False)
+    _durations: Array = field(init=False, repr=False, compare=False)
+    _feet: Array = field(init=False, repr=False, compare=False)
+    _w_fixed: Array = field(init=False, repr=False, compare=False)
+    _w_from: Array = field(init=False, repr=False, compare=False)
+    _w_to: Array = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not self.phases or not math.isinf(self.phases[-1].end):
             raise ConfigError("plan.phases", len(self.phases), "phases ending with an endless double support")
         object.__setattr__(self, "_starts", np.array([p.start for p in self.phases]))
+        ends = np.array([p.end for p in self.phases])
+        object.__setattr__(self, "_durations", np.where(np.isfinite(ends), ends - self._starts, FINAL_TRANSITION))
+        object.__setattr__(self, "_feet", np.stack([p.feet for p in self.phases]))
+        fixed = np.array([p.support.centre_weights for p in self.phases])
+        before = np.vstack([[0.5, 0.5], fixed[:-1]])
+        after = np.vstack([fixed[1:], [0.5, 0.5]])
+        double = np.array([p.support is Support.DOUBLE for p in self.phases])[:, None]
+        object.__setattr__(self, "_w_fixed", fixed)
+        object.__setattr__(self, "_w_from", np.where(double, before, fixed))
+        object.__setattr__(self, "_w_to", np.where(double, after, fixed))
 
     @classmethod
     def from_footsteps(
@@ -228,20 +243,30 @@ class FootstepPlan:
         takes ``FINAL_TRANSITION`` seconds). The moving centre is continuous in time.
         """
         times = np.asarray(t, dtype=float)
-        index = np.atleast_1d(self.phase_at(times))
-        flat_t = np.atleast_1d(times)
-        out = np.empty((index.size, 2))
-        for k, (i, tk) in enumerate(zip(index, flat_t)):
-            phase = self.phases[int(i)]
-            if phase.support is not Support.DOUBLE or not moving:
-                out[k] = phase.support.centre_weights
-                continue
-            before = self.phases[i - 1].support if i > 0 else Support.DOUBLE
-            after = self.phases[i + 1].support if i + 1 < len(self.phases) else Support.DOUBLE
-            duration = phase.end - phase.start if math.isfinite(phase.end) else FINAL_TRANSITION
-            s = min(max((tk - phase.start) / duration, 0.0), 1.0)
-            out[k] = (1.0 - s) * np.array(before.centre_weights) + s * np.array(after.centre_weights)
-        return out.reshape(times.shape + (2,))
+        index = np.asarray(self.phase_at(times))
+        if not moving:
+            return self._w_fixed[index]
+        s = np.clip((times - self._starts[index]) / self._durations[index], 0.0, 1.0)[..., None]
+        return (1.0 - s) * self._w_from[index] + s * self._w_to[index]
+
+    def centre(self, t: float | Array, *, moving: bool = False) -> Array:
+        """``(..., 3)`` support centre [m] at ``t`` [s] from the plan's reference footholds."""
+        index = np.asarray(self.phase_at(t))
+        return np.einsum("...s,...sa->...a", self.centre_weights(t, moving=moving), self._feet[index])
+
+    def capture_point(self, t: float, omega: float, *, moving: bool = True, span: float = 3.0,
+                      resolution: float = 0.01) -> Array:
+        r"""``(2,)`` DCM at time ``t`` [s] that keeps the COM bounded if the ZMP follows the plan's centre.
+
+        :math:`\xi(t) = \omega \int_0^\infty e^{-\omega s}\, c(t + s)\, ds` for the linear
+        inverted pendulum with natural frequency ``omega`` [1/s]; integrated over ``span`` [s] at
+        ``resolution`` [s], the rest taken at the last centre.
+        """
+        s = np.arange(0.0, span + 0.5 * resolution, resolution)
+        centre = self.centre(t + s, moving=moving)[:, :2]
+        kernel = omega * np.exp(-omega * s)
+        integral = np.trapezoid(kernel[:, None] * centre, s, axis=0)
+        return integral + np.exp(-omega * s[-1]) * centre[-1]
 
     def window(self, t: float, steps: int, dt: float, phases: int) -> HorizonWindow:
         """The next ``phases`` phases from time ``t`` and the phase of each preview step.

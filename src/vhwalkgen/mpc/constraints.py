@@ -18,7 +18,14 @@ block                rows         meaning
                                  x lower, y upper, y lower (eq. 3-4, 19-24)
 ``contact``          N            :math:`\ddot z_j + g \ge` margin (unilateral contact)
 ``foot_distance``    2 M          left minus right in x and y within limits (eq. 30)
+``capture``          2 or 0       DCM at step N within the ZMP box around its target
 ===================  ===========  =====================================================
+
+The ``capture`` rows (only with ``capture_omega``) bound the divergent component of motion
+:math:`\xi_N = p_N + v_N / \omega` of the last preview step: ``min <= xi_N - target <= max``
+with the ZMP bounds, where the target is the support centre at step N or a given point (the DCM
+of the plan's tail). They make the horizon's end recoverable, which the paper's formulation
+lacks and tight bounds need.
 
 The ZMP rows use the bilinear structure of eq. 3 rather than dense n-by-n matrices. With the
 affine forms :math:`a_j = x_j - x^{sup}_j`, :math:`b_j = \ddot z_j + g`,
@@ -60,6 +67,7 @@ CONSTRAINT_FAMILIES = (
     "zmp",
     "contact",
     "foot_distance",
+    "capture",
 )
 
 
@@ -90,6 +98,7 @@ class HorizonConstraints:
         constant_height: Add rows that keep the z jerk at zero.
         samples: Prediction rows at K extra times where the ZMP is also bounded (for instance
             the next control tick); ``None`` for none.
+        capture_omega: Natural frequency [1/s] of the capturability rows; ``None`` for none.
     """
 
     def __init__(
@@ -101,6 +110,7 @@ class HorizonConstraints:
         gravity: float,
         constant_height: bool = False,
         samples: PredictionMatrices | None = None,
+        capture_omega: float | None = None,
     ) -> None:
         self.layout, self.prediction, self.bounds, self.terrain = layout, prediction, bounds, terrain
         self.gravity = gravity
@@ -119,7 +129,9 @@ class HorizonConstraints:
             "zmp": 4 * S,
             "contact": N,
             "foot_distance": 2 * M,
+            "capture": 0 if capture_omega is None else 2,
         }
+        self.capture_omega = capture_omega
         self.blocks: dict[str, RowBlock] = {}
         start = 0
         for name in CONSTRAINT_FAMILIES:
@@ -198,10 +210,31 @@ class HorizonConstraints:
         self._col_left = np.stack([L.foot(a, 0, phase_of) for a in range(3)])  # (3, S)
         self._col_right = np.stack([L.foot(a, 1, phase_of) for a in range(3)])
         self.A[self.blocks["zmp"].rows, L.foot_offset :] = 0.0
+        if self.capture_omega is not None:
+            self._set_capture(horizon, weights[L.steps - 1])
         self.support: tuple[Support, ...] = horizon.support
         self.preview_phase = horizon.preview_phase
         self.equality[:] = self.lower == self.upper
         self.equality[self.blocks["terrain"].rows] = True
+
+    def _set_capture(self, horizon: HorizonInput, weights_n: Array) -> None:
+        L, P, omega = self.layout, self.prediction, self.capture_omega
+        assert omega is not None
+        start = self.blocks["capture"].start
+        self.A[start : start + 2, L.foot_offset :] = 0.0
+        phase = int(horizon.preview_phase[-1])
+        for axis in range(2):
+            row = start + axis
+            self.A[row, L.jerk(axis)] = P.pos_u[-1] + P.vel_u[-1] / omega
+            free = (P.pos_s[-1] + P.vel_s[-1] / omega) @ horizon.com_state[axis]
+            low, high = self.bounds.zmp[axis]
+            if horizon.capture_point is None:
+                self.A[row, L.foot(axis, 0, phase)] = -weights_n[0]
+                self.A[row, L.foot(axis, 1, phase)] = -weights_n[1]
+                target = 0.0
+            else:
+                target = float(horizon.capture_point[axis])
+            self.lower[row], self.upper[row] = low + target - free, high + target - free
 
     # ------------------------------------------------------------------------------ evaluation
     def evaluate(self, chi: Array) -> None:
@@ -271,7 +304,7 @@ class HorizonConstraints:
         """Worst violation of each constraint family at the evaluated iterate (units in CONSTRAINT_FAMILIES)."""
         chi = self._chi
         out: dict[str, float] = {}
-        for name in ("committed", "no_slide", "constant_height", "foot_distance"):
+        for name in ("committed", "no_slide", "constant_height", "foot_distance", "capture"):
             rows = self.blocks[name].rows
             if rows.stop == rows.start:
                 out[name] = 0.0

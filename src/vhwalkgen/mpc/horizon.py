@@ -41,6 +41,9 @@ class HorizonInput:
             at each preview step, then at each extra sample; ``None`` gives the paper's centre
             (the stance foot, or the midpoint in double support). Each row is >= 0 and sums to 1;
             a weight may be non-zero only for a foot in contact.
+        capture_point: ``(2,)`` target [m] of the DCM at step N for generators with a
+            capturability constraint (``GeneratorConfig.capture_height``); ``None`` uses the
+            support centre at step N (capturable in the last support of the horizon).
     """
 
     com_state: Array
@@ -51,6 +54,7 @@ class HorizonInput:
     feet_committed: Array
     sample_phase: NDArray[np.int64] = ()  # type: ignore[assignment]
     centre_weights: Array | None = None
+    capture_point: Array | None = None
 
     def __post_init__(self) -> None:
         support = self.support
@@ -91,6 +95,8 @@ class HorizonInput:
                     "centre_weights", self.centre_weights, "rows >= 0 summing to 1, zero for a foot not in contact"
                 )
             object.__setattr__(self, "centre_weights", weights)
+        if self.capture_point is not None:
+            object.__setattr__(self, "capture_point", v.array("capture_point", self.capture_point, (2,)))
 
     @property
     def steps(self) -> int:

@@ -114,6 +114,10 @@ class WalkingController:
         else:
             grid_weights = np.array([s.centre_weights for s in window.support])[window.preview_phase]
         centre = np.einsum("js,jsa->ja", grid_weights, feet_for_reference[window.preview_phase])
+        capture_point = None
+        if self.generator.config.capture_height is not None:
+            omega = float(np.sqrt(self.generator.config.gravity / self.generator.config.capture_height))
+            capture_point = self.footsteps.capture_point(float(window.step_time[-1]), omega, moving=self.moving_centre)
         com_reference = centre.copy()
         com_reference[:, 2] += self.com_height
         horizon = HorizonInput(
@@ -125,6 +129,7 @@ class WalkingController:
             feet_committed=self._committed,
             sample_phase=sample_phase,
             centre_weights=centre_weights,
+            capture_point=capture_point,
         )
         start = None
         if self._plan is not None:

@@ -18,7 +18,10 @@ def real(field: str, value: Any, *, minimum: float | None = None, exclusive: boo
     """A finite real number, optionally ``>= minimum`` (``> minimum`` when ``exclusive``)."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ConfigError(field, value, "a finite number")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise ConfigError(field, value, "a finite number") from None
     if not math.isfinite(number):
         raise ConfigError(field, value, "a finite number")
     if minimum is not None:
@@ -39,9 +42,12 @@ def integer(field: str, value: Any, *, minimum: int) -> int:
 def array(field: str, value: Any, shape: Sequence[int]) -> Array:
     """A finite float array of exactly ``shape`` (a fresh copy; the caller's data stays untouched)."""
     try:
+        kind = np.asarray(value).dtype.kind
         out = np.array(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ConfigError(field, value, f"numbers shaped {tuple(shape)}") from None
+    if kind not in "iuf":  # numpy would turn "0.1" into 0.1 and True into 1.0 without a word
+        raise ConfigError(field, value, f"numbers shaped {tuple(shape)} (not text, true/false or null)")
     if out.shape != tuple(shape):
         raise ConfigError(field, value, f"numbers shaped {tuple(shape)}, not {out.shape}")
     if not np.all(np.isfinite(out)):

@@ -60,7 +60,7 @@ class Scenario:
     duration: float = 15.0
     tick: float = 0.005
     com_height: float = 0.8
-    paper_faithful: bool = True
+    paper_faithful: bool = False
     generator: GeneratorConfig = field(default_factory=lambda: GeneratorConfig(phases=5))
     walk: WalkCommand = field(default_factory=WalkCommand)
     footsteps: tuple[Footstep, ...] = ()
@@ -187,7 +187,7 @@ def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
     if not isinstance(pushes, list):
         raise ConfigError("disturbance", pushes, "an array of tables {time, velocity_change}")
     disturbances = tuple(_build(Impulse, f"disturbance[{k}]", dict(p)) for k, p in enumerate(pushes))
-    paper = data.get("paper_faithful", True)
+    paper = data.get("paper_faithful", False)
     if not isinstance(paper, bool):
         raise ConfigError("paper_faithful", paper, "true or false")
     return Scenario(

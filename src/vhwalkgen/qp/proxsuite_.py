@@ -42,7 +42,8 @@ class ProxsuiteBackend(QPBackend):
         px = self._proxsuite.proxqp
         lo, up = np.maximum(lower, -_INF), np.minimum(upper, _INF)
         n, m = A.shape[1], A.shape[0]
-        if self._qp is None or self._shape != A.shape:
+        warm = self._qp is not None and self._shape == A.shape
+        if not warm:
             self._qp = px.dense.QP(n, 0, m)
             self._qp.settings.eps_abs = self._eps_abs
             self._qp.settings.eps_rel = 0.0
@@ -60,6 +61,11 @@ class ProxsuiteBackend(QPBackend):
         if status == px.QPSolverOutput.PROXQP_SOLVED:
             return QPResult(np.array(results.x), QPStatus.SOLVED, int(results.info.iter), np.array(results.z))
         self.reset()
+        if warm:
+            # A warm start after ``update`` can end in a false "primal infeasible" on a feasible
+            # QP (seen with proxsuite 0.8 when the rows change much between SQP iterations);
+            # only a cold solve's verdict is reported.
+            return self.solve(g, A, lower, upper, equality)
         mapped = {
             px.QPSolverOutput.PROXQP_PRIMAL_INFEASIBLE: QPStatus.INFEASIBLE,
             px.QPSolverOutput.PROXQP_MAX_ITER_REACHED: QPStatus.ITERATION_LIMIT,

@@ -66,7 +66,7 @@ def terrain_from_dict(spec: Any, field: str = "terrain") -> Terrain:
     if not isinstance(spec, dict):
         raise ConfigError(field, spec, 'a table such as {"kind": "flat", "height": 0.0}')
     kind = spec.get("kind")
-    if kind not in kinds:
+    if not isinstance(kind, str) or kind not in kinds:
         raise ConfigError(f"{field}.kind", kind, f"one of {sorted(kinds)}")
     cls, defaults = kinds[kind]
     unknown = sorted(set(spec) - set(defaults) - {"kind"})

@@ -34,29 +34,41 @@ def box_excursion(log, zmp_x, zmp_y, bound):
 @pytest.fixture(scope="module")
 def runs():
     out = {}
-    for name, faithful in (("paper-sim1", False), ("paper-sim1", True), ("paper-sim2", True), ("flat", False)):
+    for name, faithful in (("paper-sim1", False), ("paper-sim1", True), ("paper-sim2", False), ("paper-sim2", True),
+                           ("flat", False)):
         out[(name, faithful)] = simulate(load_scenario(name).replace(paper_faithful=faithful))
     return out
 
 
-@pytest.mark.parametrize("key", [("paper-sim1", False), ("paper-sim1", True), ("paper-sim2", True), ("flat", False)])
+ALL = [("paper-sim1", False), ("paper-sim1", True), ("paper-sim2", False), ("paper-sim2", True), ("flat", False)]
+DEFAULT_MODE = [("paper-sim1", False), ("paper-sim2", False), ("flat", False)]
+
+
+@pytest.mark.parametrize("key", ALL)
 def test_logged_zmp_is_eq2_of_logged_state(runs, key):
     log = runs[key].log
     for axis in "xy":
         assert np.max(np.abs(zmp_eq2(log, axis) - log[f"zmp_{axis}"])) < 1e-9
 
 
-def test_default_mode_keeps_zmp_inside_every_tick(runs):
-    log = runs[("paper-sim1", False)].log
-    ex = box_excursion(log, zmp_eq2(log, "x"), zmp_eq2(log, "y"), 0.1)
+@pytest.mark.parametrize("key", DEFAULT_MODE)
+def test_default_mode_keeps_zmp_inside_every_tick(runs, key):
+    result = runs[key]
+    bound = result.scenario.generator.bounds.zmp_x[1]
+    log = result.log
+    ex = box_excursion(log, zmp_eq2(log, "x"), zmp_eq2(log, "y"), bound)
     assert ex.max() <= 1e-3, f"worst excursion {ex.max() * 1e3:.2f} mm"
-    assert runs[("paper-sim1", False)].summary["zmp_excursion"]["worst_m"] == pytest.approx(ex.max(), abs=1e-9)
+    assert result.summary["zmp_excursion"]["worst_m"] == pytest.approx(ex.max(), abs=1e-9)
 
 
-def test_flat_default_mode_keeps_zmp_inside(runs):
-    log = runs[("flat", False)].log
+def test_tight_run_zmp_inside_the_loose_bounds(runs):
+    """Fig. 4: the 0.04 m run's ZMP stays inside the 0.1 m box (default mode)."""
+    log = runs[("paper-sim2", False)].log
     ex = box_excursion(log, zmp_eq2(log, "x"), zmp_eq2(log, "y"), 0.1)
-    assert ex.max() <= 1e-3
+    assert ex.max() == 0.0
+    loose = runs[("paper-sim1", False)].log
+    reach = lambda lg: np.max(np.abs(zmp_eq2(lg, "x") - lg["support_x"]))  # noqa: E731
+    assert reach(log) <= 0.04 + 1e-9 < reach(loose)
 
 
 def test_paper_faithful_mode_leaves_the_box_and_reports_it(runs):
@@ -72,7 +84,7 @@ def test_paper_faithful_mode_leaves_the_box_and_reports_it(runs):
         assert stats["longest_out_s"] > 0
 
 
-@pytest.mark.parametrize("key", [("paper-sim1", False), ("paper-sim1", True), ("flat", False)])
+@pytest.mark.parametrize("key", ALL)
 def test_support_feet_still_and_on_terrain(runs, key):
     result = runs[key]
     log = result.log
@@ -85,7 +97,7 @@ def test_support_feet_still_and_on_terrain(runs, key):
             assert np.max(np.abs(np.diff(log[f"{side}_{axis}"])[both - 1])) < 1e-9
 
 
-@pytest.mark.parametrize("key", [("paper-sim1", False), ("flat", False)])
+@pytest.mark.parametrize("key", DEFAULT_MODE)
 def test_support_centre_between_the_feet(runs, key):
     log = runs[key].log
     centre = np.stack([log["support_x"], log["support_y"]], 1)
@@ -102,8 +114,9 @@ def test_support_centre_between_the_feet(runs, key):
     assert np.max(np.linalg.norm(centre[ds] - (left[ds] + s[:, None] * seg), axis=1)) < 1e-9
 
 
-def test_com_height_follows_the_terrain(runs):
-    log = runs[("paper-sim1", False)].log
+@pytest.mark.parametrize("key", [("paper-sim1", False), ("paper-sim2", False)])
+def test_com_height_follows_the_terrain(runs, key):
+    log = runs[key].log
     height = log["com_z"] - log["support_z"]
     assert 0.6 <= height.min() and height.max() <= 1.0
     # The COM climbs with the floor: about 0.8 m above the floor under it, all the way.
@@ -113,7 +126,7 @@ def test_com_height_follows_the_terrain(runs):
     assert log["com_z"].max() - log["com_z"].min() > 0.25
 
 
-@pytest.mark.parametrize("key", [("paper-sim1", False), ("paper-sim1", True), ("paper-sim2", True), ("flat", False)])
+@pytest.mark.parametrize("key", ALL)
 def test_walk_completes_all_planned_steps(runs, key):
     result = runs[key]
     log = result.log
@@ -146,3 +159,12 @@ def test_feet_adapt_but_stay_near_references(runs):
 def test_no_solver_failures_in_default_sim1(runs):
     counts = runs[("paper-sim1", False)].summary["status_counts"]
     assert set(counts) <= {"converged", "iteration_limit"}
+
+
+def test_next_tick_clamp_is_a_small_correction(runs):
+    """The executed jerk differs from the plan's only by the linearisation residual, rarely."""
+    for key in DEFAULT_MODE:
+        correction = runs[key].log["jerk_correction"]
+        assert np.mean(correction > 1e-6) < 0.02  # below 1e-6 m/s^3: round-off of a ZMP on its bound
+        assert correction.max() < 20.0  # [m/s^3], against planned jerks of tens to hundreds
+    assert runs[("paper-sim1", True)].log["jerk_correction"].max() == 0.0

@@ -117,11 +117,13 @@ class Scenario:
                 "foot_distance_x": list(g.bounds.foot_distance_x),
                 "foot_distance_y": list(g.bounds.foot_distance_y),
                 "min_zdd_plus_g": g.bounds.min_zdd_plus_g,
+                "max_zdd_plus_g": g.bounds.max_zdd_plus_g,
+                "com_height": None if g.bounds.com_height is None else list(g.bounds.com_height),
             },
             "terrain": g.terrain.to_dict(),
             "walk": dataclasses.asdict(self.walk),
             "footsteps": [dataclasses.asdict(s) for s in self.footsteps],
-            "sqp": {"max_iterations": g.sqp.max_iterations, "backend": g.backend},
+            "sqp": {"max_iterations": g.sqp.max_iterations, "backend": g.backend, "line_search": g.sqp.line_search},
             "disturbance": [{"time": d.time, "velocity_change": list(d.velocity_change)} for d in self.disturbances],
         }
 
@@ -161,7 +163,8 @@ def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
     horizon = _table(data, "horizon", {"steps", "dt", "phases"})
     bounds = _table(data, "bounds", {f.name for f in dataclasses.fields(Bounds)})
     walk = _table(data, "walk", {f.name for f in dataclasses.fields(WalkCommand)})
-    sqp = _table(data, "sqp", {"max_iterations", "backend", "step_tolerance", "violation_tolerance"})
+    sqp = _table(data, "sqp", {"max_iterations", "backend", "step_tolerance", "violation_tolerance", "line_search",
+                               "max_backtracks", "extra_iterations", "sample_tolerance"})
     backend = sqp.pop("backend", "daqp") if sqp else "daqp"
     if backend not in BACKENDS:
         raise ConfigError("sqp.backend", backend, f"one of {sorted(BACKENDS)}")

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["zmp_from_state"]
+__all__ = ["zmp_from_state", "clamp_next_zmp"]
 
 
 def zmp_from_state(
@@ -33,3 +33,47 @@ def zmp_from_state(
     a = np.asarray(com_acceleration, dtype=float)
     lever = (p[..., 2] - np.asarray(support_height, dtype=float)) / (a[..., 2] + gravity)
     return p[..., :2] - lever[..., None] * a[..., :2]
+
+
+def clamp_next_zmp(
+    state: NDArray[np.float64],
+    jerk: NDArray[np.float64],
+    tau: float,
+    centre: NDArray[np.float64],
+    bounds: tuple[tuple[float, float], tuple[float, float]],
+    gravity: float = 9.81,
+) -> NDArray[np.float64]:
+    r"""The jerk closest to ``jerk`` whose ZMP after ``tau`` seconds lies in the box around ``centre``.
+
+    With the vertical jerk fixed, the ZMP at :math:`\tau` is affine in the horizontal jerk of its
+    axis, with slope :math:`\tau^3/6 - \tau (z(\tau) - z_{sup}) / (\ddot z(\tau) + g)` (non-zero
+    for any real robot), so each axis is clamped in closed form. This removes the linearisation
+    residual that a capped SQP leaves on the next tick's ZMP rows.
+
+    Args:
+        state: ``(3, 3)`` COM state now (rows x, y, z; columns p, v, a).
+        jerk: ``(3,)`` planned jerk [m/s^3].
+        tau: Tick [s].
+        centre: ``(3,)`` support centre at ``tau`` [m].
+        bounds: ``((x_min, x_max), (y_min, y_max))`` of ZMP minus centre [m].
+        gravity: [m/s^2].
+
+    Returns:
+        ``(3,)`` jerk; equal to ``jerk`` when its ZMP is already inside.
+    """
+    out = np.array(jerk, dtype=float)
+    p = state[:, 0] + state[:, 1] * tau + state[:, 2] * tau * tau / 2  # position at tau with zero jerk
+    a = state[:, 2]
+    z = p[2] + out[2] * tau**3 / 6
+    zdd = a[2] + out[2] * tau + gravity
+    if zdd <= 0:
+        return out
+    lever = (z - centre[2]) / zdd
+    slope = tau**3 / 6 - lever * tau
+    for axis in range(2):
+        offset = p[axis] - lever * a[axis] - centre[axis] + slope * out[axis]
+        low, high = bounds[axis]
+        target = min(max(offset, low), high)
+        if target != offset and slope != 0.0:
+            out[axis] += (target - offset) / slope
+    return out

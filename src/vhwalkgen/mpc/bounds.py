@@ -26,6 +26,10 @@ class Bounds:
         min_zdd_plus_g: Lower bound on :math:`\ddot z + g` at every preview step [m/s^2], > 0.
             Eq. 3 is eq. 1-2 multiplied by :math:`\ddot z + g`, valid only while that is positive
             (the feet can only push); this margin keeps it so. Default 0.1 g.
+        max_zdd_plus_g: Upper bound on :math:`\ddot z + g` [m/s^2] (how hard the legs may push),
+            or ``None`` for none (the paper has none).
+        com_height: ``(min, max)`` of the COM height above the support centre at every preview
+            step [m] (leg length), or ``None`` for none (the paper has none).
     """
 
     zmp_x: Interval = (-0.1, 0.1)
@@ -33,8 +37,15 @@ class Bounds:
     foot_distance_x: Interval = (-0.6, 0.6)
     foot_distance_y: Interval = (0.1, 0.4)
     min_zdd_plus_g: float = field(default=0.981)
+    max_zdd_plus_g: float | None = None
+    com_height: Interval | None = None
 
     def __post_init__(self) -> None:
+        if self.com_height is not None:
+            low, high = v.interval("com_height", self.com_height)
+            if low <= 0:
+                raise ConfigError("com_height", self.com_height, "[min, max] with 0 < min <= max")
+            object.__setattr__(self, "com_height", (low, high))
         for name in ("zmp_x", "zmp_y", "foot_distance_x", "foot_distance_y"):
             object.__setattr__(self, name, v.interval(name, getattr(self, name)))
         for name in ("zmp_x", "zmp_y"):
@@ -44,6 +55,11 @@ class Bounds:
         object.__setattr__(
             self, "min_zdd_plus_g", v.real("min_zdd_plus_g", self.min_zdd_plus_g, minimum=0.0, exclusive=True)
         )
+        if self.max_zdd_plus_g is not None:
+            top = v.real("max_zdd_plus_g", self.max_zdd_plus_g)
+            if top < self.min_zdd_plus_g:
+                raise ConfigError("max_zdd_plus_g", self.max_zdd_plus_g, f"a number >= min_zdd_plus_g = {self.min_zdd_plus_g:g}")
+            object.__setattr__(self, "max_zdd_plus_g", top)
 
     @property
     def zmp(self) -> tuple[Interval, Interval]:

@@ -16,7 +16,8 @@ block                rows         meaning
 ``constant_height``  N or 0       z jerk = 0 (only with ``constant_height``)
 ``zmp``              4 (N + K)    ZMP box at N grid steps and K extra sample times, x upper,
                                  x lower, y upper, y lower (eq. 3-4, 19-24)
-``contact``          N            :math:`\ddot z_j + g \ge` margin (unilateral contact)
+``contact``          N            margin :math:`\le \ddot z_j + g \le` optional maximum (unilateral contact)
+``com_height``       N or 0       COM height above the support centre within limits (leg length)
 ``foot_distance``    2 M          left minus right in x and y within limits (eq. 30)
 ``capture``          2 or 0       DCM at step N within the ZMP box around its target
 ===================  ===========  =====================================================
@@ -66,6 +67,7 @@ CONSTRAINT_FAMILIES = (
     "constant_height",
     "zmp",
     "contact",
+    "com_height",
     "foot_distance",
     "capture",
 )
@@ -128,6 +130,7 @@ class HorizonConstraints:
             "constant_height": N if constant_height else 0,
             "zmp": 4 * S,
             "contact": N,
+            "com_height": 0 if bounds.com_height is None else N,
             "foot_distance": 2 * M,
             "capture": 0 if capture_omega is None else 2,
         }
@@ -197,7 +200,10 @@ class HorizonConstraints:
                 r += 2
         # Unilateral contact: P_as z0 + P_au u_z + g >= margin.
         rows = self.blocks["contact"].rows
-        self.lower[rows] = self.bounds.min_zdd_plus_g - self.gravity - P.acc_s @ horizon.com_state[2]
+        free_acc = self.gravity + P.acc_s @ horizon.com_state[2]
+        self.lower[rows] = self.bounds.min_zdd_plus_g - free_acc
+        if self.bounds.max_zdd_plus_g is not None:
+            self.upper[rows] = self.bounds.max_zdd_plus_g - free_acc
         # Support centre at each ZMP sample (eq. 19-21): weights and foot columns.
         if len(horizon.sample_phase) != self.extra_samples:
             raise ValueError(f"horizon has {len(horizon.sample_phase)} sample phases, generator {self.extra_samples}")
@@ -210,12 +216,27 @@ class HorizonConstraints:
         self._col_left = np.stack([L.foot(a, 0, phase_of) for a in range(3)])  # (3, S)
         self._col_right = np.stack([L.foot(a, 1, phase_of) for a in range(3)])
         self.A[self.blocks["zmp"].rows, L.foot_offset :] = 0.0
+        if self.bounds.com_height is not None:
+            self._set_com_height(horizon, weights[: L.steps])
         if self.capture_omega is not None:
             self._set_capture(horizon, weights[L.steps - 1])
         self.support: tuple[Support, ...] = horizon.support
         self.preview_phase = horizon.preview_phase
         self.equality[:] = self.lower == self.upper
         self.equality[self.blocks["terrain"].rows] = True
+
+    def _set_com_height(self, horizon: HorizonInput, weights: Array) -> None:
+        L, P = self.layout, self.prediction
+        assert self.bounds.com_height is not None
+        rows = self.blocks["com_height"].rows
+        r = np.arange(rows.start, rows.stop)
+        self.A[rows, L.foot_offset :] = 0.0
+        self.A[rows, L.jerk(2)] = P.pos_u
+        self.A[r, L.foot(2, 0, horizon.preview_phase)] = -weights[:, 0]
+        self.A[r, L.foot(2, 1, horizon.preview_phase)] = -weights[:, 1]
+        free = P.pos_s @ horizon.com_state[2]
+        low, high = self.bounds.com_height
+        self.lower[rows], self.upper[rows] = low - free, high - free
 
     def _set_capture(self, horizon: HorizonInput, weights_n: Array) -> None:
         L, P, omega = self.layout, self.prediction, self.capture_omega
@@ -300,11 +321,17 @@ class HorizonConstraints:
             out[axis] = np.maximum(np.maximum(offset[axis] - high, low - offset[axis]), 0.0)
         return out
 
+    def sample_excursion(self) -> float:
+        """Worst ZMP excursion [m] at the extra sample times only (0 when there are none)."""
+        if not self.extra_samples:
+            return 0.0
+        return float(np.max(self.zmp_excursion()[:, self.layout.steps :]))
+
     def violations(self) -> dict[str, float]:
         """Worst violation of each constraint family at the evaluated iterate (units in CONSTRAINT_FAMILIES)."""
         chi = self._chi
         out: dict[str, float] = {}
-        for name in ("committed", "no_slide", "constant_height", "foot_distance", "capture"):
+        for name in ("committed", "no_slide", "constant_height", "com_height", "foot_distance", "capture"):
             rows = self.blocks[name].rows
             if rows.stop == rows.start:
                 out[name] = 0.0
@@ -313,5 +340,30 @@ class HorizonConstraints:
             out[name] = float(max(0.0, np.max(self.lower[rows] - r), np.max(r - self.upper[rows])))
         out["terrain"] = float(np.max(np.abs(self._foot[2] - self._height)))
         out["zmp"] = float(np.max(self.zmp_excursion()))
-        out["contact"] = float(max(0.0, np.max(self.bounds.min_zdd_plus_g - self._b[: self.layout.steps])))
+        b = self._b[: self.layout.steps]
+        top = np.inf if self.bounds.max_zdd_plus_g is None else self.bounds.max_zdd_plus_g
+        out["contact"] = float(max(0.0, np.max(self.bounds.min_zdd_plus_g - b), np.max(b - top)))
         return out
+
+    def l1_residual(self) -> float:
+        """Sum of all constraint violations at the evaluated iterate, in the rows' own units.
+
+        This is the infeasibility term of the SQP's l1 merit function.
+        """
+        chi, total = self._chi, 0.0
+        for name in _LINEAR_BLOCKS:
+            rows = self.blocks[name].rows
+            if rows.stop > rows.start:
+                r = self.A[rows] @ chi
+                total += float(np.sum(np.maximum(self.lower[rows] - r, 0.0) + np.maximum(r - self.upper[rows], 0.0)))
+        total += float(np.sum(np.abs(self._foot[2] - self._height)))
+        b = self._b
+        for axis in range(2):
+            low, high = self.bounds.zmp[axis]
+            w = self.moment[axis]
+            total += float(np.sum(np.maximum(w - high * b, 0.0) + np.maximum(low * b - w, 0.0)))
+        return total
+
+
+#: Blocks whose rows are linear in chi (their rows in A never change within a tick).
+_LINEAR_BLOCKS = ("committed", "no_slide", "constant_height", "contact", "com_height", "foot_distance", "capture")

@@ -23,8 +23,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen.footsteps.plan import FootstepPlan, HorizonWindow
+from vhwalkgen.footsteps.reference import PendulumComReference
 from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
 from vhwalkgen.generator import Plan, WalkingGenerator
+from vhwalkgen.model.zmp import clamp_next_zmp
 from vhwalkgen.mpc.horizon import HorizonInput
 
 __all__ = ["WalkingController", "TickOutcome"]
@@ -44,6 +46,8 @@ class TickOutcome:
         feet: ``(2, 3)`` left and right foot now [m] (a swinging foot: on its way to its landing).
         fallback: Whether this tick reused the previous plan.
         build_ms: Time to build the tick's problem [ms].
+        jerk_correction: Largest change [m/s^3] that :func:`clamp_next_zmp` made to the planned
+            jerk (0 when off or when the plan's next-tick ZMP was already inside).
     """
 
     jerk: Array
@@ -53,6 +57,7 @@ class TickOutcome:
     feet: Array
     fallback: bool
     build_ms: float
+    jerk_correction: float = 0.0
 
 
 class WalkingController:
@@ -66,12 +71,26 @@ class WalkingController:
             :meth:`FootstepPlan.centre_weights`) for the ZMP box and the COM reference, and bound the
             ZMP at the generator's extra sample times (configure ``zmp_sample_times=(tick,)`` to
             keep the executed ZMP inside its box at every tick). ``False`` is the paper's loop.
+        pendulum_reference: Track :class:`PendulumComReference` (a COM reference consistent with
+            the pendulum dynamics of the plan) instead of the paper's support centre.
+        tick: Control period [s].
+        clamp_next_zmp: Clamp the jerk sent to the robot so that the ZMP at the next tick is in
+            its box (:func:`vhwalkgen.model.zmp.clamp_next_zmp`).
         swing_height: Apex of the (logged) swing-foot arc [m]; cosmetic, it does not affect the plan.
     """
 
     def __init__(self, generator: WalkingGenerator, plan: FootstepPlan, com_height: float = 0.8,
-                 moving_centre: bool = False, swing_height: float = 0.05) -> None:
+                 moving_centre: bool = False, pendulum_reference: bool = False, tick: float = 0.005,
+                 clamp_next_zmp: bool = False, swing_height: float = 0.05) -> None:
         self.generator = generator
+        self.tick_period = tick
+        self.clamp_next_zmp = clamp_next_zmp
+        self._pendulum = None
+        if pendulum_reference:
+            omega = float(np.sqrt(generator.config.gravity / com_height))
+            horizon = generator.config.steps * generator.config.dt
+            self._pendulum = PendulumComReference(plan, omega, com_height, moving=moving_centre,
+                                                  until=plan.duration + horizon + 5.0)
         self.moving_centre = moving_centre
         self._sample_times = np.array(generator.config.zmp_sample_times)
         self.footsteps = plan
@@ -118,8 +137,13 @@ class WalkingController:
         if self.generator.config.capture_height is not None:
             omega = float(np.sqrt(self.generator.config.gravity / self.generator.config.capture_height))
             capture_point = self.footsteps.capture_point(float(window.step_time[-1]), omega, moving=self.moving_centre)
-        com_reference = centre.copy()
-        com_reference[:, 2] += self.com_height
+        if self._pendulum is not None:
+            # The pendulum reference of the plan, moved by how far the adapted feet are from it.
+            planned = np.einsum("js,jsa->ja", grid_weights, window.foot_reference[window.preview_phase])
+            com_reference = self._pendulum(window.step_time) + (centre - planned)
+        else:
+            com_reference = centre.copy()
+            com_reference[:, 2] += self.com_height
         horizon = HorizonInput(
             com_state=state,
             com_reference=com_reference,
@@ -151,7 +175,21 @@ class WalkingController:
         feet = self._feet_now(t, window, plan.feet)
         weights_now = self.footsteps.centre_weights(t, moving=self.moving_centre)
         centre_now = weights_now @ feet
-        return TickOutcome(jerk.copy(), plan, support, centre_now, feet, fallback, build_ms + plan.build_ms)
+        planned_jerk = jerk.copy()
+        if self.clamp_next_zmp:
+            jerk = clamp_next_zmp(state, jerk, self.tick_period, self._next_centre(t, window, plan.feet),
+                                  self.generator.config.bounds.zmp, self.generator.config.gravity)
+        return TickOutcome(jerk, plan, support, centre_now, feet, fallback, build_ms + plan.build_ms,
+                           float(np.max(np.abs(jerk - planned_jerk))))
+
+    def _next_centre(self, t: float, window: HorizonWindow, planned: Array) -> Array:
+        """Support centre at the next tick: the feet then (a landing foot where the plan puts it)."""
+        t_next = t + self.tick_period
+        phase = min(int(self.footsteps.phase_at(t_next)) - int(window.phase_index[0]), self._phases - 1)
+        feet = planned[phase] if phase > 0 else np.column_stack(
+            [self._committed, self._terrain.height(self._committed[:, 0], self._committed[:, 1])]
+        )
+        return self.footsteps.centre_weights(t_next, moving=self.moving_centre) @ feet
 
     def _shifted_decision(self, chi: Array, shift: int) -> Array:
         layout = self.generator.layout

@@ -5,7 +5,8 @@ Columns (units): ``t`` [s]; ``com_{x,y,z}`` [m], ``com_v{x,y,z}`` [m/s], ``com_a
 ``support_{x,y,z}`` [m], the centre of the ZMP box actually used; ``zmp_{x,y}_{min,max}`` [m],
 the box bounds relative to that centre; ``left_{x,y,z}``, ``right_{x,y,z}`` [m];
 ``status``; ``iterations``; ``max_violation`` (the plan's own, at its grid points) [m];
-``objective``; ``fallback`` (0/1); ``build_ms``, ``solve_ms`` (linearising + QP), ``qp_ms`` [ms].
+``objective``; ``fallback`` (0/1); ``jerk_correction`` [m/s^3], the change the next-tick ZMP
+clamp made to the planned jerk; ``build_ms``, ``solve_ms`` (linearising + QP), ``qp_ms`` [ms].
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ NUMERIC = (
     + [f"com_a{a}" for a in "xyz"]
     + ["zmp_x", "zmp_y", "support_x", "support_y", "support_z", "zmp_x_min", "zmp_x_max", "zmp_y_min", "zmp_y_max"]
     + [f"{side}_{a}" for side in ("left", "right") for a in "xyz"]
-    + ["iterations", "max_violation", "objective", "fallback", "build_ms", "solve_ms", "qp_ms"]
+    + ["iterations", "max_violation", "objective", "fallback", "jerk_correction", "build_ms", "solve_ms", "qp_ms"]
 )
 TEXT = ["support", "status"]
 COLUMNS = NUMERIC[:12] + ["support"] + NUMERIC[12:] + ["status"]

@@ -89,6 +89,25 @@ def versions() -> dict[str, str]:
     return out
 
 
+def run_config(scenario: Any) -> Any:
+    """The generator configuration a scenario runs with.
+
+    Paper-faithful: exactly the paper's constraint set and full SQP steps (the scenario's COM
+    height band, vertical push limit, line search and capturability rows are dropped). Default
+    (ZMP kept inside): the scenario's configuration plus ZMP rows at the next control tick.
+    """
+    config = scenario.generator
+    if scenario.paper_faithful:
+        return dataclasses.replace(
+            config,
+            bounds=dataclasses.replace(config.bounds, com_height=None, max_zdd_plus_g=None),
+            sqp=dataclasses.replace(config.sqp, line_search=False, extra_iterations=0),
+            zmp_sample_times=(),
+            capture_height=None,
+        )
+    return dataclasses.replace(config, zmp_sample_times=(scenario.tick,))
+
+
 def simulate(scenario: Any, progress: Callable[[int], None] | None = None) -> SimulationResult:
     """Walk ``scenario`` (a :class:`vhwalkgen.scenario.Scenario`) in closed loop.
 
@@ -99,12 +118,12 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None) -> Si
     Returns:
         The log and its summary. Solver failures are logged per tick, never raised.
     """
-    config = scenario.generator
-    if not scenario.paper_faithful:
-        config = dataclasses.replace(config, zmp_sample_times=(scenario.tick,))
+    config = run_config(scenario)
     generator = WalkingGenerator(config)
     plan = scenario.footstep_plan()
-    controller = WalkingController(generator, plan, scenario.com_height, moving_centre=not scenario.paper_faithful)
+    inside = not scenario.paper_faithful
+    controller = WalkingController(generator, plan, scenario.com_height, moving_centre=inside,
+                                   pendulum_reference=inside, tick=scenario.tick, clamp_next_zmp=inside)
     bounds = scenario.generator.bounds
     g = scenario.generator.gravity
     first = plan.phases[0].feet
@@ -135,6 +154,7 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None) -> Si
         n["max_violation"][i] = p.max_violation
         n["objective"][i] = p.objective
         n["fallback"][i] = float(outcome.fallback)
+        n["jerk_correction"][i] = outcome.jerk_correction
         n["build_ms"][i] = outcome.build_ms
         n["solve_ms"][i] = p.solve_ms
         n["qp_ms"][i] = p.qp_ms

@@ -23,14 +23,34 @@ class SQPSettings:
         violation_tolerance: ... and every constraint holds within this (metres for the ZMP
             excursion and the feet, m/s^2 for the contact margin).
         hot_start: Start from the previous call's solution when it fits this horizon.
+        line_search: Globalise with a backtracking line search on the l1 merit function
+            ``f + mu * sum(violations)`` instead of the paper's full steps. Full steps can cycle or
+            diverge on aggressive horizons; the line search only ever shortens a step.
+        max_backtracks: Cap on step halvings per iteration when ``line_search`` is on.
+        extra_iterations: Iterations allowed beyond ``max_iterations`` while the ZMP at the
+            generator's extra sample times (the next control tick, in the closed loop) is still
+            more than ``sample_tolerance`` [m] outside its box. Bounded work: at most
+            ``max_iterations + extra_iterations`` per call.
+        sample_tolerance: [m], see ``extra_iterations``.
     """
 
     max_iterations: int = 2
     step_tolerance: float = 1e-9
     violation_tolerance: float = 1e-9
     hot_start: bool = True
+    line_search: bool = False
+    max_backtracks: int = 8
+    extra_iterations: int = 0
+    sample_tolerance: float = 1e-4
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "max_backtracks", v.integer("sqp.max_backtracks", self.max_backtracks, minimum=0))
+        object.__setattr__(
+            self, "extra_iterations", v.integer("sqp.extra_iterations", self.extra_iterations, minimum=0)
+        )
+        object.__setattr__(
+            self, "sample_tolerance", v.real("sqp.sample_tolerance", self.sample_tolerance, minimum=0.0)
+        )
         object.__setattr__(self, "max_iterations", v.integer("sqp.max_iterations", self.max_iterations, minimum=1))
         for name in ("step_tolerance", "violation_tolerance"):
             object.__setattr__(self, name, v.real(f"sqp.{name}", getattr(self, name), minimum=0.0, exclusive=True))

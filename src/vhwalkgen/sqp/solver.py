@@ -77,6 +77,7 @@ class SQPSolver:
     def run(self, start: Array, settings: SQPSettings) -> SQPResult:
         """Iterate from ``start`` (``(n,)``); the goal and constraints must be set for the tick."""
         goal, cons, backend = self.goal, self.constraints, self.backend
+        self._penalty = 0.0
         chi = np.array(start, dtype=float)
         stats: list[IterationStats] = []
         status = SolveStatus.ITERATION_LIMIT
@@ -84,25 +85,34 @@ class SQPSolver:
         t0 = time.perf_counter()
         cons.evaluate(chi)
         lin_s, qp_s = time.perf_counter() - t0, 0.0
-        for iteration in range(1, settings.max_iterations + 1):
+        iteration, cap = 0, settings.max_iterations
+        while iteration < cap:
+            iteration += 1
             t0 = time.perf_counter()
             cons.linearize()
             t1 = time.perf_counter()
             result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
             t2 = time.perf_counter()
             qp_s += t2 - t1
+            lin_s += t1 - t0
             if result.status is not QPStatus.SOLVED or not np.all(np.isfinite(result.x)):
-                status = SolveStatus.INFEASIBLE if result.status is QPStatus.INFEASIBLE else SolveStatus.QP_FAILURE
-                lin_s += t1 - t0
+                if not stats:
+                    failed = result.status is QPStatus.INFEASIBLE
+                    status = SolveStatus.INFEASIBLE if failed else SolveStatus.QP_FAILURE
+                # After a successful iteration the last iterate stands (status: iteration limit).
                 break
-            step = float(np.max(np.abs(result.x - chi)))
-            chi = result.x
+            if settings.line_search:
+                chi_next, self._penalty = self._line_search(chi, result.x, result.multipliers, settings)
+            else:
+                chi_next = result.x
+                cons.evaluate(chi_next)
+            step = float(np.max(np.abs(chi_next - chi)))
+            chi = chi_next
             multipliers = result.multipliers
-            cons.evaluate(chi)
             violations = cons.violations()
             worst = max(violations.values())
             t3 = time.perf_counter()
-            lin_s += (t1 - t0) + (t3 - t2)
+            lin_s += t3 - t2
             stats.append(
                 IterationStats(
                     iteration,
@@ -120,7 +130,13 @@ class SQPSolver:
             ):
                 status = SolveStatus.CONVERGED
                 break
-        if not stats:
+            if (
+                iteration == cap
+                and cap < settings.max_iterations + settings.extra_iterations
+                and cons.sample_excursion() > settings.sample_tolerance
+            ):
+                cap += 1  # the executed next tick is still out of its box: one more iteration
+        if not stats or status is not SolveStatus.CONVERGED and status is not SolveStatus.ITERATION_LIMIT:
             cons.evaluate(chi)
         return SQPResult(
             chi=chi,
@@ -133,3 +149,28 @@ class SQPSolver:
             linearize_ms=1e3 * lin_s,
             qp_ms=1e3 * qp_s,
         )
+
+    def _line_search(
+        self, chi: Array, target: Array, multipliers: Array | None, settings: SQPSettings
+    ) -> tuple[Array, float]:
+        """Backtrack from the full step ``target - chi`` on the l1 merit function (Armijo).
+
+        The penalty weight only grows: ``mu >= 1.5 max |lambda|`` of the QP. The constraint set
+        holds the evaluation at ``chi`` on entry and at the returned point on exit.
+        """
+        goal, cons = self.goal, self.constraints
+        penalty = self._penalty
+        if multipliers is not None and multipliers.size:
+            penalty = max(penalty, 1.5 * float(np.max(np.abs(multipliers))))
+        residual = cons.l1_residual()
+        merit = goal.value(chi) + penalty * residual
+        step = target - chi
+        slope = float(goal.gradient(chi) @ step) - penalty * residual
+        alpha = 1.0
+        for _ in range(settings.max_backtracks + 1):
+            trial = chi + alpha * step
+            cons.evaluate(trial)
+            if goal.value(trial) + penalty * cons.l1_residual() <= merit + 1e-4 * alpha * min(slope, 0.0):
+                return trial, penalty
+            alpha *= 0.5
+        return trial, penalty

@@ -1,0 +1,59 @@
+r"""A COM reference consistent with the pendulum dynamics of the plan.
+
+The paper sets the COM reference to the support centre, a step function that no COM can follow
+while its ZMP stays in a tight box. This reference is instead the bounded solution of the linear
+inverted pendulum :math:`\ddot x = \omega^2 (x - c(t))` driven by the plan's support centre c(t):
+
+.. math::
+    x^{ref}(t) = \frac{\omega}{2} \int_{-\infty}^{\infty} e^{-\omega |t - s|}\, c(s)\, ds ,
+
+the unique solution that neither diverges forwards nor backwards in time. Its ZMP is exactly the
+centre, so a COM that follows it keeps the ZMP in the middle of the box. The same filter smooths
+the height reference (support-centre height plus the nominal COM height).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen.footsteps.plan import FootstepPlan
+
+__all__ = ["PendulumComReference"]
+
+Array = NDArray[np.float64]
+
+
+class PendulumComReference:
+    """COM reference of a footstep plan, tabulated once and interpolated per call.
+
+    Args:
+        plan: The footstep plan (its reference footholds and timing).
+        omega: Natural frequency sqrt(g / h) [1/s].
+        com_height: Nominal COM height above the support centre [m].
+        moving: Use the moving double-support centre.
+        until: Last time the table must cover [s].
+        resolution: Table step [s].
+        span: How far the kernel reaches on each side [s].
+    """
+
+    def __init__(self, plan: FootstepPlan, omega: float, com_height: float, *, moving: bool = True,
+                 until: float = 30.0, resolution: float = 0.005, span: float = 4.0) -> None:
+        self.resolution = resolution
+        pad = int(np.ceil(span / resolution))
+        self._t0 = -pad * resolution
+        times = self._t0 + resolution * np.arange(int(np.ceil(until / resolution)) + 2 * pad + 1)
+        centre = plan.centre(np.maximum(times, 0.0), moving=moving)
+        lags = resolution * np.arange(-pad, pad + 1)
+        kernel = 0.5 * omega * np.exp(-omega * np.abs(lags)) * resolution
+        kernel /= kernel.sum()
+        smooth = np.stack([np.convolve(centre[:, a], kernel, mode="same") for a in range(3)], axis=1)
+        smooth[:, 2] += com_height
+        self._table = smooth
+        self._times = times
+        self._valid = (times[pad], times[-pad - 1])
+
+    def __call__(self, t: Array) -> Array:
+        """``(K, 3)`` COM reference [m] at times ``t`` ``(K,)`` [s]."""
+        t = np.clip(np.asarray(t, dtype=float), self._valid[0], self._valid[1])
+        return np.stack([np.interp(t, self._times, self._table[:, a]) for a in range(3)], axis=1)

@@ -48,6 +48,7 @@ class TickOutcome:
         build_ms: Time to build the tick's problem [ms].
         jerk_correction: Largest change [m/s^3] that :func:`clamp_next_zmp` made to the planned
             jerk (0 when off or when the plan's next-tick ZMP was already inside).
+        com_reference: ``(3,)`` the COM reference at this tick's time [m].
     """
 
     jerk: Array
@@ -58,6 +59,7 @@ class TickOutcome:
     fallback: bool
     build_ms: float
     jerk_correction: float = 0.0
+    com_reference: Array | None = None
 
 
 class WalkingController:
@@ -179,8 +181,13 @@ class WalkingController:
         if self.clamp_next_zmp:
             jerk = clamp_next_zmp(state, jerk, self.tick_period, self._next_centre(t, window, plan.feet),
                                   self.generator.config.bounds.zmp, self.generator.config.gravity)
+        if self._pendulum is not None:
+            feet_ref = self.footsteps.phases[int(window.phase_index[0])].feet
+            reference_now = self._pendulum(np.array([t]))[0] + centre_now - weights_now @ feet_ref
+        else:
+            reference_now = centre_now + np.array([0.0, 0.0, self.com_height])
         return TickOutcome(jerk, plan, support, centre_now, feet, fallback, build_ms + plan.build_ms,
-                           float(np.max(np.abs(jerk - planned_jerk))))
+                           float(np.max(np.abs(jerk - planned_jerk))), reference_now)
 
     def _next_centre(self, t: float, window: HorizonWindow, planned: Array) -> Array:
         """Support centre at the next tick: the feet then (a landing foot where the plan puts it)."""

@@ -1,6 +1,7 @@
 """The per-tick log of a closed-loop run, and its ``trajectory.csv`` form.
 
 Columns (units): ``t`` [s]; ``com_{x,y,z}`` [m], ``com_v{x,y,z}`` [m/s], ``com_a{x,y,z}`` [m/s^2];
+``com_ref_{x,y,z}`` [m], the COM reference at the tick;
 ``zmp_{x,y}`` [m] from the logged state by eq. 2; ``support`` (left/right/double);
 ``support_{x,y,z}`` [m], the centre of the ZMP box actually used; ``zmp_{x,y}_{min,max}`` [m],
 the box bounds relative to that centre; ``left_{x,y,z}``, ``right_{x,y,z}`` [m];
@@ -26,12 +27,13 @@ NUMERIC = (
     + [f"com_{a}" for a in "xyz"]
     + [f"com_v{a}" for a in "xyz"]
     + [f"com_a{a}" for a in "xyz"]
+    + ["com_ref_x", "com_ref_y", "com_ref_z"]
     + ["zmp_x", "zmp_y", "support_x", "support_y", "support_z", "zmp_x_min", "zmp_x_max", "zmp_y_min", "zmp_y_max"]
     + [f"{side}_{a}" for side in ("left", "right") for a in "xyz"]
     + ["iterations", "max_violation", "objective", "fallback", "jerk_correction", "build_ms", "solve_ms", "qp_ms"]
 )
 TEXT = ["support", "status"]
-COLUMNS = NUMERIC[:12] + ["support"] + NUMERIC[12:] + ["status"]
+COLUMNS = NUMERIC[:15] + ["support"] + NUMERIC[15:] + ["status"]
 
 
 class TrajectoryLog:

@@ -59,5 +59,5 @@ def draw_run_figures(folder: Path) -> list[Path]:
     mode = "paper-faithful" if scenario["paper_faithful"] else "ZMP kept inside"
     fig2, fig3 = folder / "fig2_feet.png", folder / "fig3_tracking.png"
     figure_feet(log, summary["plan"], terrain, fig2, f"{name} ({mode}): left foot, reference vs result")
-    figure_tracking(log, scenario["com_height"], fig3, f"{name} ({mode}): COM tracking and ZMP")
+    figure_tracking(log, fig3, f"{name} ({mode}): COM tracking and ZMP")
     return [fig2, fig3]

@@ -141,6 +141,7 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None) -> Si
         n["t"][i] = t
         for k, a in enumerate("xyz"):
             n[f"com_{a}"][i], n[f"com_v{a}"][i], n[f"com_a{a}"][i] = x[k]
+        n["com_ref_x"][i], n["com_ref_y"][i], n["com_ref_z"][i] = outcome.com_reference
         zmp = zmp_from_state(x[:, 0], x[:, 2], outcome.support_centre[2], g)
         n["zmp_x"][i], n["zmp_y"][i] = zmp
         n["support_x"][i], n["support_y"][i], n["support_z"][i] = outcome.support_centre

@@ -70,15 +70,14 @@ def figure_feet(log: TrajectoryLog, reference: list[dict[str, Any]], terrain: Te
     plt.close(fig)
 
 
-def figure_tracking(log: TrajectoryLog, com_height: float, path: Path, title: str) -> None:
+def figure_tracking(log: TrajectoryLog, path: Path, title: str) -> None:
     """Fig. 3: COM vs reference in x, y, z; ZMP vs the support region in x and y."""
     plt = require_matplotlib()
     fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex=True)
     t = log["t"]
     for row, axis in enumerate("xyz"):
         ax = axes[row, 0]
-        ref = log[f"support_{axis}"] + (com_height if axis == "z" else 0.0)
-        ax.plot(t, ref, "--", color="0.4", lw=1, label=f"COM {axis} reference (support centre{' + height' if axis == 'z' else ''})")
+        ax.plot(t, log[f"com_ref_{axis}"], "--", color="0.4", lw=1, label=f"COM {axis} reference")
         ax.plot(t, log[f"com_{axis}"], color="C0", label=f"COM {axis}")
         ax.set_ylabel(f"{axis} [m]")
         ax.grid(alpha=0.3)
@@ -93,8 +92,12 @@ def figure_tracking(log: TrajectoryLog, com_height: float, path: Path, title: st
         ax.grid(alpha=0.3)
         ax.legend(loc="upper left", fontsize=7)
     ax = axes[2, 1]
-    ax.plot(t, 1e3 * _excursion(log), color="C3", lw=1)
-    ax.set_ylabel("ZMP outside box [mm]")
+    excursion = 1e3 * _excursion(log)
+    ax.plot(t, excursion, color="C3", lw=1, label="ZMP outside its box")
+    ax.axhline(1.0, color="0.4", ls="--", lw=1, label="1 mm")
+    ax.set_ylim(0.0, max(2.0, 1.1 * float(excursion.max())))
+    ax.legend(loc="upper left", fontsize=7)
+    ax.set_ylabel("[mm]")
     ax.grid(alpha=0.3)
     for ax in axes[2]:
         ax.set_xlabel("time [s]")

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from vhwalkgen.mpc.constraints import HorizonConstraints
 from vhwalkgen.mpc.goal import QuadraticGoal
-from vhwalkgen.qp.base import QPBackend, QPStatus
+from vhwalkgen.qp.base import QPBackend, QPResult, QPStatus
 from vhwalkgen.sqp.settings import SQPSettings
 from vhwalkgen.sqp.status import IterationStats, SolveStatus
 
@@ -91,7 +91,10 @@ class SQPSolver:
             t0 = time.perf_counter()
             cons.linearize()
             t1 = time.perf_counter()
-            result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
+            try:
+                result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
+            except Exception:  # noqa: BLE001 - a backend that raises is a failed QP, not a crash
+                result = QPResult(chi, QPStatus.FAILED, 0)
             t2 = time.perf_counter()
             qp_s += t2 - t1
             lin_s += t1 - t0

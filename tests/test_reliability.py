@@ -1,0 +1,162 @@
+"""Reliability: the per-tick call never raises for a numerical cause, a plan it calls converged
+satisfies its constraints when checked independently, and the loop survives failing backends."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from cases import make_case
+from test_reference_ipopt import own_check
+from vhwalkgen import SolveStatus, SQPSettings
+from vhwalkgen.generator import WalkingGenerator
+from vhwalkgen.mpc.horizon import HorizonInput
+from vhwalkgen.qp.base import QPBackend, QPResult, QPStatus
+from vhwalkgen.qp.daqp_ import DaqpBackend
+from vhwalkgen.scenario import load_scenario
+from vhwalkgen.sim.run import simulate
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 10_000),
+    steps=st.sampled_from([6, 10, 16]),
+    phases=st.integers(3, 5),
+    terrain=st.sampled_from(["flat", "sine"]),
+    zmp=st.sampled_from([0.03, 0.06, 0.1]),
+    start=st.sampled_from(["single", "double"]),
+    iterations=st.sampled_from([1, 2, 50]),
+    push=st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(-0.5, 0.5)),
+)
+def test_solve_always_returns_a_status_and_converged_plans_hold(seed, steps, phases, terrain, zmp, start,
+                                                                 iterations, push):
+    try:
+        case = make_case(seed, steps=steps, phases=phases, terrain=terrain, zmp=zmp, start=start,
+                         sqp=SQPSettings(max_iterations=iterations, step_tolerance=1e-10,
+                                         violation_tolerance=1e-10))
+    except Exception:  # noqa: BLE001 - a builder limit (e.g. too few phases), not the generator
+        return
+    state = np.array(case.horizon.com_state)
+    state[:, 1] += push  # a push: possibly an infeasible horizon
+    horizon = replace(case.horizon, com_state=state)
+    generator = WalkingGenerator(case.config)
+    plan = generator.solve(horizon)
+    assert isinstance(plan.status, SolveStatus)
+    assert np.all(np.isfinite(plan.decision)) or not plan.status.ok
+    if plan.status is SolveStatus.CONVERGED:
+        check = own_check(replace(case, horizon=horizon), plan.jerk, plan.feet)
+        assert check["zmp_excursion"] <= 1e-8
+        assert check["contact"] <= 1e-8
+        assert check["terrain"] <= 1e-8
+        assert np.allclose(plan.feet[0, :, :2], horizon.feet_committed, atol=1e-9)
+        for k in range(phases - 1):
+            for side, in_contact in enumerate(horizon.support[k].contact):
+                if in_contact:
+                    assert np.allclose(plan.feet[k + 1, side, :2], plan.feet[k, side, :2], atol=1e-9)
+        low, high = case.config.bounds.foot_distance_y
+        dy = plan.feet[:, 0, 1] - plan.feet[:, 1, 1]
+        assert np.all((dy >= low - 1e-9) & (dy <= high + 1e-9))
+
+
+class FaultyBackend(QPBackend):
+    """daqp, except on chosen solve calls: report failure, return NaN, or raise."""
+
+    name = "faulty"
+
+    def __init__(self, faults: dict[int, str]) -> None:
+        self.inner = DaqpBackend()
+        self.faults = faults
+        self.calls = 0
+
+    def setup(self, hessian):
+        self.inner.setup(hessian)
+
+    def reset(self):
+        self.inner.reset()
+
+    def solve(self, g, A, lower, upper, equality):
+        self.calls += 1
+        fault = self.faults.get(self.calls)
+        if fault == "fail":
+            return QPResult(np.zeros(A.shape[1]), QPStatus.FAILED, 0)
+        if fault == "nan":
+            return QPResult(np.full(A.shape[1], np.nan), QPStatus.SOLVED, 1)
+        if fault == "raise":
+            raise RuntimeError("injected")
+        if fault == "infeasible":
+            return QPResult(np.zeros(A.shape[1]), QPStatus.INFEASIBLE, 0)
+        return self.inner.solve(g, A, lower, upper, equality)
+
+
+@pytest.mark.parametrize("fault, status", [("fail", SolveStatus.QP_FAILURE), ("nan", SolveStatus.QP_FAILURE),
+                                            ("raise", SolveStatus.QP_FAILURE),
+                                            ("infeasible", SolveStatus.INFEASIBLE)])
+def test_a_failing_first_qp_is_a_status(fault, status):
+    case = make_case(3)
+    generator = WalkingGenerator(case.config)
+    generator.backend = FaultyBackend({1: fault})
+    generator.sqp.backend = generator.backend
+    generator.backend.setup(generator.goal.hessian)
+    plan = generator.solve(case.horizon)
+    assert plan.status is status
+    assert not plan.status.ok
+
+
+def test_loop_survives_injected_faults_and_reports_fallback(monkeypatch):
+    scenario = load_scenario("flat").replace(duration=2.0)
+    faults_by_tick = {40: "fail", 41: "nan", 42: "raise", 100: "infeasible"}
+    backend = FaultyBackend({})
+    monkeypatch.setattr("vhwalkgen.generator.make_backend", lambda name: backend)
+    original = WalkingGenerator.solve
+    ticks = [0]
+
+    def solve(self, horizon, **kwargs):
+        # Every QP of the faulty ticks fails; the others are daqp's.
+        backend.faults = {backend.calls + j: faults_by_tick[ticks[0]] for j in range(1, 10)} if ticks[0] in faults_by_tick else {}
+        ticks[0] += 1
+        return original(self, horizon, **kwargs)
+
+    monkeypatch.setattr(WalkingGenerator, "solve", solve)
+    result = simulate(scenario)
+    status = result.log["status"]
+    assert ticks[0] == scenario.ticks
+    assert [status[t] for t in sorted(faults_by_tick)] == ["fallback"] * 4
+    assert result.summary["status_counts"]["fallback"] == 4
+    assert np.all(np.isfinite(result.log["com_x"]))
+    monkeypatch.undo()
+    clean = simulate(scenario)
+    # Four ticks on the previous plan barely change the walk.
+    assert abs(result.log["com_x"][-1] - clean.log["com_x"][-1]) < 0.01
+    assert abs(result.log["com_y"][-1] - clean.log["com_y"][-1]) < 0.01
+
+
+def test_determinism_of_a_closed_loop_run():
+    a = simulate(load_scenario("paper-sim2").replace(duration=1.5)).log
+    b = simulate(load_scenario("paper-sim2").replace(duration=1.5)).log
+    for column in ("com_x", "com_y", "com_z", "zmp_x", "left_x", "right_y"):
+        assert np.array_equal(a[column], b[column])
+
+
+def test_bad_horizon_inputs_name_the_field():
+    case = make_case(1)
+    h = case.horizon
+    from vhwalkgen.errors import ConfigError
+
+    bad = {
+        "com_state": np.full((3, 3), np.nan),
+        "com_reference": np.zeros((h.steps, 2)),
+        "support": ["left", "hop"] + ["double"] * (h.phases - 2),
+        "preview_phase": np.arange(h.steps)[::-1],
+        "feet_committed": [[0.0, 0.1]],
+    }
+    for field, value in bad.items():
+        fields = {f: getattr(h, f) for f in ("com_state", "com_reference", "support", "preview_phase",
+                                             "foot_reference", "feet_committed")}
+        fields[field] = value
+        with pytest.raises(ConfigError) as error:
+            HorizonInput(**fields)
+        assert error.value.field.split("[")[0] == field

@@ -13,6 +13,7 @@ block                rows         meaning
 ``committed``        4            x, y of both feet in phase 0 equal the committed feet (eq. 28)
 ``no_slide``         4 (M - 1)    a foot in contact in phase k keeps x, y in phase k+1 (eq. 25-27)
 ``terrain``          2 M          foot z = terrain height at the foot's x, y (eq. 29, an equality)
+``pinned``           4 M          x, y of chosen feet in chosen phases fixed (``feet_pinned``; others off)
 ``constant_height``  N or 0       z jerk = 0 (only with ``constant_height``)
 ``zmp``              4 (N + K)    ZMP box at N grid steps and K extra sample times, x upper,
                                  x lower, y upper, y lower (eq. 3-4, 19-24)
@@ -64,6 +65,7 @@ CONSTRAINT_FAMILIES = (
     "committed",
     "no_slide",
     "terrain",
+    "pinned",
     "constant_height",
     "zmp",
     "contact",
@@ -127,6 +129,7 @@ class HorizonConstraints:
             "committed": 4,
             "no_slide": 4 * (M - 1),
             "terrain": 2 * M,
+            "pinned": 4 * M,
             "constant_height": N if constant_height else 0,
             "zmp": 4 * S,
             "contact": N,
@@ -169,6 +172,12 @@ class HorizonConstraints:
                     A[r, L.foot(axis, side, k + 1)] = 1.0
                     A[r, L.foot(axis, side, k)] = -1.0
                     r += 1
+        r = self.blocks["pinned"].start
+        for k in range(M):
+            for side in range(2):
+                for axis in range(2):
+                    A[r, L.foot(axis, side, k)] = 1.0
+                    r += 1
         for t, row in enumerate(range(*self.blocks["terrain"])):
             A[row, L.foot(2, t // M, t % M)] = 1.0
         rows = self.blocks["constant_height"].rows
@@ -198,6 +207,15 @@ class HorizonConstraints:
                 low, high = (0.0, 0.0) if contact[side] else (-np.inf, np.inf)
                 self.lower[r : r + 2], self.upper[r : r + 2] = low, high
                 r += 2
+        # Pinned feet: equality where a value is given, the row switched off elsewhere.
+        rows = self.blocks["pinned"].rows
+        if horizon.feet_pinned is None:
+            self.lower[rows], self.upper[rows] = -np.inf, np.inf
+        else:
+            pins = horizon.feet_pinned.ravel()
+            given = np.isfinite(pins)
+            self.lower[rows] = np.where(given, pins, -np.inf)
+            self.upper[rows] = np.where(given, pins, np.inf)
         # Unilateral contact: P_as z0 + P_au u_z + g >= margin.
         rows = self.blocks["contact"].rows
         free_acc = self.gravity + P.acc_s @ horizon.com_state[2]
@@ -331,7 +349,7 @@ class HorizonConstraints:
         """Worst violation of each constraint family at the evaluated iterate (units in CONSTRAINT_FAMILIES)."""
         chi = self._chi
         out: dict[str, float] = {}
-        for name in ("committed", "no_slide", "constant_height", "com_height", "foot_distance", "capture"):
+        for name in ("committed", "no_slide", "pinned", "constant_height", "com_height", "foot_distance", "capture"):
             rows = self.blocks[name].rows
             if rows.stop == rows.start:
                 out[name] = 0.0
@@ -366,4 +384,4 @@ class HorizonConstraints:
 
 
 #: Blocks whose rows are linear in chi (their rows in A never change within a tick).
-_LINEAR_BLOCKS = ("committed", "no_slide", "constant_height", "contact", "com_height", "foot_distance", "capture")
+_LINEAR_BLOCKS = ("committed", "no_slide", "pinned", "constant_height", "contact", "com_height", "foot_distance", "capture")

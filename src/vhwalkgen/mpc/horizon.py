@@ -41,6 +41,9 @@ class HorizonInput:
             at each preview step, then at each extra sample; ``None`` gives the paper's centre
             (the stance foot, or the midpoint in double support). Each row is >= 0 and sums to 1;
             a weight may be non-zero only for a foot in contact.
+        feet_pinned: ``(M, 2, 2)`` x, y [m] to hold fixed for each phase and foot (left, right),
+            NaN where free; ``None`` pins nothing beyond the committed feet. Use it to freeze a
+            landing position late in a swing, or every foothold (no reactive stepping).
         capture_point: ``(2,)`` target [m] of the DCM at step N for generators with a
             capturability constraint (``GeneratorConfig.capture_height``); ``None`` uses the
             support centre at step N (capturable in the last support of the horizon).
@@ -55,6 +58,7 @@ class HorizonInput:
     sample_phase: NDArray[np.int64] = ()  # type: ignore[assignment]
     centre_weights: Array | None = None
     capture_point: Array | None = None
+    feet_pinned: Array | None = None
 
     def __post_init__(self) -> None:
         support = self.support
@@ -95,6 +99,15 @@ class HorizonInput:
                     "centre_weights", self.centre_weights, "rows >= 0 summing to 1, zero for a foot not in contact"
                 )
             object.__setattr__(self, "centre_weights", weights)
+        if self.feet_pinned is not None:
+            try:
+                pins = np.array(self.feet_pinned, dtype=float)
+            except (TypeError, ValueError):
+                pins = np.zeros(0)
+            if pins.shape != (phases, 2, 2) or np.any(np.isinf(pins)):
+                raise ConfigError("feet_pinned", self.feet_pinned, f"numbers shaped ({phases}, 2, 2), NaN where free")
+            pins.setflags(write=False)
+            object.__setattr__(self, "feet_pinned", pins)
         if self.capture_point is not None:
             object.__setattr__(self, "capture_point", v.array("capture_point", self.capture_point, (2,)))
 

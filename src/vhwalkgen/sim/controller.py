@@ -78,12 +78,19 @@ class WalkingController:
         tick: Control period [s].
         clamp_next_zmp: Clamp the jerk sent to the robot so that the ZMP at the next tick is in
             its box (:func:`vhwalkgen.model.zmp.clamp_next_zmp`).
+        freeze_landing: In the last ``freeze_landing`` seconds of a swing, the landing position
+            no longer adapts (a real swing leg cannot jump at the last moment) [s]; 0 for never.
+        frozen_footholds: Hold every foothold at the plan's reference (no reactive stepping), for
+            comparisons.
         swing_height: Apex of the (logged) swing-foot arc [m]; cosmetic, it does not affect the plan.
     """
 
     def __init__(self, generator: WalkingGenerator, plan: FootstepPlan, com_height: float = 0.8,
                  moving_centre: bool = False, pendulum_reference: bool = False, tick: float = 0.005,
-                 clamp_next_zmp: bool = False, swing_height: float = 0.05) -> None:
+                 clamp_next_zmp: bool = False, freeze_landing: float = 0.0, frozen_footholds: bool = False,
+                 swing_height: float = 0.05) -> None:
+        self.freeze_landing = freeze_landing
+        self.frozen_footholds = frozen_footholds
         self.generator = generator
         self.tick_period = tick
         self.clamp_next_zmp = clamp_next_zmp
@@ -156,6 +163,7 @@ class WalkingController:
             sample_phase=sample_phase,
             centre_weights=centre_weights,
             capture_point=capture_point,
+            feet_pinned=self._pins(t, window, previous_feet),
         )
         start = None
         if self._plan is not None:
@@ -197,6 +205,27 @@ class WalkingController:
             [self._committed, self._terrain.height(self._committed[:, 0], self._committed[:, 1])]
         )
         return self.footsteps.centre_weights(t_next, moving=self.moving_centre) @ feet
+
+    def _pins(self, t: float, window: HorizonWindow, previous_feet: Array | None) -> Array | None:
+        """x, y to hold fixed per window phase and foot (NaN where free), or ``None``.
+
+        Only a foot's first phase after a swing is pinned (later phases follow by no-slide, so
+        pinning them too would repeat an equality).
+        """
+        if not self.frozen_footholds and self.freeze_landing <= 0.0:
+            return None
+        contact = np.array([s.contact for s in window.support], dtype=bool)  # (M, 2)
+        landing = np.zeros_like(contact)
+        landing[1:] = ~contact[:-1]  # a new position appears after a phase out of contact
+        pins = np.full((self._phases, 2, 2), np.nan)
+        if self.frozen_footholds:
+            pins[landing] = window.foot_reference[:, :, :2][landing]
+        elif previous_feet is not None and window.support[0] is not Support.DOUBLE:
+            phase = self.footsteps.phases[int(window.phase_index[0])]
+            if t >= phase.end - self.freeze_landing and self._phases > 1:
+                swing = RIGHT if window.support[0] is Support.LEFT else LEFT
+                pins[1, swing] = previous_feet[1, swing, :2]
+        return pins if np.isfinite(pins).any() else None
 
     def _shifted_decision(self, chi: Array, shift: int) -> Array:
         layout = self.generator.layout

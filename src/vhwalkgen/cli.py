@@ -17,6 +17,7 @@ COMMANDS = {
     "simulate": "vhwalkgen.commands.simulate",
     "plot": "vhwalkgen.commands.plot",
     "demo": "vhwalkgen.commands.demo",
+    "push-map": "vhwalkgen.commands.push_map",
 }
 
 
@@ -29,7 +30,7 @@ class _LazyGroup(click.Group):
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         if name not in COMMANDS or importlib.util.find_spec(COMMANDS[name]) is None:
             return None
-        command: click.Command = getattr(importlib.import_module(COMMANDS[name]), name)
+        command: click.Command = getattr(importlib.import_module(COMMANDS[name]), name.replace("-", "_"))
         return command
 
 

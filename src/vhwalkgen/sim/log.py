@@ -48,6 +48,12 @@ class TrajectoryLog:
         self.numeric = {name: np.zeros(ticks) for name in NUMERIC}
         self.text = {name: np.empty(ticks, dtype=object) for name in TEXT}
 
+    def truncate(self, ticks: int) -> None:
+        """Keep the first ``ticks`` rows."""
+        self.size = ticks
+        self.numeric = {k: c[:ticks] for k, c in self.numeric.items()}
+        self.text = {k: c[:ticks] for k, c in self.text.items()}
+
     def __getitem__(self, name: str) -> NDArray:
         return self.numeric[name] if name in self.numeric else self.text[name]
 

@@ -108,12 +108,15 @@ def run_config(scenario: Any) -> Any:
     return dataclasses.replace(config, zmp_sample_times=(scenario.tick,))
 
 
-def simulate(scenario: Any, progress: Callable[[int], None] | None = None) -> SimulationResult:
+def simulate(scenario: Any, progress: Callable[[int], None] | None = None,
+             stop: Callable[[int, TrajectoryLog], bool] | None = None) -> SimulationResult:
     """Walk ``scenario`` (a :class:`vhwalkgen.scenario.Scenario`) in closed loop.
 
     Args:
         scenario: What to run.
         progress: Called with the number of ticks done, every 100 ticks.
+        stop: Called after each tick with its index and the log; ``True`` ends the run there
+            (the log is cut to the ticks done).
 
     Returns:
         The log and its summary. Solver failures are logged per tick, never raised.
@@ -123,7 +126,9 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None) -> Si
     plan = scenario.footstep_plan()
     inside = not scenario.paper_faithful
     controller = WalkingController(generator, plan, scenario.com_height, moving_centre=inside,
-                                   pendulum_reference=inside, tick=scenario.tick, clamp_next_zmp=inside)
+                                   pendulum_reference=inside, tick=scenario.tick, clamp_next_zmp=inside,
+                                   freeze_landing=scenario.freeze_landing,
+                                   frozen_footholds=not scenario.reactive_stepping)
     bounds = scenario.generator.bounds
     g = scenario.generator.gravity
     first = plan.phases[0].feet
@@ -162,14 +167,18 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None) -> Si
         plant.advance(outcome.jerk)
         if progress is not None and (i + 1) % 100 == 0:
             progress(i + 1)
+        if stop is not None and stop(i, log):
+            log.truncate(i + 1)
+            break
     wall = time.perf_counter() - t_start
+    n = log.numeric  # (cut short by ``stop``, perhaps)
     total = n["build_ms"] + n["solve_ms"]
     landed = sum(1 for ph in plan.phases[1:] if ph.support.value == "double" and ph.start <= scenario.duration)
     planned = sum(1 for ph in plan.phases[1:] if ph.support.value == "double")
     summary = {
         "scenario": scenario.to_dict(),
         "versions": versions(),
-        "ticks": scenario.ticks,
+        "ticks": log.size,
         "wall_time_s": wall,
         "steps_planned": planned,
         "steps_landed": landed,

@@ -1,0 +1,79 @@
+"""``vhwalkgen push-map SCENARIO --out DIR``: the largest recoverable push, reactive vs frozen footholds."""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from pathlib import Path
+
+import click
+
+
+@click.command("push-map")
+@click.argument("scenario")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True)
+@click.option("--quick", is_flag=True, help="4 directions, 2 push times, 4 bisection steps (about a minute).")
+@click.option("--jobs", type=click.IntRange(min=1), default=None, help="Worker processes (default: CPU count).")
+@click.option("--quiet", is_flag=True)
+def push_map(scenario: str, out: Path, quick: bool, jobs: int | None, quiet: bool) -> None:
+    """Bisect the largest velocity change [m/s] SCENARIO recovers from, per direction and push time."""
+    import numpy as np
+    from tqdm import tqdm
+
+    from vhwalkgen.scenario import load_scenario
+    from vhwalkgen.sim.log import write_atomic
+    from vhwalkgen.sim.push import push_map as compute
+
+    sc = load_scenario(scenario)
+    plan = sc.footstep_plan()
+    # One gait cycle (two steps) from the second single support on: the walk is under way.
+    singles = [p for p in plan.phases if p.support.value != "double"]
+    if len(singles) < 4:
+        raise click.UsageError("the scenario needs at least four steps for a push map")
+    cycle_start = singles[1].start
+    cycle = 2.0 * (sc.walk.single_support + sc.walk.double_support)
+    if quick:
+        directions = [0.0, 90.0, 180.0, 270.0]
+        times = [cycle_start + 0.25 * cycle, cycle_start + 0.75 * cycle]
+        iterations, duration = 4, min(sc.duration, cycle_start + cycle + 2.5)
+    else:
+        directions = [float(d) for d in range(0, 360, 45)]
+        times = [cycle_start + f * cycle for f in np.linspace(0.0, 1.0, 8, endpoint=False)]
+        iterations, duration = 6, min(sc.duration, cycle_start + cycle + 3.0)
+    sc = sc.replace(duration=duration)
+    jobs = jobs or os.cpu_count() or 1
+    total = len(directions) * len(times) * 2
+    with tqdm(total=total, desc="push map", unit="bisection", disable=quiet, leave=False) as bar:
+        rows = compute(sc, directions, times, iterations=iterations, jobs=jobs, progress=bar.update)
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=["direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen"])
+    writer.writeheader()
+    writer.writerows(rows)
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomic(out / "push_map.csv", buffer.getvalue())
+    _polar(rows, out / "push_map.png", f"{sc.name}: largest recoverable push [m/s]")
+    for row in rows:
+        click.echo(f"{row['direction_deg']:5.0f} deg  t={row['push_time_s']:.2f} s  reactive {row['max_dv_reactive']:.3f}"
+                   f"  frozen {row['max_dv_frozen']:.3f} m/s")
+    click.echo(f"wrote {out / 'push_map.csv'} and {out / 'push_map.png'}")
+
+
+def _polar(rows: list[dict[str, float]], path: Path, title: str) -> None:
+    import numpy as np
+
+    from vhwalkgen.viz.figures import require_matplotlib
+
+    plt = require_matplotlib()
+    fig = plt.figure(figsize=(6, 6))
+    ax = fig.add_subplot(projection="polar")
+    directions = sorted({r["direction_deg"] for r in rows})
+    for key, label, colour in (("max_dv_reactive", "reactive stepping", "C0"), ("max_dv_frozen", "frozen footholds", "C3")):
+        worst = [min(r[key] for r in rows if r["direction_deg"] == d) for d in directions]
+        angles = np.radians(directions + directions[:1])
+        ax.plot(angles, worst + worst[:1], "o-", color=colour, label=f"{label} (worst over push times)")
+    ax.set_title(title)
+    ax.legend(loc="lower left", fontsize=8, bbox_to_anchor=(0.0, -0.15))
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

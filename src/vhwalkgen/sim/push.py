@@ -1,0 +1,166 @@
+"""Push recovery: when a walk counts as recovered, and the largest push it recovers from.
+
+**Recovery criterion** (computed from the logged trajectory only, against an unpushed run of the
+same scenario):
+
+1. every tick from the push on returns a plan from successful QP solves (no fallback, no failed
+   status);
+2. the ZMP recomputed by eq. 2 from the logged COM state stays within its box (the scenario's
+   bounds around the logged support centre) plus ``ZMP_TOLERANCE`` (1 mm) at every tick;
+3. in double support, left minus right foot stays within the foot-distance limits (+1 mm);
+4. the COM height above the support centre stays within [0.5, 1.1] m;
+5. from ``RECOVERY_TIME`` (2 s) after the push to the end of the run, the horizontal COM velocity
+   is within ``SPEED_TOLERANCE`` (0.15 m/s) of the unpushed run's at the same time: the walk is back
+   to its nominal speed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.plant import Impulse
+from vhwalkgen.sim.run import simulate, zmp_excursion
+
+__all__ = ["RecoveryVerdict", "recovery_verdict", "max_recoverable_push", "ZMP_TOLERANCE", "RECOVERY_TIME",
+           "SPEED_TOLERANCE"]
+
+ZMP_TOLERANCE = 1e-3  # [m]
+RECOVERY_TIME = 2.0  # [s]
+SPEED_TOLERANCE = 0.15  # [m/s]
+HEIGHT_BAND = (0.5, 1.1)  # [m]
+
+
+@dataclass(frozen=True)
+class RecoveryVerdict:
+    """Whether a pushed run recovered, and the first criterion that failed (``""`` when none)."""
+
+    recovered: bool
+    reason: str = ""
+
+
+def _early_failure(push_tick: int, scenario: Any):
+    """A ``stop`` callback for :func:`simulate` that ends a run at the first tick criteria 1-4 fail."""
+    bounds = scenario.generator.bounds
+
+    def stop(i: int, log: TrajectoryLog) -> bool:
+        if i < push_tick:
+            return False
+        if log["status"][i] not in ("converged", "iteration_limit"):
+            return True
+        height = log["com_z"][i] - log["support_z"][i]
+        if not HEIGHT_BAND[0] <= height <= HEIGHT_BAND[1]:
+            return True
+        for axis, (low, high) in zip("xy", bounds.zmp):
+            offset = log[f"zmp_{axis}"][i] - log[f"support_{axis}"][i]
+            if offset > high + ZMP_TOLERANCE or offset < low - ZMP_TOLERANCE:
+                return True
+        return False
+
+    return stop
+
+
+def recovery_verdict(pushed: TrajectoryLog, nominal: TrajectoryLog, push_time: float, scenario: Any) -> RecoveryVerdict:
+    """Apply the recovery criterion (module docstring) to a pushed run's log."""
+    if pushed.size < nominal.size:
+        after = pushed["t"] >= push_time - 1e-12
+        if not after.any():
+            return RecoveryVerdict(False, "run ended before the push")
+    after = pushed["t"] >= push_time - 1e-12
+    status = pushed["status"][after]
+    if np.any((status != "converged") & (status != "iteration_limit")):
+        return RecoveryVerdict(False, "a tick failed after the push")
+    if np.max(zmp_excursion(pushed)[after], initial=0.0) > ZMP_TOLERANCE:
+        return RecoveryVerdict(False, "ZMP left its box")
+    height = (pushed["com_z"] - pushed["support_z"])[after]
+    if height.min() < HEIGHT_BAND[0] or height.max() > HEIGHT_BAND[1]:
+        return RecoveryVerdict(False, "COM height left its band")
+    bounds = scenario.generator.bounds
+    ds = after & (pushed["support"] == "double")
+    for axis, (low, high) in zip("xy", bounds.foot_distance):
+        d = (pushed[f"left_{axis}"] - pushed[f"right_{axis}"])[ds]
+        if d.size and (d.min() < low - 1e-3 or d.max() > high + 1e-3):
+            return RecoveryVerdict(False, "feet beyond their distance limits")
+    if pushed.size < nominal.size:
+        return RecoveryVerdict(False, "run stopped early")
+    late = pushed["t"] >= push_time + RECOVERY_TIME
+    if not late.any():
+        return RecoveryVerdict(False, "run too short to see the recovery")
+    speed = np.hypot(pushed["com_vx"][late] - nominal["com_vx"][late], pushed["com_vy"][late] - nominal["com_vy"][late])
+    if speed.max() > SPEED_TOLERANCE:
+        return RecoveryVerdict(False, "not back to nominal speed")
+    return RecoveryVerdict(True)
+
+
+def pushed_run(scenario: Any, velocity_change: tuple[float, float, float], push_time: float) -> TrajectoryLog:
+    """The scenario with one push added, stopped early once it has clearly failed."""
+    pushed = scenario.replace(disturbances=tuple(scenario.disturbances) + (Impulse(push_time, velocity_change),))
+    push_tick = int(round(push_time / scenario.tick))
+    return simulate(pushed, stop=_early_failure(push_tick, scenario)).log
+
+
+def max_recoverable_push(scenario: Any, direction_deg: float, push_time: float, *, nominal: TrajectoryLog,
+                         upper: float = 1.5, iterations: int = 6) -> float:
+    """Largest horizontal velocity change [m/s] along ``direction_deg`` at ``push_time`` that the walk
+    recovers from, by bisection on ``[0, upper]`` to ``upper / 2**iterations``.
+
+    Args:
+        scenario: The walk (its ``reactive_stepping`` decides the mode).
+        direction_deg: 0 forward (+x), 90 left (+y).
+        push_time: When [s].
+        nominal: The unpushed run's log.
+        upper: Largest push tried [m/s].
+        iterations: Bisection steps.
+    """
+    angle = np.radians(direction_deg)
+    unit = (float(np.cos(angle)), float(np.sin(angle)), 0.0)
+    low, high = 0.0, upper
+    for _ in range(iterations):
+        mid = 0.5 * (low + high)
+        log = pushed_run(scenario, (mid * unit[0], mid * unit[1], 0.0), push_time)
+        if recovery_verdict(log, nominal, push_time, scenario).recovered:
+            low = mid
+        else:
+            high = mid
+    return low
+
+
+def _map_point(args: tuple[Any, float, float, bool, int, float]) -> tuple[float, float, bool, float]:
+    scenario, direction, push_time, reactive, iterations, upper = args
+    s = scenario.replace(reactive_stepping=reactive)
+    nominal = simulate(s).log
+    return direction, push_time, reactive, max_recoverable_push(s, direction, push_time, nominal=nominal,
+                                                                upper=upper, iterations=iterations)
+
+
+def push_map(scenario: Any, directions: list[float], push_times: list[float], *, iterations: int = 6,
+             upper: float = 1.5, jobs: int = 1, progress: Any = None) -> list[dict[str, float]]:
+    """The largest recoverable push for each direction and push time, with and without reactive stepping.
+
+    Returns:
+        One row per (direction, time): ``direction_deg``, ``push_time_s``, ``max_dv_reactive`` and
+        ``max_dv_frozen`` [m/s].
+    """
+    tasks = [(scenario, d, t, r, iterations, upper) for d in directions for t in push_times for r in (True, False)]
+    results: list[tuple[float, float, bool, float]] = []
+    if jobs > 1:
+        import multiprocessing
+
+        with multiprocessing.get_context("spawn").Pool(jobs) as pool:
+            for item in pool.imap_unordered(_map_point, tasks):
+                results.append(item)
+                if progress is not None:
+                    progress(1)
+    else:
+        for task in tasks:
+            results.append(_map_point(task))
+            if progress is not None:
+                progress(1)
+    table: dict[tuple[float, float], dict[str, float]] = {}
+    for direction, push_time, reactive, dv in results:
+        row = table.setdefault((direction, push_time), {"direction_deg": direction, "push_time_s": push_time})
+        row["max_dv_reactive" if reactive else "max_dv_frozen"] = dv
+    return [table[key] for key in sorted(table)]

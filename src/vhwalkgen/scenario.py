@@ -53,6 +53,10 @@ class Scenario:
         walk: The walking command (when ``footsteps`` is empty).
         footsteps: Explicit steps (override ``walk``).
         disturbances: Pushes.
+        reactive_stepping: Let the generator adapt the footholds (the paper); ``False`` holds
+            every foothold at the plan's reference.
+        freeze_landing: In the last ``freeze_landing`` seconds of each swing the landing position
+            no longer adapts [s]; 0 for never.
     """
 
     name: str = "custom"
@@ -65,8 +69,13 @@ class Scenario:
     walk: WalkCommand = field(default_factory=WalkCommand)
     footsteps: tuple[Footstep, ...] = ()
     disturbances: tuple[Impulse, ...] = ()
+    reactive_stepping: bool = True
+    freeze_landing: float = 0.0
 
     def __post_init__(self) -> None:
+        v.real("freeze_landing", self.freeze_landing, minimum=0.0)
+        if not isinstance(self.reactive_stepping, bool):
+            raise ConfigError("reactive_stepping", self.reactive_stepping, "true or false")
         v.real("duration", self.duration, minimum=0.0, exclusive=True)
         v.real("tick", self.tick, minimum=0.0, exclusive=True)
         v.real("com_height", self.com_height, minimum=0.0, exclusive=True)
@@ -108,6 +117,8 @@ class Scenario:
             "tick": self.tick,
             "com_height": self.com_height,
             "paper_faithful": self.paper_faithful,
+            "reactive_stepping": self.reactive_stepping,
+            "freeze_landing": self.freeze_landing,
             "horizon": {"steps": g.steps, "dt": g.dt, "phases": g.phases},
             "gravity": g.gravity,
             "weights": g.weights.to_dict(),
@@ -123,12 +134,19 @@ class Scenario:
             "terrain": g.terrain.to_dict(),
             "walk": dataclasses.asdict(self.walk),
             "footsteps": [dataclasses.asdict(s) for s in self.footsteps],
-            "sqp": {"max_iterations": g.sqp.max_iterations, "backend": g.backend, "line_search": g.sqp.line_search},
+            "sqp": {
+                "max_iterations": g.sqp.max_iterations, "backend": g.backend,
+                "line_search": g.sqp.line_search,
+                "step_tolerance": g.sqp.step_tolerance, "violation_tolerance": g.sqp.violation_tolerance,
+                "max_backtracks": g.sqp.max_backtracks, "extra_iterations": g.sqp.extra_iterations,
+                "sample_tolerance": g.sqp.sample_tolerance,
+            },
             "disturbance": [{"time": d.time, "velocity_change": list(d.velocity_change)} for d in self.disturbances],
         }
 
 
-_TOP = {"name", "description", "duration", "tick", "com_height", "paper_faithful", "horizon", "gravity",
+_TOP = {"name", "description", "duration", "tick", "com_height", "paper_faithful", "reactive_stepping",
+        "freeze_landing", "horizon", "gravity",
         "weights", "bounds", "terrain", "walk", "footsteps", "sqp", "disturbance"}
 
 
@@ -142,11 +160,25 @@ def _table(data: dict[str, Any], key: str, known: set[str]) -> dict[str, Any]:
     return value
 
 
+def _within(table: str, error: ConfigError) -> ConfigError:
+    """``error`` with its field named inside ``table``.
+
+    ``zmp_x`` becomes ``bounds.zmp_x`` and ``footstep.side`` becomes ``footsteps[1].side``.
+    """
+    name = error.field
+    if name == table or name.startswith(table + "."):
+        return error
+    leaf = name.split(".", 1)[1] if "." in name else name
+    return ConfigError(f"{table}.{leaf}", error.value, error.allowed)
+
+
 def _build(cls: Any, field_name: str, kwargs: dict[str, Any]) -> Any:
     try:
         return cls(**kwargs)
     except TypeError as error:
         raise ConfigError(field_name, kwargs, f"valid keys ({error})") from None
+    except ConfigError as error:
+        raise _within(field_name, error) from None
 
 
 def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
@@ -163,17 +195,21 @@ def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
     horizon = _table(data, "horizon", {"steps", "dt", "phases"})
     bounds = _table(data, "bounds", {f.name for f in dataclasses.fields(Bounds)})
     walk = _table(data, "walk", {f.name for f in dataclasses.fields(WalkCommand)})
-    sqp = _table(data, "sqp", {"max_iterations", "backend", "step_tolerance", "violation_tolerance", "line_search",
-                               "max_backtracks", "extra_iterations", "sample_tolerance"})
+    sqp_keys = {"max_iterations", "backend", "step_tolerance", "violation_tolerance", "line_search",
+                "max_backtracks", "extra_iterations", "sample_tolerance"}
+    sqp = dict(_table(data, "sqp", sqp_keys))  # a copy: "backend" is popped below, the caller's data stays
     backend = sqp.pop("backend", "daqp") if sqp else "daqp"
+    if not isinstance(sqp.get("line_search", False), bool):
+        raise ConfigError("sqp.line_search", sqp["line_search"], "true or false")
     if backend not in BACKENDS:
         raise ConfigError("sqp.backend", backend, f"one of {sorted(BACKENDS)}")
     terrain = terrain_from_dict(data.get("terrain", {"kind": "flat"}))
     weights = Weights.from_dict(data.get("weights", {}))
+    phases = v.integer("horizon.phases", horizon.get("phases", 5), minimum=1)
     generator = GeneratorConfig(
         steps=horizon.get("steps", 16),
         dt=horizon.get("dt", 0.1),
-        phases=horizon.get("phases", 5),
+        phases=phases,
         gravity=data.get("gravity", 9.81),
         weights=weights,
         bounds=_build(Bounds, "bounds", bounds),
@@ -200,6 +236,8 @@ def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
         tick=data.get("tick", 0.005),
         com_height=data.get("com_height", 0.8),
         paper_faithful=paper,
+        reactive_stepping=data.get("reactive_stepping", True),
+        freeze_landing=data.get("freeze_landing", 0.0),
         generator=generator,
         walk=_build(WalkCommand, "walk", walk),
         footsteps=footsteps,

@@ -260,13 +260,17 @@ class FootstepPlan:
 
         :math:`\xi(t) = \omega \int_0^\infty e^{-\omega s}\, c(t + s)\, ds` for the linear
         inverted pendulum with natural frequency ``omega`` [1/s]; integrated over ``span`` [s] at
-        ``resolution`` [s], the rest taken at the last centre.
+        ``resolution`` [s], the rest taken at the last centre, and normalised so that the weights
+        sum to one.
         """
         s = np.arange(0.0, span + 0.5 * resolution, resolution)
         centre = self.centre(t + s, moving=moving)[:, :2]
         kernel = omega * np.exp(-omega * s)
         integral = np.trapezoid(kernel[:, None] * centre, s, axis=0)
-        return integral + np.exp(-omega * s[-1]) * centre[-1]
+        tail = np.exp(-omega * s[-1])
+        # Normalised by the same quadrature of the kernel alone, so a constant centre is its own DCM
+        # (the bare trapezoid rule overweights by ~(omega h)^2 / 12: 0.3 mm at x = 3 m).
+        return (integral + tail * centre[-1]) / (np.trapezoid(kernel, s) + tail)
 
     def window(self, t: float, steps: int, dt: float, phases: int) -> HorizonWindow:
         """The next ``phases`` phases from time ``t`` and the phase of each preview step.
@@ -281,10 +285,11 @@ class FootstepPlan:
         preview = self.phase_at(step_time) - first
         if preview.max() >= phases:
             raise ConfigError("phases", phases, f">= {int(preview.max()) + 1} phases to cover this horizon at t={t:.3f} s")
-        reference = np.stack([self.phases[i].feet for i in index])
+        reference = self._feet[index]
+        phases_ = self.phases
         return HorizonWindow(
             phase_index=index,
-            support=tuple(self.phases[i].support for i in index),
+            support=tuple(phases_[i].support for i in index.tolist()),
             preview_phase=preview.astype(np.int64),
             foot_reference=reference,
             step_time=step_time,

@@ -201,7 +201,7 @@ def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
     backend = sqp.pop("backend", "daqp") if sqp else "daqp"
     if not isinstance(sqp.get("line_search", False), bool):
         raise ConfigError("sqp.line_search", sqp["line_search"], "true or false")
-    if backend not in BACKENDS:
+    if not isinstance(backend, str) or backend not in BACKENDS:
         raise ConfigError("sqp.backend", backend, f"one of {sorted(BACKENDS)}")
     terrain = terrain_from_dict(data.get("terrain", {"kind": "flat"}))
     weights = Weights.from_dict(data.get("weights", {}))

@@ -16,7 +16,7 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
     from tqdm import tqdm
 
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.log import write_atomic
+    from vhwalkgen.io.atomic import write_atomic
     from vhwalkgen.sim.output import write_run
     from vhwalkgen.sim.run import simulate
     from vhwalkgen.viz.table import timing_table

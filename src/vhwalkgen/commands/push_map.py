@@ -22,7 +22,7 @@ def push_map(scenario: str, out: Path, quick: bool, jobs: int | None, quiet: boo
     from tqdm import tqdm
 
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.log import write_atomic
+    from vhwalkgen.io.atomic import write_atomic
     from vhwalkgen.sim.push import push_map as compute
 
     sc = load_scenario(scenario)

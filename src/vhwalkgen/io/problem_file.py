@@ -21,7 +21,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
@@ -33,6 +32,7 @@ from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.support import FOOT_NAMES, Support
 from vhwalkgen.generator import GeneratorConfig, Plan
+from vhwalkgen.io.atomic import write_atomic
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.weights import Weights
@@ -541,42 +541,12 @@ def dumps(data: Any) -> str:
 
 
 def write_json_atomic(path: str | os.PathLike[str], data: Any) -> Path:
-    """Write ``data`` as JSON to ``path`` atomically (temporary file in the same folder, then rename).
-
-    A reader sees either the old file or the complete new one, never a partial write.
+    """Write ``data`` as JSON to ``path`` atomically (see :func:`vhwalkgen.io.atomic.write_atomic`).
 
     Raises:
-        ConfigError: The folder does not exist or is not writable.
+        ConfigError: The folder is not writable.
     """
-    target = Path(path)
-    text = dumps(data)
-    folder = target.parent if str(target.parent) else Path(".")
-    try:
-        fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
-    except OSError as error:
-        raise ConfigError(
-            "output file", str(target), f"a writable path ({error.strerror or error})"
-        ) from None
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.fchmod(fd, 0o666 & ~umask)
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, target)
-    except BaseException as error:
-        try:
-            os.unlink(temporary)
-        except OSError:
-            pass
-        if isinstance(error, OSError):
-            raise ConfigError(
-                "output file", str(target), f"a writable path ({error.strerror or error})"
-            ) from None
-        raise
-    return target
+    return write_atomic(path, dumps(data))
 
 
 def write_problem(path: str | os.PathLike[str], config: GeneratorConfig, horizon: HorizonInput) -> Path:

@@ -13,14 +13,14 @@ clamp made to the planned jerk; ``build_ms``, ``solve_ms`` (linearising + QP), `
 from __future__ import annotations
 
 import csv
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["TrajectoryLog", "COLUMNS", "write_atomic"]
+from vhwalkgen.io.atomic import write_atomic
+
+__all__ = ["TrajectoryLog", "COLUMNS"]
 
 NUMERIC = (
     ["t"]
@@ -81,20 +81,3 @@ class TrajectoryLog:
             if rows and name in rows[0]:
                 log.text[name][:] = [r[name] for r in rows]
         return log
-
-
-def write_atomic(path: Path, body: object, mode: str = "w") -> None:
-    """Write a file through a temporary sibling and ``os.replace``: never half-written."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as handle:
-            if callable(body):
-                body(handle)
-            else:
-                handle.write(body)  # type: ignore[arg-type]
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise

@@ -7,7 +7,8 @@ from pathlib import Path
 from typing import Any
 
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.sim.log import TrajectoryLog, write_atomic
+from vhwalkgen.io.atomic import write_atomic
+from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.run import SimulationResult
 
 __all__ = ["write_run", "load_run", "draw_run_figures"]

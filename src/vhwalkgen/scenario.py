@@ -181,8 +181,8 @@ def _build(cls: Any, field_name: str, kwargs: dict[str, Any]) -> Any:
         raise _within(field_name, error) from None
 
 
-def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
-    """Build a scenario from parsed TOML.
+def scenario_from_dict(data: Any, source: str = "scenario", base: Path | None = None) -> Scenario:
+    """Build a scenario from parsed TOML; a relative heightmap ``terrain.file`` is read from ``base``.
 
     Raises:
         ConfigError: Unknown or invalid field (named with its table, e.g. ``bounds.zmp_x``).
@@ -203,7 +203,11 @@ def scenario_from_dict(data: Any, source: str = "scenario") -> Scenario:
         raise ConfigError("sqp.line_search", sqp["line_search"], "true or false")
     if not isinstance(backend, str) or backend not in BACKENDS:
         raise ConfigError("sqp.backend", backend, f"one of {sorted(BACKENDS)}")
-    terrain = terrain_from_dict(data.get("terrain", {"kind": "flat"}))
+    terrain_spec = data.get("terrain", {"kind": "flat"})
+    if (base is not None and isinstance(terrain_spec, dict) and isinstance(terrain_spec.get("file"), str)
+            and not Path(terrain_spec["file"]).is_absolute()):
+        terrain_spec = {**terrain_spec, "file": str(base / terrain_spec["file"])}
+    terrain = terrain_from_dict(terrain_spec)
     weights = Weights.from_dict(data.get("weights", {}))
     phases = v.integer("horizon.phases", horizon.get("phases", 5), minimum=1)
     generator = GeneratorConfig(
@@ -260,14 +264,17 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     text: str
     source = str(name_or_path)
     if source in shipped_scenarios():
-        text = resources.files("vhwalkgen.scenarios").joinpath(f"{source}.toml").read_text()
+        shipped = resources.files("vhwalkgen.scenarios")
+        text = shipped.joinpath(f"{source}.toml").read_text()
+        base = Path(str(shipped))
     else:
         path = Path(source)
         if not path.is_file():
             raise ConfigError("scenario", source, f"a shipped scenario ({', '.join(shipped_scenarios())}) or a TOML file")
         text = path.read_text()
+        base = path.parent
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ConfigError("scenario", source, f"valid TOML ({error})") from None
-    return scenario_from_dict(data, source)
+    return scenario_from_dict(data, source, base)

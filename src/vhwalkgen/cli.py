@@ -18,6 +18,7 @@ COMMANDS = {
     "plot": "vhwalkgen.commands.plot",
     "demo": "vhwalkgen.commands.demo",
     "push-map": "vhwalkgen.commands.push_map",
+    "bench": "vhwalkgen.commands.bench",
 }
 
 

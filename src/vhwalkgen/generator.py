@@ -262,7 +262,8 @@ class WalkingGenerator:
             weights = np.array([s.centre_weights for s in horizon.support])[horizon.preview_phase]
         else:
             weights = horizon.centre_weights[: self.config.steps]
-        centre = np.einsum("js,jsa->ja", weights, feet[horizon.preview_phase])
+        stance = feet[horizon.preview_phase]  # (N, 2, 3)
+        centre = weights[:, 0, None] * stance[:, 0] + weights[:, 1, None] * stance[:, 1]
         return Plan(
             status=result.status,
             iterations=result.iterations,

@@ -56,4 +56,10 @@ class PendulumComReference:
     def __call__(self, t: Array) -> Array:
         """``(K, 3)`` COM reference [m] at times ``t`` ``(K,)`` [s]."""
         t = np.clip(np.asarray(t, dtype=float), self._valid[0], self._valid[1])
-        return np.stack([np.interp(t, self._times, self._table[:, a]) for a in range(3)], axis=1)
+        # Linear interpolation of all three axes at once, with np.interp's exact arithmetic.
+        times, table = self._times, self._table
+        j = np.minimum(np.searchsorted(times, t, side="right") - 1, len(times) - 2)
+        x0 = times[j]
+        y0 = table[j]
+        slope = (table[j + 1] - y0) / (times[j + 1] - x0)[..., None]
+        return slope * (t - x0)[..., None] + y0

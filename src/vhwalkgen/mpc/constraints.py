@@ -155,6 +155,36 @@ class HorizonConstraints:
         self._terrain_rows = np.arange(*self.blocks["terrain"])
         self._zmp_rows = np.arange(*self.blocks["zmp"]).reshape(2, 2, S)  # axis, (upper, lower), sample
         self._chi = np.zeros(n)
+        # Fixed views and indices of the hot path (nothing below depends on the tick).
+        zmp = self.blocks["zmp"]
+        self._A_zmp = self.A[zmp.start : zmp.stop]  # (4S, n) view, C-contiguous
+        #: The jerk columns of the ZMP rows as (axis, bound, sample, jerk axis, step), a view of A.
+        self._A_zmp_jerk = self.A[zmp.start : zmp.stop, : 3 * N].reshape(2, 2, S, 3, N)
+        assert np.shares_memory(self._A_zmp_jerk, self.A)
+        self._zmp_low = np.array([bounds.zmp_x[0], bounds.zmp_y[0]])
+        self._zmp_high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
+        #: Column of coordinate a of foot side in phase 0 (add the phase index for later phases).
+        self._foot_base = np.array([[layout.foot(a, side, 0) for side in range(2)] for a in range(3)])
+        # Rows linear in chi: the same in A for a whole tick, copied once per tick in set_tick.
+        linear = [self.blocks[name] for name in _LINEAR_BLOCKS]
+        self._linear_rows = np.concatenate([np.arange(b.start, b.stop) for b in linear])
+        starts, offset = {}, 0
+        for name, b in zip(_LINEAR_BLOCKS, linear, strict=True):
+            starts[name] = (offset, offset + b.stop - b.start)
+            offset += b.stop - b.start
+        self._linear_span = starts  # family -> (start, stop) within the linear rows
+        # Flat indices into A of the foot entries of the ZMP rows (axis, bound, entry, sample) in
+        # phase 0; add the sample's phase. Entries: x or y of left, right, then z of left, right.
+        base = self._foot_base
+        entry_columns = np.array([[base[e, 0], base[e, 1], base[2, 0], base[2, 1]] for e in range(2)])
+        self._zmp_flat_base = self._zmp_rows[:, :, None, :] * n + entry_columns[:, None, :, None]
+        self._zmp_foot_flat = np.zeros(0, dtype=np.int64)  # this tick's (filled by set_tick)
+        self._zmp_foot_values = np.empty(self._zmp_flat_base.shape)
+        rows = self.blocks["com_height"]
+        self._com_height_flat_base = np.arange(rows.start, rows.stop)[None, :] * n + base[2][:, None]
+        self._com_height_flat = np.zeros(0, dtype=np.int64)
+        self._lin_violation: Array | None = None
+        self._l1: float | None = None
 
     # ----------------------------------------------------------------------------------- setup
     def _write_linear_structure(self) -> None:
@@ -180,6 +210,9 @@ class HorizonConstraints:
                     r += 1
         for t, row in enumerate(range(*self.blocks["terrain"])):
             A[row, L.foot(2, t // M, t % M)] = 1.0
+        rows = self.blocks["com_height"].rows
+        if rows.stop > rows.start:
+            A[rows, L.jerk(2)] = P.pos_u
         rows = self.blocks["constant_height"].rows
         A[rows, L.jerk(2)] = np.eye(N)[: rows.stop - rows.start]
         self.lower[rows] = self.upper[rows] = 0.0
@@ -196,17 +229,18 @@ class HorizonConstraints:
         """Write the rows and bounds that depend on this tick's support sequence and state."""
         L, P = self.layout, self.prediction
         self._state = horizon.com_state
+        # The ZMP samples' position and acceleration with zero jerk (fixed for the tick).
+        self._free_position = self._state @ self._zp["pos_s"].T  # (3, S)
+        self._free_acceleration = self._state @ self._zp["acc_s"].T  # (3, S)
         # Committed feet (eq. 28): left x, left y, right x, right y.
         rows = self.blocks["committed"].rows
         self.lower[rows] = self.upper[rows] = horizon.feet_committed.ravel()
-        # No sliding (eq. 25-27): active for the feet in contact during phase k.
-        r = self.blocks["no_slide"].start
-        for k in range(L.phases - 1):
-            contact = horizon.support[k].contact
-            for side in range(2):
-                low, high = (0.0, 0.0) if contact[side] else (-np.inf, np.inf)
-                self.lower[r : r + 2], self.upper[r : r + 2] = low, high
-                r += 2
+        # No sliding (eq. 25-27): active for the feet in contact during phase k (rows: phase, side, axis).
+        rows = self.blocks["no_slide"].rows
+        contact = np.array([s.contact for s in horizon.support[: L.phases - 1]], dtype=bool)
+        held = np.repeat(contact.ravel(), 2)
+        self.lower[rows] = np.where(held, 0.0, -np.inf)
+        self.upper[rows] = np.where(held, 0.0, np.inf)
         # Pinned feet: equality where a value is given, the row switched off elsewhere.
         rows = self.blocks["pinned"].rows
         if horizon.feet_pinned is None:
@@ -231,9 +265,11 @@ class HorizonConstraints:
         else:
             weights = horizon.centre_weights
         self._w_left, self._w_right = weights[:, 0].copy(), weights[:, 1].copy()
-        self._col_left = np.stack([L.foot(a, 0, phase_of) for a in range(3)])  # (3, S)
-        self._col_right = np.stack([L.foot(a, 1, phase_of) for a in range(3)])
-        self.A[self.blocks["zmp"].rows, L.foot_offset :] = 0.0
+        self._col_left = self._foot_base[:, 0, None] + phase_of  # (3, S): column of each coordinate
+        self._col_right = self._foot_base[:, 1, None] + phase_of
+        # The foot entries of the ZMP rows: clear last tick's, index this tick's.
+        np.put(self.A, self._zmp_foot_flat, 0.0)
+        self._zmp_foot_flat = (self._zmp_flat_base + phase_of).ravel()
         if self.bounds.com_height is not None:
             self._set_com_height(horizon, weights[: L.steps])
         if self.capture_omega is not None:
@@ -242,16 +278,20 @@ class HorizonConstraints:
         self.preview_phase = horizon.preview_phase
         self.equality[:] = self.lower == self.upper
         self.equality[self.blocks["terrain"].rows] = True
+        # The linear rows do not change until the next tick: one copy for the violation checks.
+        self._A_lin = self.A[self._linear_rows]
+        self._lower_lin = self.lower[self._linear_rows]
+        self._upper_lin = self.upper[self._linear_rows]
+        self._lin_violation, self._l1 = None, None
 
     def _set_com_height(self, horizon: HorizonInput, weights: Array) -> None:
-        L, P = self.layout, self.prediction
+        P = self.prediction
         assert self.bounds.com_height is not None
         rows = self.blocks["com_height"].rows
-        r = np.arange(rows.start, rows.stop)
-        self.A[rows, L.foot_offset :] = 0.0
-        self.A[rows, L.jerk(2)] = P.pos_u
-        self.A[r, L.foot(2, 0, horizon.preview_phase)] = -weights[:, 0]
-        self.A[r, L.foot(2, 1, horizon.preview_phase)] = -weights[:, 1]
+        # z jerk columns: P_pu, written once (_write_linear_structure); foot z columns: -weights.
+        np.put(self.A, self._com_height_flat, 0.0)
+        self._com_height_flat = (self._com_height_flat_base + horizon.preview_phase).ravel()
+        np.put(self.A, self._com_height_flat, -weights.T)
         free = P.pos_s @ horizon.com_state[2]
         low, high = self.bounds.com_height
         self.lower[rows], self.upper[rows] = low - free, high - free
@@ -278,109 +318,141 @@ class HorizonConstraints:
     # ------------------------------------------------------------------------------ evaluation
     def evaluate(self, chi: Array) -> None:
         """Evaluate the nonlinear quantities at ``chi`` (kept for :meth:`linearize`)."""
-        L, Z = self.layout, self._zp
-        N = L.steps
+        Z = self._zp
+        N = self.layout.steps
         self._chi[:] = chi
+        self._lin_violation, self._l1 = None, None
         jerks = chi[: 3 * N].reshape(3, N)
-        self.position = self._state @ Z["pos_s"].T + jerks @ Z["pos_u"].T  # (3, S)
-        self.acceleration = self._state @ Z["acc_s"].T + jerks @ Z["acc_u"].T  # (3, S)
+        self.position = self._free_position + jerks @ Z["pos_u"].T  # (3, S)
+        self.acceleration = self._free_acceleration + jerks @ Z["acc_u"].T  # (3, S)
         self.centre = self._w_left * chi[self._col_left] + self._w_right * chi[self._col_right]  # (3, S)
         self._a = self.position[:2] - self.centre[:2]  # (2, S)
         self._b = self.acceleration[2] + self.gravity  # (S,); the first N are the grid steps
         self._c = self.position[2] - self.centre[2]  # (S,)
         self._d = self.acceleration[:2]  # (2, S)
         self.moment = self._a * self._b - self._c * self._d  # (2, S): (zmp - centre) (zdd + g)
-        fx, fy, fz = (chi[idx] for idx in self._foot_xyz)
+        fx, fy, fz = chi[self._foot_xyz]
         self._foot = (fx, fy, fz)
         self._height = self.terrain.height(fx, fy)
 
+    def nonlinear_values(self, chi: Array) -> Array:
+        """The nonlinear rows' functions at ``chi``, leaving the evaluated iterate alone.
+
+        ZMP rows first (``g <= 0``, in the block's row order: axis, upper/lower, sample), then the
+        terrain rows (``g = z - height(x, y) = 0``). For finite differences and other solvers.
+        """
+        Z = self._zp
+        N = self.layout.steps
+        jerks = chi[: 3 * N].reshape(3, N)
+        position = self._free_position + jerks @ Z["pos_u"].T
+        acceleration = self._free_acceleration + jerks @ Z["acc_u"].T
+        centre = self._w_left * chi[self._col_left] + self._w_right * chi[self._col_right]
+        b = acceleration[2] + self.gravity
+        w = (position[:2] - centre[:2]) * b - (position[2] - centre[2]) * acceleration[:2]
+        zmp = np.stack([w - self._zmp_high[:, None] * b, self._zmp_low[:, None] * b - w], axis=1)
+        fx, fy, fz = chi[self._foot_xyz]
+        return np.concatenate([zmp.ravel(), fz - self.terrain.height(fx, fy)])
+
+    def support_centre_map(self) -> Array:
+        """``(N + K, 2 M)`` support-centre map W of this tick.
+
+        The centre's axis-e coordinate at each ZMP sample is ``W @ chi[foot block of axis e]``
+        (feet ordered side, phase).
+        """
+        S = self._w_left.shape[0]
+        M = self.layout.phases
+        out = np.zeros((S, 2 * M))
+        samples = np.arange(S)
+        base = self._foot_base[0, 0]
+        out[samples, self._col_left[0] - base] = self._w_left
+        out[samples, self._col_right[0] - base] += self._w_right
+        return out
+
     def linearize(self) -> None:
         """Write the Jacobian rows and bounds of the nonlinear constraints at the evaluated iterate."""
-        Z, L = self._zp, self.layout
+        Z = self._zp
         pos_u, acc_u = Z["pos_u"], Z["acc_u"]
         A, chi = self.A, self._chi
-        b, c = self._b, self._c
-        uz = L.jerk(2)
-        for axis in range(2):
-            up, lo = self._zmp_rows[axis]
-            ue = L.jerk(axis)
-            a, d = self._a[axis], self._d[axis]
-            dw_de = b[:, None] * pos_u - c[:, None] * acc_u  # d w / d jerk_e
-            A[up[0] : up[-1] + 1, ue] = dw_de
-            A[lo[0] : lo[-1] + 1, ue] = -dw_de
-            dw_dz = -d[:, None] * pos_u  # d w / d jerk_z, the a*db term added per bound below
-            low, high = self.bounds.zmp[axis]
-            A[up[0] : up[-1] + 1, uz] = dw_dz + (a - high)[:, None] * acc_u
-            A[lo[0] : lo[-1] + 1, uz] = -dw_dz - (a - low)[:, None] * acc_u
-            for rows, sign in ((up, 1.0), (lo, -1.0)):
-                A[rows, self._col_left[axis]] = -sign * b * self._w_left
-                A[rows, self._col_right[axis]] = -sign * b * self._w_right
-                A[rows, self._col_left[2]] = sign * d * self._w_left
-                A[rows, self._col_right[2]] = sign * d * self._w_right
-            g_up = self.moment[axis] - high * b
-            g_lo = low * b - self.moment[axis]
-            self.upper[up] = A[up] @ chi - g_up
-            self.upper[lo] = A[lo] @ chi - g_lo
+        a, b, c, d = self._a, self._b, self._c, self._d
+        low, high = self._zmp_low[:, None], self._zmp_high[:, None]
+        # Jerk columns, all ZMP rows at once: J[axis, bound (upper, lower), sample, jerk axis, step].
+        J = self._A_zmp_jerk
+        dw_de = b[:, None] * pos_u - c[:, None] * acc_u  # d w / d jerk of the row's own axis
+        J[0, 0, :, 0] = dw_de
+        J[1, 0, :, 1] = dw_de
+        J[0, 1, :, 0] = -dw_de
+        J[1, 1, :, 1] = J[0, 1, :, 0]
+        dw_dz = -d[:, :, None] * pos_u  # d w / d jerk_z, the a*db term added per bound below
+        J[:, 0, :, 2] = dw_dz + (a - high)[:, :, None] * acc_u
+        J[:, 1, :, 2] = -dw_dz - (a - low)[:, :, None] * acc_u
+        # Foot columns: -b and d times each foot's weight in the support centre (sign per bound).
+        values = self._zmp_foot_values  # (axis, bound, entry, sample)
+        values[:, 0, 0] = -(b * self._w_left)
+        values[:, 0, 1] = -(b * self._w_right)
+        values[:, 0, 2] = d * self._w_left
+        values[:, 0, 3] = d * self._w_right
+        np.negative(values[:, 0], out=values[:, 1])
+        np.put(A, self._zmp_foot_flat, values)
+        g = np.empty((2, 2, b.shape[0]))
+        g[:, 0] = self.moment - high * b
+        g[:, 1] = low * b - self.moment
+        zmp = self.blocks["zmp"]
+        self.upper[zmp.start : zmp.stop] = self._A_zmp @ chi - g.ravel()
         fx, fy, _ = self._foot
         hx, hy = self.terrain.gradient(fx, fy)
         rows = self._terrain_rows
         A[rows, self._foot_xyz[0]] = -hx
         A[rows, self._foot_xyz[1]] = -hy
-        self.lower[rows] = self.upper[rows] = self._height - hx * fx - hy * fy
+        terrain = self.blocks["terrain"].rows
+        self.lower[terrain] = self.upper[terrain] = self._height - hx * fx - hy * fy
 
     # ------------------------------------------------------------------------------ violations
     def zmp_excursion(self) -> Array:
         """``(2, N + K)`` distance [m] by which the ZMP leaves its box at each sample (0 inside)."""
         b = np.maximum(self._b, 1e-12)
         offset = self.moment / b  # ZMP minus support centre, eq. 2
-        out = np.empty_like(offset)
-        for axis in range(2):
-            low, high = self.bounds.zmp[axis]
-            out[axis] = np.maximum(np.maximum(offset[axis] - high, low - offset[axis]), 0.0)
-        return out
+        return np.maximum(np.maximum(offset - self._zmp_high[:, None], self._zmp_low[:, None] - offset), 0.0)
 
     def sample_excursion(self) -> float:
         """Worst ZMP excursion [m] at the extra sample times only (0 when there are none)."""
         if not self.extra_samples:
             return 0.0
-        return float(np.max(self.zmp_excursion()[:, self.layout.steps :]))
+        return float(self.zmp_excursion()[:, self.layout.steps :].max())
+
+    def _linear_violation(self) -> Array:
+        """How far ``A chi`` is outside its bounds, per linear row (``_LINEAR_BLOCKS`` order; <= 0 inside)."""
+        if self._lin_violation is None:
+            r = self._A_lin @ self._chi
+            self._lin_violation = np.maximum(self._lower_lin - r, r - self._upper_lin)
+        return self._lin_violation
 
     def violations(self) -> dict[str, float]:
         """Worst violation of each constraint family at the evaluated iterate (units in CONSTRAINT_FAMILIES)."""
-        chi = self._chi
+        v = self._linear_violation()
         out: dict[str, float] = {}
         for name in ("committed", "no_slide", "pinned", "constant_height", "com_height", "foot_distance", "capture"):
-            rows = self.blocks[name].rows
-            if rows.stop == rows.start:
-                out[name] = 0.0
-                continue
-            r = self.A[rows] @ chi
-            out[name] = float(max(0.0, np.max(self.lower[rows] - r), np.max(r - self.upper[rows])))
-        out["terrain"] = float(np.max(np.abs(self._foot[2] - self._height)))
-        out["zmp"] = float(np.max(self.zmp_excursion()))
+            start, stop = self._linear_span[name]
+            out[name] = max(0.0, float(v[start:stop].max())) if stop > start else 0.0
+        out["terrain"] = float(np.abs(self._foot[2] - self._height).max())
+        out["zmp"] = float(self.zmp_excursion().max())
         b = self._b[: self.layout.steps]
         top = np.inf if self.bounds.max_zdd_plus_g is None else self.bounds.max_zdd_plus_g
-        out["contact"] = float(max(0.0, np.max(self.bounds.min_zdd_plus_g - b), np.max(b - top)))
+        out["contact"] = float(max(0.0, (self.bounds.min_zdd_plus_g - b).max(), (b - top).max()))
         return out
 
     def l1_residual(self) -> float:
         """Sum of all constraint violations at the evaluated iterate, in the rows' own units.
 
-        This is the infeasibility term of the SQP's l1 merit function.
+        This is the infeasibility term of the SQP's l1 merit function (computed once per evaluation).
         """
-        chi, total = self._chi, 0.0
-        for name in _LINEAR_BLOCKS:
-            rows = self.blocks[name].rows
-            if rows.stop > rows.start:
-                r = self.A[rows] @ chi
-                total += float(np.sum(np.maximum(self.lower[rows] - r, 0.0) + np.maximum(r - self.upper[rows], 0.0)))
-        total += float(np.sum(np.abs(self._foot[2] - self._height)))
-        b = self._b
-        for axis in range(2):
-            low, high = self.bounds.zmp[axis]
-            w = self.moment[axis]
-            total += float(np.sum(np.maximum(w - high * b, 0.0) + np.maximum(low * b - w, 0.0)))
-        return total
+        if self._l1 is None:
+            total = float(np.maximum(self._linear_violation(), 0.0).sum())
+            total += float(np.abs(self._foot[2] - self._height).sum())
+            w, b = self.moment, self._b
+            high, low = self._zmp_high[:, None] * b, self._zmp_low[:, None] * b
+            total += float((np.maximum(w - high, 0.0) + np.maximum(low - w, 0.0)).sum())
+            self._l1 = total
+        return self._l1
 
 
 #: Blocks whose rows are linear in chi (their rows in A never change within a tick).

@@ -58,6 +58,11 @@ class QuadraticGoal:
         foot_index = np.arange(layout.foot_offset, n)
         self.hessian[foot_index, foot_index] = self._foot_weight
         self._weights = weights
+        #: Per axis: (velocity weight, com weight, velocity weight * P_vu^T, com weight * P_pu^T).
+        self._tick_terms = []
+        for axis in range(3):
+            _, velocity, com, _ = weights.axis(axis)
+            self._tick_terms.append((velocity, com, velocity * P.vel_u.T, com * P.pos_u.T))
         self.linear = np.zeros(n)
         self.constant = 0.0
 
@@ -74,9 +79,8 @@ class QuadraticGoal:
         free_position = com_state @ P.pos_s.T - com_reference.T  # (3, N): p - ref with zero jerk
         free_velocity = com_state @ P.vel_s.T  # (3, N)
         constant = 0.0
-        for axis in range(3):
-            _, velocity, com, _ = self._weights.axis(axis)
-            self.linear[layout.jerk(axis)] = velocity * P.vel_u.T @ free_velocity[axis] + com * P.pos_u.T @ free_position[axis]
+        for axis, (velocity, com, vel_term, pos_term) in enumerate(self._tick_terms):
+            self.linear[layout.jerk(axis)] = vel_term @ free_velocity[axis] + pos_term @ free_position[axis]
             constant += 0.5 * velocity * free_velocity[axis] @ free_velocity[axis]
             constant += 0.5 * com * free_position[axis] @ free_position[axis]
         feet_ref = foot_reference.transpose(2, 1, 0).ravel()

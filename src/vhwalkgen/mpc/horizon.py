@@ -111,6 +111,45 @@ class HorizonInput:
         if self.capture_point is not None:
             object.__setattr__(self, "capture_point", v.array("capture_point", self.capture_point, (2,)))
 
+    @classmethod
+    def trusted(
+        cls,
+        com_state: Array,
+        com_reference: Array,
+        support: tuple[Support, ...],
+        preview_phase: NDArray[np.int64],
+        foot_reference: Array,
+        feet_committed: Array,
+        sample_phase: NDArray[np.int64] = (),  # type: ignore[assignment]
+        centre_weights: Array | None = None,
+        capture_point: Array | None = None,
+        feet_pinned: Array | None = None,
+    ) -> HorizonInput:
+        """The same horizon, built without the shape and consistency checks (the control loop's path).
+
+        For data this package computed itself, every tick (:class:`WalkingController`): ``support``
+        holds :class:`Support` members and every array has its documented shape. Arrays are still
+        copied and made read-only. Data that is not finite goes through the checking constructor,
+        which names the field.
+        """
+        arrays = (com_state, com_reference, foot_reference, feet_committed, centre_weights, capture_point)
+        if not all(a is None or np.isfinite(a).all() for a in arrays):
+            return cls(com_state, com_reference, support, preview_phase, foot_reference, feet_committed,
+                       sample_phase, centre_weights, capture_point, feet_pinned)
+        out = object.__new__(cls)
+        put = object.__setattr__
+        put(out, "com_state", _read_only(com_state, float))
+        put(out, "com_reference", _read_only(com_reference, float))
+        put(out, "support", tuple(support))
+        put(out, "preview_phase", _read_only(preview_phase, np.int64))
+        put(out, "foot_reference", _read_only(foot_reference, float))
+        put(out, "feet_committed", _read_only(feet_committed, float))
+        put(out, "sample_phase", _read_only(sample_phase, np.int64))
+        put(out, "centre_weights", None if centre_weights is None else _read_only(centre_weights, float))
+        put(out, "capture_point", None if capture_point is None else _read_only(capture_point, float))
+        put(out, "feet_pinned", None if feet_pinned is None else _read_only(feet_pinned, float))
+        return out
+
     @property
     def steps(self) -> int:
         """Preview steps N."""
@@ -120,6 +159,12 @@ class HorizonInput:
     def phases(self) -> int:
         """Support phases M."""
         return len(self.support)
+
+
+def _read_only(value: Any, dtype: Any) -> Any:
+    out = np.array(value, dtype=dtype)
+    out.setflags(write=False)
+    return out
 
 
 def _phase_indices(

@@ -134,26 +134,32 @@ class WalkingController:
         first = int(window.phase_index[0])
         sample_phase = np.zeros(0, dtype=np.int64)
         centre_weights = None
+        # Now and at the next tick (for the logged centre and the ZMP clamp), in the same call.
+        now_and_next = np.array([t, t + self.tick_period])
         if self.moving_centre:
             sample_t = t + self._sample_times
             sample_phase = np.minimum(self.footsteps.phase_at(sample_t) - first, self._phases - 1)
-            centre_weights = self.footsteps.centre_weights(np.concatenate([window.step_time, sample_t]), moving=True)
+            times = np.concatenate([window.step_time, sample_t, now_and_next])
+            weights = self.footsteps.centre_weights(times, moving=True)
+            centre_weights, (weights_now, weights_next) = weights[:-2], weights[-2:]
             grid_weights = centre_weights[: self._steps]
         else:
             grid_weights = np.array([s.centre_weights for s in window.support])[window.preview_phase]
-        centre = np.einsum("js,jsa->ja", grid_weights, feet_for_reference[window.preview_phase])
+            weights_now, weights_next = self.footsteps.centre_weights(now_and_next, moving=False)
+        centre = _weighted_feet(grid_weights, feet_for_reference[window.preview_phase])
         capture_point = None
         if self.generator.config.capture_height is not None:
             omega = float(np.sqrt(self.generator.config.gravity / self.generator.config.capture_height))
             capture_point = self.footsteps.capture_point(float(window.step_time[-1]), omega, moving=self.moving_centre)
         if self._pendulum is not None:
             # The pendulum reference of the plan, moved by how far the adapted feet are from it.
-            planned = np.einsum("js,jsa->ja", grid_weights, window.foot_reference[window.preview_phase])
-            com_reference = self._pendulum(window.step_time) + (centre - planned)
+            planned = _weighted_feet(grid_weights, window.foot_reference[window.preview_phase])
+            pendulum = self._pendulum(np.append(window.step_time, t))  # the preview, then now
+            com_reference = pendulum[:-1] + (centre - planned)
         else:
             com_reference = centre.copy()
             com_reference[:, 2] += self.com_height
-        horizon = HorizonInput(
+        horizon = HorizonInput.trusted(
             com_state=state,
             com_reference=com_reference,
             support=window.support,
@@ -183,28 +189,31 @@ class WalkingController:
             self._plan, self._plan_time, self._window = plan, t, window
         support = window.support[0]
         feet = self._feet_now(t, window, plan.feet)
-        weights_now = self.footsteps.centre_weights(t, moving=self.moving_centre)
         centre_now = weights_now @ feet
         planned_jerk = jerk.copy()
         if self.clamp_next_zmp:
-            jerk = clamp_next_zmp(state, jerk, self.tick_period, self._next_centre(t, window, plan.feet),
+            next_centre = self._next_centre(t, window, plan.feet, weights_next)
+            jerk = clamp_next_zmp(state, jerk, self.tick_period, next_centre,
                                   self.generator.config.bounds.zmp, self.generator.config.gravity)
         if self._pendulum is not None:
             feet_ref = self.footsteps.phases[int(window.phase_index[0])].feet
-            reference_now = self._pendulum(np.array([t]))[0] + centre_now - weights_now @ feet_ref
+            reference_now = pendulum[-1] + centre_now - weights_now @ feet_ref
         else:
             reference_now = centre_now + np.array([0.0, 0.0, self.com_height])
         return TickOutcome(jerk, plan, support, centre_now, feet, fallback, build_ms + plan.build_ms,
                            float(np.max(np.abs(jerk - planned_jerk))), reference_now)
 
-    def _next_centre(self, t: float, window: HorizonWindow, planned: Array) -> Array:
-        """Support centre at the next tick: the feet then (a landing foot where the plan puts it)."""
+    def _next_centre(self, t: float, window: HorizonWindow, planned: Array, weights: Array) -> Array:
+        """Support centre at the next tick, from that time's centre ``weights``.
+
+        The feet are those of the next tick (a landing foot where the plan puts it).
+        """
         t_next = t + self.tick_period
         phase = min(int(self.footsteps.phase_at(t_next)) - int(window.phase_index[0]), self._phases - 1)
         feet = planned[phase] if phase > 0 else np.column_stack(
             [self._committed, self._terrain.height(self._committed[:, 0], self._committed[:, 1])]
         )
-        return self.footsteps.centre_weights(t_next, moving=self.moving_centre) @ feet
+        return weights @ feet
 
     def _pins(self, t: float, window: HorizonWindow, previous_feet: Array | None) -> Array | None:
         """x, y to hold fixed per window phase and foot (NaN where free), or ``None``.
@@ -251,3 +260,8 @@ class WalkingController:
         feet[swing] = (1.0 - blend) * feet[swing] + blend * landing
         feet[swing, 2] += self.swing_height * np.sin(np.pi * s)
         return feet
+
+
+def _weighted_feet(weights: Array, feet: Array) -> Array:
+    """``(N, 3)`` support centres from ``(N, 2)`` foot weights and ``(N, 2, 3)`` feet."""
+    return weights[:, 0, None] * feet[:, 0] + weights[:, 1, None] * feet[:, 1]

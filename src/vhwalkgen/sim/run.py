@@ -18,7 +18,7 @@ from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plant import PendulumCart
 
-__all__ = ["simulate", "SimulationResult", "zmp_excursion", "excursion_stats"]
+__all__ = ["simulate", "closed_loop", "SimulationResult", "zmp_excursion", "excursion_stats"]
 
 
 @dataclass
@@ -108,6 +108,25 @@ def run_config(scenario: Any) -> Any:
     return dataclasses.replace(config, zmp_sample_times=(scenario.tick,))
 
 
+def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
+    """The controller and the plant of a closed-loop run of ``scenario``, at their initial state.
+
+    The COM starts at rest above the midpoint of the feet, ``com_height`` above it.
+    """
+    generator = WalkingGenerator(run_config(scenario))
+    plan = scenario.footstep_plan()
+    inside = not scenario.paper_faithful
+    controller = WalkingController(generator, plan, scenario.com_height, moving_centre=inside,
+                                   pendulum_reference=inside, tick=scenario.tick, clamp_next_zmp=inside,
+                                   freeze_landing=scenario.freeze_landing,
+                                   frozen_footholds=not scenario.reactive_stepping)
+    first = plan.phases[0].feet
+    state = np.zeros((3, 3))
+    state[:, 0] = first.mean(axis=0)
+    state[2, 0] += scenario.com_height
+    return controller, PendulumCart(state, scenario.tick, scenario.disturbances)
+
+
 def simulate(scenario: Any, progress: Callable[[int], None] | None = None,
              stop: Callable[[int, TrajectoryLog], bool] | None = None) -> SimulationResult:
     """Walk ``scenario`` (a :class:`vhwalkgen.scenario.Scenario`) in closed loop.
@@ -121,21 +140,10 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None,
     Returns:
         The log and its summary. Solver failures are logged per tick, never raised.
     """
-    config = run_config(scenario)
-    generator = WalkingGenerator(config)
-    plan = scenario.footstep_plan()
-    inside = not scenario.paper_faithful
-    controller = WalkingController(generator, plan, scenario.com_height, moving_centre=inside,
-                                   pendulum_reference=inside, tick=scenario.tick, clamp_next_zmp=inside,
-                                   freeze_landing=scenario.freeze_landing,
-                                   frozen_footholds=not scenario.reactive_stepping)
+    controller, plant = closed_loop(scenario)
+    plan = controller.footsteps
     bounds = scenario.generator.bounds
     g = scenario.generator.gravity
-    first = plan.phases[0].feet
-    state = np.zeros((3, 3))
-    state[:, 0] = first.mean(axis=0)
-    state[2, 0] += scenario.com_height
-    plant = PendulumCart(state, scenario.tick, scenario.disturbances)
     log = TrajectoryLog(scenario.ticks)
     n, t_start = log.numeric, time.perf_counter()
     for i in range(scenario.ticks):

@@ -84,6 +84,8 @@ class SQPSolver:
         multipliers = None
         t0 = time.perf_counter()
         cons.evaluate(chi)
+        self._objective: float | None = None  # goal at chi, once known (the line search computes it)
+        violations: dict[str, float] | None = None  # at chi, once known
         lin_s, qp_s = time.perf_counter() - t0, 0.0
         iteration, cap = 0, settings.max_iterations
         while iteration < cap:
@@ -98,7 +100,7 @@ class SQPSolver:
             t2 = time.perf_counter()
             qp_s += t2 - t1
             lin_s += t1 - t0
-            if result.status is not QPStatus.SOLVED or not np.all(np.isfinite(result.x)):
+            if result.status is not QPStatus.SOLVED or not np.isfinite(result.x).all():
                 if not stats:
                     failed = result.status is QPStatus.INFEASIBLE
                     status = SolveStatus.INFEASIBLE if failed else SolveStatus.QP_FAILURE
@@ -109,17 +111,20 @@ class SQPSolver:
             else:
                 chi_next = result.x
                 cons.evaluate(chi_next)
-            step = float(np.max(np.abs(chi_next - chi)))
+                self._objective = None
+            step = float(np.abs(chi_next - chi).max())
             chi = chi_next
             multipliers = result.multipliers
             violations = cons.violations()
             worst = max(violations.values())
+            if self._objective is None:
+                self._objective = goal.value(chi)
             t3 = time.perf_counter()
             lin_s += t3 - t2
             stats.append(
                 IterationStats(
                     iteration,
-                    goal.value(chi),
+                    self._objective,
                     worst,
                     step,
                     result.iterations,
@@ -128,7 +133,7 @@ class SQPSolver:
                     1e3 * (t2 - t1),
                 )
             )
-            if step <= settings.step_tolerance * (1.0 + float(np.max(np.abs(chi)))) and (
+            if step <= settings.step_tolerance * (1.0 + float(np.abs(chi).max())) and (
                 worst <= settings.violation_tolerance
             ):
                 status = SolveStatus.CONVERGED
@@ -141,12 +146,13 @@ class SQPSolver:
                 cap += 1  # the executed next tick is still out of its box: one more iteration
         if not stats or status is not SolveStatus.CONVERGED and status is not SolveStatus.ITERATION_LIMIT:
             cons.evaluate(chi)
+            self._objective, violations = None, None
         return SQPResult(
             chi=chi,
             status=status,
             iterations=len(stats),
-            objective=goal.value(chi),
-            violations=cons.violations(),
+            objective=goal.value(chi) if self._objective is None else self._objective,
+            violations=cons.violations() if violations is None else violations,
             multipliers=multipliers,
             stats=stats,
             linearize_ms=1e3 * lin_s,
@@ -159,21 +165,23 @@ class SQPSolver:
         """Backtrack from the full step ``target - chi`` on the l1 merit function (Armijo).
 
         The penalty weight only grows: ``mu >= 1.5 max |lambda|`` of the QP. The constraint set
-        holds the evaluation at ``chi`` on entry and at the returned point on exit.
+        holds the evaluation at ``chi`` on entry and at the returned point on exit; ``_objective``
+        then holds the goal at the returned point.
         """
         goal, cons = self.goal, self.constraints
         penalty = self._penalty
         if multipliers is not None and multipliers.size:
-            penalty = max(penalty, 1.5 * float(np.max(np.abs(multipliers))))
+            penalty = max(penalty, 1.5 * float(np.abs(multipliers).max()))
         residual = cons.l1_residual()
-        merit = goal.value(chi) + penalty * residual
+        merit = (goal.value(chi) if self._objective is None else self._objective) + penalty * residual
         step = target - chi
         slope = float(goal.gradient(chi) @ step) - penalty * residual
         alpha = 1.0
         for _ in range(settings.max_backtracks + 1):
             trial = chi + alpha * step
             cons.evaluate(trial)
-            if goal.value(trial) + penalty * cons.l1_residual() <= merit + 1e-4 * alpha * min(slope, 0.0):
+            self._objective = goal.value(trial)
+            if self._objective + penalty * cons.l1_residual() <= merit + 1e-4 * alpha * min(slope, 0.0):
                 return trial, penalty
             alpha *= 0.5
         return trial, penalty

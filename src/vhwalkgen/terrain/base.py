@@ -107,5 +107,8 @@ def terrain_from_dict(spec: Any, field: str = "terrain") -> Terrain:
 
 def as_arrays(x: ArrayLike, y: ArrayLike) -> tuple[Array, Array]:
     """Broadcast ``x`` and ``y`` to float arrays of one shape."""
-    xa, ya = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    xa, ya = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if xa.shape == ya.shape:  # the generator's case, every SQP iterate: nothing to broadcast
+        return xa, ya
+    xa, ya = np.broadcast_arrays(xa, ya)
     return xa, ya

@@ -1,0 +1,69 @@
+"""Instructions per closed-loop tick under valgrind's callgrind: a cost the host's noise cannot touch.
+
+Two runs of ``simulate`` (logging included) with different numbers of ticks; the difference of
+their instruction counts over the difference of ticks is the cost per tick, start-up excluded.
+The worker uses only ``load_scenario`` and ``simulate``, so it also measures other source trees
+(``pythonpath``), for before/after comparisons.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+__all__ = ["valgrind_available", "instructions_per_tick"]
+
+_WORKER = (
+    "import sys\n"
+    "from vhwalkgen.scenario import load_scenario\n"
+    "from vhwalkgen.sim.run import simulate\n"
+    "sc = load_scenario(sys.argv[1]).replace(paper_faithful=sys.argv[2] == 'paper')\n"
+    "simulate(sc.replace(duration=int(sys.argv[3]) * sc.tick))\n"
+)
+
+
+def valgrind_available() -> bool:
+    """Whether ``valgrind`` is on the PATH."""
+    return shutil.which("valgrind") is not None
+
+
+def _count(scenario: str, mode: str, ticks: int, pythonpath: str | None) -> int:
+    env = dict(os.environ)
+    if pythonpath:
+        env["PYTHONPATH"] = pythonpath
+    cmd = [
+        "valgrind",
+        "--tool=callgrind",
+        "--callgrind-out-file=/dev/null",
+        sys.executable,
+        "-c",
+        _WORKER,
+        scenario,
+        mode,
+        str(ticks),
+    ]
+    out = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
+    match = re.search(r"Collected\s*:\s*(\d+)", out.stderr)
+    if match is None:
+        raise RuntimeError(f"no instruction count in valgrind's output:\n{out.stderr[-2000:]}")
+    return int(match.group(1))
+
+
+def instructions_per_tick(
+    scenario: str = "paper-sim1",
+    mode: str = "inside",
+    ticks: tuple[int, int] = (20, 420),
+    pythonpath: str | None = None,
+) -> float:
+    """Instructions per tick of ``scenario`` (``mode``: ``inside`` or ``paper``) [instructions].
+
+    Raises:
+        RuntimeError: valgrind missing or its output unreadable.
+    """
+    if not valgrind_available():
+        raise RuntimeError("valgrind is not installed")
+    low, high = _count(scenario, mode, ticks[0], pythonpath), _count(scenario, mode, ticks[1], pythonpath)
+    return (high - low) / (ticks[1] - ticks[0])

@@ -1,0 +1,167 @@
+"""The benchmark machinery (``vhwalkgen bench``): what it measures must be the right thing.
+
+No timing is asserted anywhere (the machine is shared); these check that the replayed, finite-
+difference and peer solves solve the problems they claim to, and that the report gets written.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vhwalkgen.benchmark.closed_loop import time_closed_loop
+from vhwalkgen.benchmark.convergence import compare_convergence, converged_settings
+from vhwalkgen.benchmark.finite_difference import use_finite_differences
+from vhwalkgen.benchmark.replay import replay
+from vhwalkgen.benchmark.stats import fit_growth, summarise
+from vhwalkgen.generator import WalkingGenerator
+from vhwalkgen.scenario import load_scenario
+from vhwalkgen.sim.run import run_config
+
+
+@pytest.fixture(scope="module")
+def walk():
+    scenario = load_scenario("paper-sim1").replace(duration=0.6)
+    return scenario, time_closed_loop(scenario, record=True)
+
+
+def test_recording_keeps_every_generator_call(walk):
+    scenario, timing = walk
+    assert len(timing.ticks) == scenario.ticks == len(timing.tick)
+    assert timing.ticks[0].start is None and all(t.start is not None for t in timing.ticks[1:])
+    assert np.all(timing.qp <= timing.tick)
+
+
+def test_replay_reproduces_the_walk(walk):
+    scenario, timing = walk
+    again = replay(run_config(scenario), timing.ticks)
+    assert np.array_equal(again.objective, timing.objective)
+    assert np.array_equal(again.max_violation, timing.max_violation)
+
+
+def test_finite_difference_jacobian_matches_the_analytic_one(walk):
+    scenario, timing = walk
+    tick = timing.ticks[40]
+    generator = WalkingGenerator(run_config(scenario))
+    cons = generator.constraints
+    cons.set_tick(tick.horizon)
+    chi = timing.ticks[41].start
+    cons.evaluate(chi)
+    cons.linearize()
+    rows = np.r_[np.arange(*cons.blocks["zmp"]), np.arange(*cons.blocks["terrain"])]
+    analytic, bound = cons.A[rows].copy(), cons.upper[rows].copy()
+    use_finite_differences(generator)
+    cons.evaluate(chi)
+    cons.linearize()
+    scale = max(1.0, float(np.max(np.abs(analytic))))
+    assert np.max(np.abs(cons.A[rows] - analytic)) < 1e-5 * scale
+    assert np.max(np.abs(cons.upper[rows] - bound)) < 1e-5 * scale
+
+
+def test_nonlinear_values_are_the_evaluated_rows(walk):
+    scenario, timing = walk
+    generator = WalkingGenerator(run_config(scenario))
+    cons = generator.constraints
+    cons.set_tick(timing.ticks[30].horizon)
+    chi = timing.ticks[31].start
+    cons.evaluate(chi)
+    values = cons.nonlinear_values(chi)
+    S = cons.moment.shape[1]
+    zmp = values[: 4 * S].reshape(2, 2, S)
+    low = np.array([b[0] for b in generator.config.bounds.zmp])[:, None]
+    high = np.array([b[1] for b in generator.config.bounds.zmp])[:, None]
+    assert np.allclose(zmp[:, 0], cons.moment - high * cons._b, atol=1e-14)
+    assert np.allclose(zmp[:, 1], low * cons._b - cons.moment, atol=1e-14)
+    assert np.allclose(values[4 * S :], cons._foot[2] - cons._height, atol=1e-14)
+    W = cons.support_centre_map()
+    M = generator.layout.phases
+    for axis in range(3):
+        first = generator.layout.foot_offset + axis * 2 * M
+        assert np.allclose(W @ chi[first : first + 2 * M], cons.centre[axis], atol=1e-14)
+
+
+def test_converged_solves_meet_the_tolerance_and_the_kkt_conditions(walk):
+    scenario, timing = walk
+    generator = WalkingGenerator(run_config(scenario))
+    picks = [timing.ticks[i] for i in (5, 60, 110)]
+    realtime = replay(run_config(scenario), timing.ticks)
+    result = compare_convergence(
+        generator, picks, realtime.objective[[5, 60, 110]], realtime.max_violation[[5, 60, 110]]
+    )
+    assert np.all(result.converged)
+    assert np.all(result.primal <= 1e-6)
+    assert np.all(result.stationarity <= 1e-4)
+    assert np.all(result.objective_gap >= -1e-6)  # 2 iterations cannot beat the optimum (beyond tolerance)
+    assert converged_settings(generator.config.sqp).step_tolerance == 1e-6
+
+
+def test_ipopt_reaches_the_converged_objective(walk):
+    pytest.importorskip("casadi")
+    from vhwalkgen.benchmark.peers import IpoptPeer
+
+    scenario, timing = walk
+    config = run_config(scenario)
+    tick = timing.ticks[70]
+    ours = WalkingGenerator(config).solve(
+        tick.horizon, start=tick.start, settings=converged_settings(config.sqp, 1e-9)
+    )
+    peer = IpoptPeer(WalkingGenerator(config), tolerance=1e-9)
+    result = peer.solve(tick.horizon, tick.start)
+    assert result.success
+    assert result.max_violation < 1e-7
+    assert abs(result.objective - ours.objective) <= 1e-6 * abs(ours.objective)
+
+
+def test_statistics_and_growth():
+    s = summarise([1.0, 2.0, 3.0, np.nan])
+    assert (s.median, s.worst, s.size) == (2.0, 3.0, 3)
+    g = fit_growth([8, 16, 32, 64], [2 * n**3 for n in (8, 16, 32, 64)])
+    assert abs(g.exponent - 3.0) < 1e-9 and abs(g(10) - 2000.0) < 1e-6
+    assert np.isnan(summarise([]).median)
+
+
+def test_a_tiny_suite_writes_its_report(tmp_path):
+    from vhwalkgen.benchmark.report import write_report
+    from vhwalkgen.benchmark.suite import BenchSettings, run_benchmarks
+
+    settings = BenchSettings(
+        duration=0.15,
+        backend_ticks=10,
+        fd_ticks=3,
+        ipopt_horizons=2,
+        slsqp_horizons=0,
+        convergence_horizons=3,
+        preview_sizes=(8, 16),
+        preview_ticks=lambda N: (3, 1),
+        step_counts=(2, 3),
+        step_ticks=(3, 1),
+        instructions=False,
+    )
+    result = run_benchmarks(settings)
+    paths = write_report(result, tmp_path, "vhwalkgen bench (test)")
+    text = paths[0].read_text()
+    for heading in (
+        "Targets of issue 4",
+        "Per control tick",
+        "QP backends",
+        "finite-difference",
+        "other tools",
+        "Converged against 2 iterations",
+        "Scaling",
+    ):
+        assert heading in text
+    assert "commit" in result.environment and "numpy" in result.environment
+    assert paths[1].read_text().startswith("section,case,metric,value")
+    assert len(paths[2].read_text().splitlines()) == 1 + 5 * 30  # five walks of 0.15 s
+
+
+def test_before_after_comparison_runs_both_trees():
+    from pathlib import Path
+
+    import vhwalkgen
+    from vhwalkgen.benchmark.compare import compare_trees
+
+    here = Path(vhwalkgen.__file__).resolve().parents[1]
+    (row,) = compare_trees(here, here, cases=[("flat", "inside")], duration=0.1, rounds=1)
+    assert row["final_state_difference"] == 0.0  # the same code walks the same walk
+    assert row["before_tick_median"] > 0 and row["after_tick_median"] > 0 and np.isfinite(row["ratio"])

@@ -92,7 +92,7 @@ class FaultyBackend(QPBackend):
         return self.inner.solve(g, A, lower, upper, equality)
 
 
-@pytest.mark.parametrize("fault, status", [("fail", SolveStatus.QP_FAILURE), ("nan", SolveStatus.QP_FAILURE),
+@pytest.mark.parametrize("fault, status", [("fail", SolveStatus.QP_FAILURE), ("nan", SolveStatus.NUMERICAL_FAILURE),
                                             ("raise", SolveStatus.QP_FAILURE),
                                             ("infeasible", SolveStatus.INFEASIBLE)])
 def test_a_failing_first_qp_is_a_status(fault, status):
@@ -160,3 +160,48 @@ def test_bad_horizon_inputs_name_the_field():
         with pytest.raises(ConfigError) as error:
             HorizonInput(**fields)
         assert error.value.field.split("[")[0] == field
+
+
+def test_deadline_stops_the_iterations_and_keeps_a_usable_plan():
+    case = make_case(3)
+    generous = WalkingGenerator(replace(case.config, sqp=SQPSettings(max_iterations=60)))
+    full = generous.solve(case.horizon)
+    assert full.iterations > 3
+    tight = WalkingGenerator(replace(case.config, sqp=SQPSettings(max_iterations=60, deadline_ms=1e-3)))
+    plan = tight.solve(case.horizon)
+    assert plan.status is SolveStatus.DEADLINE and plan.status.ok
+    assert plan.iterations == 1  # the first iteration always runs; none after it fits in 1 us
+
+
+def test_infeasible_horizon_names_the_families_at_fault():
+    case = make_case(3)
+    bounds = replace(case.config.bounds, foot_distance_y=(0.5, 0.6))  # the committed feet are 0.2 m apart
+    plan = WalkingGenerator(replace(case.config, bounds=bounds)).solve(case.horizon)
+    assert plan.status is SolveStatus.INFEASIBLE
+    assert "foot_distance" in plan.infeasible_families
+    assert "zmp" not in plan.infeasible_families
+
+
+def test_fallback_runs_out_and_says_so(monkeypatch):
+    """Every solve fails from tick 50 on: the previous plan serves until its horizon has passed
+    (1.6 s = 320 ticks) or the failure cap, then the status says the fallback is exhausted."""
+    scenario = load_scenario("flat").replace(duration=2.5)
+    original = WalkingGenerator.solve
+    ticks = [0]
+
+    def solve(self, horizon, **kwargs):
+        ticks[0] += 1
+        plan = original(self, horizon, **kwargs)
+        return plan if ticks[0] <= 50 else replace(plan, status=SolveStatus.QP_FAILURE)
+
+    monkeypatch.setattr(WalkingGenerator, "solve", solve)
+    log = simulate(scenario).log
+    status = list(log["status"])
+    assert status[:50].count("fallback") == 0
+    assert set(status[50:150]) == {"fallback"}  # 100 ticks: the default max_fallback_ticks
+    assert set(status[150:]) == {"fallback_exhausted"}
+    # Exhausted: the loop still runs and the ZMP is still kept in its box (default mode).
+    assert np.all(np.isfinite(log["com_x"]))
+    lever = (log["com_z"] - log["support_z"]) / (log["com_az"] + 9.81)
+    zmp_y = log["com_y"] - lever * log["com_ay"]
+    assert np.max(np.abs(zmp_y - log["support_y"])[150:]) <= 0.1 + 1e-3

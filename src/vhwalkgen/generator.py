@@ -122,6 +122,8 @@ class Plan:
         build_ms: Time to set up the tick's problem [ms].
         linearize_ms: Time evaluating and linearising constraints [ms].
         qp_ms: Time in the QP backend [ms].
+        infeasible_families: When ``status`` is ``INFEASIBLE``: the constraint families whose rows,
+            dropped alone, make the first QP feasible (the ones at fault), e.g. ``("zmp",)``.
     """
 
     status: SolveStatus
@@ -141,6 +143,7 @@ class Plan:
     build_ms: float
     linearize_ms: float
     qp_ms: float
+    infeasible_families: tuple[str, ...] = ()
 
     @property
     def solve_ms(self) -> float:
@@ -166,6 +169,7 @@ class Plan:
             "feet": {"left": self.feet[:, 0].tolist(), "right": self.feet[:, 1].tolist()},
             "stats": [s._asdict() for s in self.stats],
             "timing_ms": {"build": self.build_ms, "linearize": self.linearize_ms, "qp": self.qp_ms},
+            "infeasible_families": list(self.infeasible_families),
         }
 
 
@@ -246,11 +250,14 @@ class WalkingGenerator:
         self.constraints.set_tick(horizon)
         build_ms = 1e3 * (time.perf_counter() - t0)
         result = self.sqp.run(chi0, settings)
+        families: tuple[str, ...] = ()
+        if result.status is SolveStatus.INFEASIBLE and settings.diagnose_infeasibility:
+            families = self.sqp.infeasible_families()
         if result.status.ok:
             self._last = result.chi
-        return self._plan(horizon, result, build_ms)
+        return self._plan(horizon, result, build_ms, families)
 
-    def _plan(self, horizon: HorizonInput, result: Any, build_ms: float) -> Plan:
+    def _plan(self, horizon: HorizonInput, result: Any, build_ms: float, families: tuple[str, ...] = ()) -> Plan:
         P, L, chi = self.prediction, self.layout, result.chi
         jerks = L.jerks_of(chi)
         state = horizon.com_state
@@ -282,6 +289,7 @@ class WalkingGenerator:
             build_ms=build_ms,
             linearize_ms=result.linearize_ms,
             qp_ms=result.qp_ms,
+            infeasible_families=families,
         )
 
 

@@ -29,7 +29,12 @@ from vhwalkgen.generator import Plan, WalkingGenerator
 from vhwalkgen.model.zmp import clamp_next_zmp
 from vhwalkgen.mpc.horizon import HorizonInput
 
-__all__ = ["WalkingController", "TickOutcome"]
+__all__ = ["WalkingController", "TickOutcome", "FALLBACK_SETTLE"]
+
+#: Time constant [s] of the exhausted fallback, which only brings the COM acceleration to zero
+#: (then, with ``clamp_next_zmp``, the ZMP is still kept in its box: a robot whose COM has left
+#: its support cannot be saved without a new plan, and the status says so).
+FALLBACK_SETTLE = 0.1
 
 Array = NDArray[np.float64]
 
@@ -49,6 +54,9 @@ class TickOutcome:
         jerk_correction: Largest change [m/s^3] that :func:`clamp_next_zmp` made to the planned
             jerk (0 when off or when the plan's next-tick ZMP was already inside).
         com_reference: ``(3,)`` the COM reference at this tick's time [m].
+        consecutive_failures: Ticks in a row, this one included, whose solve failed.
+        fallback_exhausted: The previous plan has run out (or failures exceeded
+            ``max_fallback_ticks``): the jerk only settles the COM acceleration.
     """
 
     jerk: Array
@@ -60,6 +68,8 @@ class TickOutcome:
     build_ms: float
     jerk_correction: float = 0.0
     com_reference: Array | None = None
+    consecutive_failures: int = 0
+    fallback_exhausted: bool = False
 
 
 class WalkingController:
@@ -82,13 +92,17 @@ class WalkingController:
             no longer adapts (a real swing leg cannot jump at the last moment) [s]; 0 for never.
         frozen_footholds: Hold every foothold at the plan's reference (no reactive stepping), for
             comparisons.
+        max_fallback_ticks: Failed ticks in a row served by the previous plan before the fallback
+            counts as exhausted (it is anyway once that plan's horizon has passed).
         swing_height: Apex of the (logged) swing-foot arc [m]; cosmetic, it does not affect the plan.
     """
 
     def __init__(self, generator: WalkingGenerator, plan: FootstepPlan, com_height: float = 0.8,
                  moving_centre: bool = False, pendulum_reference: bool = False, tick: float = 0.005,
                  clamp_next_zmp: bool = False, freeze_landing: float = 0.0, frozen_footholds: bool = False,
-                 swing_height: float = 0.05) -> None:
+                 max_fallback_ticks: int = 100, swing_height: float = 0.05) -> None:
+        self.max_fallback_ticks = max_fallback_ticks
+        self.consecutive_failures = 0
         self.freeze_landing = freeze_landing
         self.frozen_footholds = frozen_footholds
         self.generator = generator
@@ -179,14 +193,21 @@ class WalkingController:
         build_ms = 1e3 * (time.perf_counter() - t0)
         plan = gen.solve(horizon, start=start)
         fallback = not plan.status.ok and self._plan is not None
+        exhausted = False
         if fallback:
             assert self._plan is not None
+            self.consecutive_failures += 1
             plan = self._plan
-            k = min(int((t - self._plan_time) / self._dt), self._steps - 1)
-            jerk = plan.jerk[k]
+            k = int((t - self._plan_time) / self._dt + 1e-9)
+            exhausted = k >= self._steps or self.consecutive_failures > self.max_fallback_ticks
+            # The previous plan one tick on; once it has run out, a jerk that only brings the
+            # COM acceleration to zero within FALLBACK_SETTLE seconds (no new motion is started).
+            jerk = -state[:, 2] / FALLBACK_SETTLE if exhausted else plan.jerk[k]
         else:
+            self.consecutive_failures = 0 if plan.status.ok else self.consecutive_failures + 1
             jerk = plan.jerk[0]
-            self._plan, self._plan_time, self._window = plan, t, window
+            if plan.status.ok:
+                self._plan, self._plan_time, self._window = plan, t, window
         support = window.support[0]
         feet = self._feet_now(t, window, plan.feet)
         centre_now = weights_now @ feet
@@ -201,7 +222,8 @@ class WalkingController:
         else:
             reference_now = centre_now + np.array([0.0, 0.0, self.com_height])
         return TickOutcome(jerk, plan, support, centre_now, feet, fallback, build_ms + plan.build_ms,
-                           float(np.max(np.abs(jerk - planned_jerk))), reference_now)
+                           float(np.max(np.abs(jerk - planned_jerk))), reference_now,
+                           self.consecutive_failures, exhausted)
 
     def _next_centre(self, t: float, window: HorizonWindow, planned: Array, weights: Array) -> Array:
         """Support centre at the next tick, from that time's centre ``weights``.

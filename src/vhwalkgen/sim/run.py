@@ -163,7 +163,10 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None,
         for s, side in enumerate(("left", "right")):
             n[f"{side}_x"][i], n[f"{side}_y"][i], n[f"{side}_z"][i] = outcome.feet[s]
         log.text["support"][i] = outcome.support.value
-        log.text["status"][i] = "fallback" if outcome.fallback else p.status.value
+        if outcome.fallback:
+            log.text["status"][i] = "fallback_exhausted" if outcome.fallback_exhausted else "fallback"
+        else:
+            log.text["status"][i] = p.status.value
         n["iterations"][i] = p.iterations
         n["max_violation"][i] = p.max_violation
         n["objective"][i] = p.objective

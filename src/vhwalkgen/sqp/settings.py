@@ -32,6 +32,11 @@ class SQPSettings:
             more than ``sample_tolerance`` [m] outside its box. Bounded work: at most
             ``max_iterations + extra_iterations`` per call.
         sample_tolerance: [m], see ``extra_iterations``.
+        deadline_ms: Time budget of one call [ms], or ``None``: before each iteration after the
+            first, the SQP stops if the slowest iteration so far would not fit in what is left,
+            and returns its last accepted iterate (status ``DEADLINE``).
+        diagnose_infeasibility: After an infeasible first QP, find the constraint families at
+            fault (one extra QP per family; ``Plan.infeasible_families``).
     """
 
     max_iterations: int = 2
@@ -42,6 +47,8 @@ class SQPSettings:
     max_backtracks: int = 8
     extra_iterations: int = 0
     sample_tolerance: float = 1e-4
+    deadline_ms: float | None = None
+    diagnose_infeasibility: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "max_backtracks", v.integer("sqp.max_backtracks", self.max_backtracks, minimum=0))
@@ -51,6 +58,10 @@ class SQPSettings:
         object.__setattr__(
             self, "sample_tolerance", v.real("sqp.sample_tolerance", self.sample_tolerance, minimum=0.0)
         )
+        if self.deadline_ms is not None:
+            object.__setattr__(
+                self, "deadline_ms", v.real("sqp.deadline_ms", self.deadline_ms, minimum=0.0, exclusive=True)
+            )
         object.__setattr__(self, "max_iterations", v.integer("sqp.max_iterations", self.max_iterations, minimum=1))
         for name in ("step_tolerance", "violation_tolerance"):
             object.__setattr__(self, name, v.real(f"sqp.{name}", getattr(self, name), minimum=0.0, exclusive=True))

@@ -88,7 +88,12 @@ class SQPSolver:
         violations: dict[str, float] | None = None  # at chi, once known
         lin_s, qp_s = time.perf_counter() - t0, 0.0
         iteration, cap = 0, settings.max_iterations
+        started, slowest = t0, 0.0
+        budget = None if settings.deadline_ms is None else 1e-3 * settings.deadline_ms
         while iteration < cap:
+            if budget is not None and stats and time.perf_counter() - started + slowest > budget:
+                status = SolveStatus.DEADLINE
+                break
             iteration += 1
             t0 = time.perf_counter()
             cons.linearize()
@@ -102,8 +107,12 @@ class SQPSolver:
             lin_s += t1 - t0
             if result.status is not QPStatus.SOLVED or not np.isfinite(result.x).all():
                 if not stats:
-                    failed = result.status is QPStatus.INFEASIBLE
-                    status = SolveStatus.INFEASIBLE if failed else SolveStatus.QP_FAILURE
+                    if result.status is QPStatus.INFEASIBLE:
+                        status = SolveStatus.INFEASIBLE
+                    elif result.status is QPStatus.SOLVED:
+                        status = SolveStatus.NUMERICAL_FAILURE
+                    else:
+                        status = SolveStatus.QP_FAILURE
                 # After a successful iteration the last iterate stands (status: iteration limit).
                 break
             if settings.line_search:
@@ -112,6 +121,13 @@ class SQPSolver:
                 chi_next = result.x
                 cons.evaluate(chi_next)
                 self._objective = None
+            if not (np.isfinite(cons.moment).all() and np.isfinite(self._objective or 0.0)):
+                # NaN or Inf in the constraints at the new point: keep the last good iterate.
+                cons.evaluate(chi)
+                self._objective = None
+                if not stats:
+                    status = SolveStatus.NUMERICAL_FAILURE
+                break
             step = float(np.abs(chi_next - chi).max())
             chi = chi_next
             multipliers = result.multipliers
@@ -121,6 +137,7 @@ class SQPSolver:
                 self._objective = goal.value(chi)
             t3 = time.perf_counter()
             lin_s += t3 - t2
+            slowest = max(slowest, t3 - t0)
             stats.append(
                 IterationStats(
                     iteration,
@@ -144,7 +161,7 @@ class SQPSolver:
                 and cons.sample_excursion() > settings.sample_tolerance
             ):
                 cap += 1  # the executed next tick is still out of its box: one more iteration
-        if not stats or status is not SolveStatus.CONVERGED and status is not SolveStatus.ITERATION_LIMIT:
+        if not stats or not status.ok:
             cons.evaluate(chi)
             self._objective, violations = None, None
         return SQPResult(
@@ -158,6 +175,33 @@ class SQPSolver:
             linearize_ms=1e3 * lin_s,
             qp_ms=1e3 * qp_s,
         )
+
+    def infeasible_families(self) -> tuple[str, ...]:
+        """Constraint families whose rows, dropped alone, make the current linearised QP feasible.
+
+        Called after an infeasible first QP (the rows are still those of that QP). Costs one QP per
+        family; the backend's warm start is reset afterwards.
+        """
+        goal, cons, backend = self.goal, self.constraints, self.backend
+        lower, upper = cons.lower.copy(), cons.upper.copy()
+        found = []
+        try:
+            for name, block in cons.blocks.items():
+                if block.stop == block.start:
+                    continue
+                cons.lower[block.rows], cons.upper[block.rows] = -np.inf, np.inf
+                equality = cons.lower == cons.upper
+                try:
+                    result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, equality)
+                except Exception:  # noqa: BLE001
+                    result = QPResult(np.zeros(0), QPStatus.FAILED, 0)
+                if result.status is QPStatus.SOLVED:
+                    found.append(name)
+                cons.lower[:], cons.upper[:] = lower, upper
+        finally:
+            cons.lower[:], cons.upper[:] = lower, upper
+            backend.reset()
+        return tuple(found)
 
     def _line_search(
         self, chi: Array, target: Array, multipliers: Array | None, settings: SQPSettings

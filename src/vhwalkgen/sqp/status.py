@@ -13,19 +13,26 @@ class SolveStatus(str, Enum):
 
     ``CONVERGED``: step and violation under their tolerances. ``ITERATION_LIMIT``: the cap was
     reached first (the paper's 2-iteration mode ends so; check ``max_violation``).
-    ``QP_FAILURE``: a QP backend failed numerically. ``INFEASIBLE``: the linearised problem has
-    no solution (constraints contradict each other).
+    ``QP_FAILURE``: a QP backend failed (or raised) on the first iteration. ``INFEASIBLE``: the
+    first linearised problem has no solution (constraints contradict each other; see
+    ``Plan.infeasible_families``). ``NUMERICAL_FAILURE``: NaN or Inf appeared in the first QP's
+    solution or in the goal or constraints there. ``DEADLINE``: the time budget
+    (``SQPSettings.deadline_ms``) ended the iterations; the plan is the last accepted iterate, and
+    usable when at least one iteration was done. A failure after a successful iteration keeps
+    that iteration's plan and reports ``ITERATION_LIMIT`` (the iteration table shows the failure).
     """
 
     CONVERGED = "converged"
     ITERATION_LIMIT = "iteration_limit"
+    DEADLINE = "deadline"
     QP_FAILURE = "qp_failure"
     INFEASIBLE = "infeasible"
+    NUMERICAL_FAILURE = "numerical_failure"
 
     @property
     def ok(self) -> bool:
-        """Whether the plan came from successful QP solves."""
-        return self in (SolveStatus.CONVERGED, SolveStatus.ITERATION_LIMIT)
+        """Whether the plan came from successful QP solves (at least one)."""
+        return self in (SolveStatus.CONVERGED, SolveStatus.ITERATION_LIMIT, SolveStatus.DEADLINE)
 
 
 class IterationStats(NamedTuple):

@@ -205,3 +205,30 @@ def test_fallback_runs_out_and_says_so(monkeypatch):
     lever = (log["com_z"] - log["support_z"]) / (log["com_az"] + 9.81)
     zmp_y = log["com_y"] - lever * log["com_ay"]
     assert np.max(np.abs(zmp_y - log["support_y"])[150:]) <= 0.1 + 1e-3
+
+
+def test_soft_constraints_give_the_least_violating_plan():
+    case = make_case(3)
+    committed = case.horizon.feet_committed
+    gap = committed[0, 1] - committed[1, 1]  # left minus right y of the committed feet
+    bounds = replace(case.config.bounds, foot_distance_y=(gap + 0.04, 0.6))  # phase 0 cannot satisfy it
+    hard = WalkingGenerator(replace(case.config, bounds=bounds, sqp=SQPSettings(max_iterations=20)))
+    assert hard.solve(case.horizon).status is SolveStatus.INFEASIBLE
+    soft = WalkingGenerator(replace(case.config, bounds=bounds,
+                                    sqp=SQPSettings(max_iterations=20, soft_constraints=True)))
+    plan = soft.solve(case.horizon)
+    assert plan.status is SolveStatus.RELAXED and plan.status.ok
+    # The only violation is the one the committed feet force, and no more than it.
+    assert plan.violations["foot_distance"] == pytest.approx(0.04, abs=1e-6)
+    assert max(v for k, v in plan.violations.items() if k != "foot_distance") < 1e-6
+    dy = plan.feet[:, 0, 1] - plan.feet[:, 1, 1]
+    assert np.all(dy[1:] >= gap + 0.04 - 1e-6)  # later phases step out to satisfy the limit
+
+
+def test_soft_constraints_leave_a_feasible_horizon_alone():
+    case = make_case(5)
+    a = WalkingGenerator(replace(case.config, sqp=SQPSettings(max_iterations=30))).solve(case.horizon)
+    b = WalkingGenerator(replace(case.config, sqp=SQPSettings(max_iterations=30, soft_constraints=True))).solve(
+        case.horizon)
+    assert a.status is b.status is SolveStatus.CONVERGED
+    assert np.array_equal(a.decision, b.decision)

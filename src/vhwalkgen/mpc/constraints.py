@@ -455,5 +455,8 @@ class HorizonConstraints:
         return self._l1
 
 
+#: Inequality families that elastic mode may relax (``SQPSettings.soft_constraints``).
+SOFT_FAMILIES = ("zmp", "contact", "com_height", "foot_distance", "capture")
+
 #: Blocks whose rows are linear in chi (their rows in A never change within a tick).
 _LINEAR_BLOCKS = ("committed", "no_slide", "pinned", "constant_height", "contact", "com_height", "foot_distance", "capture")

@@ -37,6 +37,11 @@ class SQPSettings:
             and returns its last accepted iterate (status ``DEADLINE``).
         diagnose_infeasibility: After an infeasible first QP, find the constraint families at
             fault (one extra QP per family; ``Plan.infeasible_families``).
+        soft_constraints: After an infeasible first QP, relax the inequality rows (ZMP, contact,
+            COM height, foot distance, capturability) with slack variables at an exact l1 price
+            and return the least-violating plan (status ``RELAXED``); equalities (feet committed,
+            no sliding, terrain) stay hard.
+        soft_penalty: The price of one unit of violation (rho of :mod:`vhwalkgen.qp.elastic`).
     """
 
     max_iterations: int = 2
@@ -49,6 +54,8 @@ class SQPSettings:
     sample_tolerance: float = 1e-4
     deadline_ms: float | None = None
     diagnose_infeasibility: bool = True
+    soft_constraints: bool = False
+    soft_penalty: float = 1e5
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "max_backtracks", v.integer("sqp.max_backtracks", self.max_backtracks, minimum=0))

@@ -88,6 +88,7 @@ class SQPSolver:
         violations: dict[str, float] | None = None  # at chi, once known
         lin_s, qp_s = time.perf_counter() - t0, 0.0
         iteration, cap = 0, settings.max_iterations
+        relaxed = False
         started, slowest = t0, 0.0
         budget = None if settings.deadline_ms is None else 1e-3 * settings.deadline_ms
         while iteration < cap:
@@ -102,6 +103,13 @@ class SQPSolver:
                 result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
             except Exception:  # noqa: BLE001 - a backend that raises is a failed QP, not a crash
                 result = QPResult(chi, QPStatus.FAILED, 0)
+            if result.status is QPStatus.INFEASIBLE and not stats and settings.soft_constraints:
+                # Elastic mode from here on: the least-violating plan instead of none.
+                backend, relaxed = self._elastic(settings.soft_penalty), True
+                try:
+                    result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
+                except Exception:  # noqa: BLE001
+                    result = QPResult(chi, QPStatus.FAILED, 0)
             t2 = time.perf_counter()
             qp_s += t2 - t1
             lin_s += t1 - t0
@@ -161,6 +169,8 @@ class SQPSolver:
                 and cons.sample_excursion() > settings.sample_tolerance
             ):
                 cap += 1  # the executed next tick is still out of its box: one more iteration
+        if relaxed and stats and status.ok:
+            status = SolveStatus.RELAXED
         if not stats or not status.ok:
             cons.evaluate(chi)
             self._objective, violations = None, None
@@ -175,6 +185,21 @@ class SQPSolver:
             linearize_ms=1e3 * lin_s,
             qp_ms=1e3 * qp_s,
         )
+
+    def _elastic(self, penalty: float) -> QPBackend:
+        """The elastic-mode backend (built on first use, its enlarged Hessian factorised once)."""
+        if getattr(self, "_elastic_backend", None) is None or self._elastic_penalty != penalty:
+            from vhwalkgen.mpc.constraints import SOFT_FAMILIES
+            from vhwalkgen.qp import make_backend
+            from vhwalkgen.qp.elastic import ElasticBackend
+
+            soft = np.zeros(self.constraints.A.shape[0], dtype=bool)
+            for name in SOFT_FAMILIES:
+                soft[self.constraints.blocks[name].rows] = True
+            self._elastic_backend = ElasticBackend(make_backend(self.backend.name), soft, penalty)
+            self._elastic_backend.setup(self.goal.hessian)
+            self._elastic_penalty = penalty
+        return self._elastic_backend
 
     def infeasible_families(self) -> tuple[str, ...]:
         """Constraint families whose rows, dropped alone, make the current linearised QP feasible.

@@ -9,8 +9,8 @@ OUT    ?= out
 
 help:
 	@echo "make demo   - set up, then run the paper's simulations (figures + timing table in $(OUT)/)"
-	@echo "make test   - set up, then run the whole test suite"
-	@echo "make lint   - ruff and mypy"
+	@echo "make test   - set up, then lint (ruff, mypy) and run the whole test suite"
+	@echo "make lint   - ruff and mypy only"
 	@echo "make bench  - benchmarks (writes benchmarks/results/)"
 
 $(BIN)/.installed: pyproject.toml
@@ -24,11 +24,10 @@ venv: $(BIN)/.installed
 demo: venv
 	$(BIN)/vhwalkgen demo --out $(OUT)
 
-test: venv
+test: venv lint
 	$(BIN)/python -m pytest -q
 
 lint: venv
-	$(BIN)/python -m pip install --quiet ruff mypy
 	$(BIN)/ruff check src tests
 	$(BIN)/mypy
 

@@ -24,7 +24,9 @@ from vhwalkgen.sim.run import simulate
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--minutes", type=float, default=10.0, help="simulated time [min]")
     parser.add_argument("--scenario", default="flat")
@@ -44,13 +46,15 @@ def main() -> int:
         if done % window_ticks:
             return
         heap, _ = tracemalloc.get_traced_memory()
-        rows.append({
-            "ticks": done,
-            "wall_s": time.perf_counter() - start,
-            "rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
-            "heap_mib": heap / 2**20,
-            "window_ms_per_tick": 1e3 * (time.perf_counter() - marks["t"]) / (done - marks["tick"]),
-        })
+        rows.append(
+            {
+                "ticks": done,
+                "wall_s": time.perf_counter() - start,
+                "rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+                "heap_mib": heap / 2**20,
+                "window_ms_per_tick": 1e3 * (time.perf_counter() - marks["t"]) / (done - marks["tick"]),
+            }
+        )
         marks["tick"], marks["t"] = done, time.perf_counter()
 
     result = simulate(scenario, progress=progress)

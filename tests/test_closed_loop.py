@@ -34,13 +34,24 @@ def box_excursion(log, zmp_x, zmp_y, bound):
 @pytest.fixture(scope="module")
 def runs():
     out = {}
-    for name, faithful in (("paper-sim1", False), ("paper-sim1", True), ("paper-sim2", False), ("paper-sim2", True),
-                           ("flat", False)):
+    for name, faithful in (
+        ("paper-sim1", False),
+        ("paper-sim1", True),
+        ("paper-sim2", False),
+        ("paper-sim2", True),
+        ("flat", False),
+    ):
         out[(name, faithful)] = simulate(load_scenario(name).replace(paper_faithful=faithful))
     return out
 
 
-ALL = [("paper-sim1", False), ("paper-sim1", True), ("paper-sim2", False), ("paper-sim2", True), ("flat", False)]
+ALL = [
+    ("paper-sim1", False),
+    ("paper-sim1", True),
+    ("paper-sim2", False),
+    ("paper-sim2", True),
+    ("flat", False),
+]
 DEFAULT_MODE = [("paper-sim1", False), ("paper-sim2", False), ("flat", False)]
 
 
@@ -134,7 +145,8 @@ def test_walk_completes_all_planned_steps(runs, key):
     assert result.summary["steps_landed"] == result.summary["steps_planned"] == result.scenario.walk.steps
     # Every landing recorded in the log: the number of single->double switches equals the steps.
     support = log["support"]
-    landings = sum(1 for a, b in zip(support[:-1], support[1:]) if a != "double" and b == "double")
+    pairs = zip(support[:-1], support[1:], strict=True)
+    landings = sum(1 for a, b in pairs if a != "double" and b == "double")
     assert landings == result.scenario.walk.steps
     # The robot got there: COM x ends near the middle of the last two footholds.
     last = plan.phases[-1].feet

@@ -21,8 +21,27 @@ from vhwalkgen.errors import ConfigError, WalkingError
 from vhwalkgen.io.problem_file import example_problem_dict, problem_from_dict
 from vhwalkgen.scenario import scenario_from_dict
 
-ODD_VALUES = [None, True, False, 0, -1, 1e300, -1e-300, float("nan"), float("inf"), "", "left", "0.1", [], [1],
-              [[1, 2]], {}, {"kind": "flat"}, 3.5, 10**20]
+ODD_VALUES = [
+    None,
+    True,
+    False,
+    0,
+    -1,
+    1e300,
+    -1e-300,
+    float("nan"),
+    float("inf"),
+    "",
+    "left",
+    "0.1",
+    [],
+    [1],
+    [[1, 2]],
+    {},
+    {"kind": "flat"},
+    3.5,
+    10**20,
+]
 
 
 def paths(data, prefix=()):
@@ -75,8 +94,10 @@ def test_mutated_problem_loads_or_names_the_field(seed):
     except ConfigError as error:
         assert error.field and str(error).startswith(error.field)
         return
-    config, horizon = problem.config if hasattr(problem, "config") else problem[0], (
-        problem.horizon if hasattr(problem, "horizon") else problem[1])
+    config, horizon = (
+        problem.config if hasattr(problem, "config") else problem[0],
+        (problem.horizon if hasattr(problem, "horizon") else problem[1]),
+    )
     try:
         generator = WalkingGenerator(config)
     except WalkingError:

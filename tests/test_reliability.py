@@ -32,12 +32,19 @@ from vhwalkgen.sim.run import simulate
     iterations=st.sampled_from([1, 2, 50]),
     push=st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(-0.5, 0.5)),
 )
-def test_solve_always_returns_a_status_and_converged_plans_hold(seed, steps, phases, terrain, zmp, start,
-                                                                 iterations, push):
+def test_solve_always_returns_a_status_and_converged_plans_hold(
+    seed, steps, phases, terrain, zmp, start, iterations, push
+):
     try:
-        case = make_case(seed, steps=steps, phases=phases, terrain=terrain, zmp=zmp, start=start,
-                         sqp=SQPSettings(max_iterations=iterations, step_tolerance=1e-10,
-                                         violation_tolerance=1e-10))
+        case = make_case(
+            seed,
+            steps=steps,
+            phases=phases,
+            terrain=terrain,
+            zmp=zmp,
+            start=start,
+            sqp=SQPSettings(max_iterations=iterations, step_tolerance=1e-10, violation_tolerance=1e-10),
+        )
     except Exception:  # noqa: BLE001 - a builder limit (e.g. too few phases), not the generator
         return
     state = np.array(case.horizon.com_state)
@@ -92,9 +99,15 @@ class FaultyBackend(QPBackend):
         return self.inner.solve(g, A, lower, upper, equality)
 
 
-@pytest.mark.parametrize("fault, status", [("fail", SolveStatus.QP_FAILURE), ("nan", SolveStatus.NUMERICAL_FAILURE),
-                                            ("raise", SolveStatus.QP_FAILURE),
-                                            ("infeasible", SolveStatus.INFEASIBLE)])
+@pytest.mark.parametrize(
+    "fault, status",
+    [
+        ("fail", SolveStatus.QP_FAILURE),
+        ("nan", SolveStatus.NUMERICAL_FAILURE),
+        ("raise", SolveStatus.QP_FAILURE),
+        ("infeasible", SolveStatus.INFEASIBLE),
+    ],
+)
 def test_a_failing_first_qp_is_a_status(fault, status):
     case = make_case(3)
     generator = WalkingGenerator(case.config)
@@ -116,7 +129,11 @@ def test_loop_survives_injected_faults_and_reports_fallback(monkeypatch):
 
     def solve(self, horizon, **kwargs):
         # Every QP of the faulty ticks fails; the others are daqp's.
-        backend.faults = {backend.calls + j: faults_by_tick[ticks[0]] for j in range(1, 10)} if ticks[0] in faults_by_tick else {}
+        backend.faults = (
+            {backend.calls + j: faults_by_tick[ticks[0]] for j in range(1, 10)}
+            if ticks[0] in faults_by_tick
+            else {}
+        )
         ticks[0] += 1
         return original(self, horizon, **kwargs)
 
@@ -154,8 +171,17 @@ def test_bad_horizon_inputs_name_the_field():
         "feet_committed": [[0.0, 0.1]],
     }
     for field, value in bad.items():
-        fields = {f: getattr(h, f) for f in ("com_state", "com_reference", "support", "preview_phase",
-                                             "foot_reference", "feet_committed")}
+        fields = {
+            f: getattr(h, f)
+            for f in (
+                "com_state",
+                "com_reference",
+                "support",
+                "preview_phase",
+                "foot_reference",
+                "feet_committed",
+            )
+        }
         fields[field] = value
         with pytest.raises(ConfigError) as error:
             HorizonInput(**fields)
@@ -214,8 +240,9 @@ def test_soft_constraints_give_the_least_violating_plan():
     bounds = replace(case.config.bounds, foot_distance_y=(gap + 0.04, 0.6))  # phase 0 cannot satisfy it
     hard = WalkingGenerator(replace(case.config, bounds=bounds, sqp=SQPSettings(max_iterations=20)))
     assert hard.solve(case.horizon).status is SolveStatus.INFEASIBLE
-    soft = WalkingGenerator(replace(case.config, bounds=bounds,
-                                    sqp=SQPSettings(max_iterations=20, soft_constraints=True)))
+    soft = WalkingGenerator(
+        replace(case.config, bounds=bounds, sqp=SQPSettings(max_iterations=20, soft_constraints=True))
+    )
     plan = soft.solve(case.horizon)
     assert plan.status is SolveStatus.RELAXED and plan.status.ok
     # The only violation is the one the committed feet force, and no more than it.
@@ -228,7 +255,8 @@ def test_soft_constraints_give_the_least_violating_plan():
 def test_soft_constraints_leave_a_feasible_horizon_alone():
     case = make_case(5)
     a = WalkingGenerator(replace(case.config, sqp=SQPSettings(max_iterations=30))).solve(case.horizon)
-    b = WalkingGenerator(replace(case.config, sqp=SQPSettings(max_iterations=30, soft_constraints=True))).solve(
-        case.horizon)
+    b = WalkingGenerator(
+        replace(case.config, sqp=SQPSettings(max_iterations=30, soft_constraints=True))
+    ).solve(case.horizon)
     assert a.status is b.status is SolveStatus.CONVERGED
     assert np.array_equal(a.decision, b.decision)

@@ -82,8 +82,9 @@ def test_heightmap_interpolates_its_grid_and_loads_files(tmp_path):
     i, j = 7, 5
     assert t.height(-0.5 + 0.1 * i, -0.6 + 0.1 * j) == pytest.approx(MAP[i, j], abs=1e-12)
     np.save(tmp_path / "map.npy", MAP)
-    loaded = terrain_from_dict({"kind": "heightmap", "file": str(tmp_path / "map.npy"), "resolution": 0.1,
-                                "origin": [-0.5, -0.6]})
+    loaded = terrain_from_dict(
+        {"kind": "heightmap", "file": str(tmp_path / "map.npy"), "resolution": 0.1, "origin": [-0.5, -0.6]}
+    )
     assert loaded.height(0.33, -0.2) == pytest.approx(t.height(0.33, -0.2))
 
 

@@ -70,6 +70,6 @@ def per_axis(field: str, value: Any, *, minimum: float = 0.0) -> tuple[float, fl
         number = real(field, value, minimum=minimum)
         return (number, number, number)
     values = array(field, value, (3,))
-    for axis, number in zip("xyz", values):
+    for axis, number in zip("xyz", values, strict=True):
         real(f"{field}.{axis}", float(number), minimum=minimum)
     return (float(values[0]), float(values[1]), float(values[2]))

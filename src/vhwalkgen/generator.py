@@ -26,7 +26,7 @@ from vhwalkgen.mpc.goal import QuadraticGoal
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
 from vhwalkgen.mpc.weights import Weights
-from vhwalkgen.qp import DEFAULT_BACKEND, BACKENDS, make_backend
+from vhwalkgen.qp import BACKENDS, DEFAULT_BACKEND, make_backend
 from vhwalkgen.sqp.settings import SQPSettings
 from vhwalkgen.sqp.solver import SQPSolver
 from vhwalkgen.sqp.status import IterationStats, SolveStatus
@@ -82,19 +82,29 @@ class GeneratorConfig:
         object.__setattr__(self, "dt", v.real("horizon.dt", self.dt, minimum=0.0, exclusive=True))
         object.__setattr__(self, "phases", v.integer("phases", self.phases, minimum=1))
         object.__setattr__(self, "gravity", v.real("gravity", self.gravity, minimum=0.0, exclusive=True))
-        for name, cls in (("weights", Weights), ("bounds", Bounds), ("terrain", Terrain), ("sqp", SQPSettings)):
+        for name, cls in (
+            ("weights", Weights),
+            ("bounds", Bounds),
+            ("terrain", Terrain),
+            ("sqp", SQPSettings),
+        ):
             if not isinstance(getattr(self, name), cls):
                 raise ConfigError(name, getattr(self, name), f"a {cls.__name__}")
         times = tuple(
-            v.real(f"zmp_sample_times[{k}]", t, minimum=0.0, exclusive=True) for k, t in enumerate(self.zmp_sample_times)
+            v.real(f"zmp_sample_times[{k}]", t, minimum=0.0, exclusive=True)
+            for k, t in enumerate(self.zmp_sample_times)
         )
         for k, t in enumerate(times):
             if t > self.steps * self.dt + 1e-12:
-                raise ConfigError(f"zmp_sample_times[{k}]", t, f"a time in (0, {self.steps * self.dt:g}] s (the horizon)")
+                raise ConfigError(
+                    f"zmp_sample_times[{k}]", t, f"a time in (0, {self.steps * self.dt:g}] s (the horizon)"
+                )
         object.__setattr__(self, "zmp_sample_times", times)
         if self.capture_height is not None:
             object.__setattr__(
-                self, "capture_height", v.real("capture_height", self.capture_height, minimum=0.0, exclusive=True)
+                self,
+                "capture_height",
+                v.real("capture_height", self.capture_height, minimum=0.0, exclusive=True),
             )
         if self.backend not in BACKENDS:
             raise ConfigError("backend", self.backend, f"one of {sorted(BACKENDS)}")
@@ -191,7 +201,13 @@ class WalkingGenerator:
         self.goal = QuadraticGoal(self.layout, self.prediction, c.weights)
         samples = sample_matrices(np.array(c.zmp_sample_times), c.steps, c.dt) if c.zmp_sample_times else None
         self.constraints = HorizonConstraints(
-            self.layout, self.prediction, c.bounds, c.terrain, c.gravity, c.constant_height, samples,
+            self.layout,
+            self.prediction,
+            c.bounds,
+            c.terrain,
+            c.gravity,
+            c.constant_height,
+            samples,
             None if c.capture_height is None else float(np.sqrt(c.gravity / c.capture_height)),
         )
         self.backend = make_backend(c.backend)
@@ -208,7 +224,9 @@ class WalkingGenerator:
             raise ConfigError("support", f"{horizon.phases} phases", f"{self.config.phases} phases (phases)")
         if len(horizon.sample_phase) != len(self.config.zmp_sample_times):
             raise ConfigError(
-                "sample_phase", list(horizon.sample_phase), f"{len(self.config.zmp_sample_times)} phases (zmp_sample_times)"
+                "sample_phase",
+                list(horizon.sample_phase),
+                f"{len(self.config.zmp_sample_times)} phases (zmp_sample_times)",
             )
 
     def initial_guess(self, horizon: HorizonInput) -> Array:
@@ -257,7 +275,9 @@ class WalkingGenerator:
             self._last = result.chi
         return self._plan(horizon, result, build_ms, families)
 
-    def _plan(self, horizon: HorizonInput, result: Any, build_ms: float, families: tuple[str, ...] = ()) -> Plan:
+    def _plan(
+        self, horizon: HorizonInput, result: Any, build_ms: float, families: tuple[str, ...] = ()
+    ) -> Plan:
         P, L, chi = self.prediction, self.layout, result.chi
         jerks = L.jerks_of(chi)
         state = horizon.com_state

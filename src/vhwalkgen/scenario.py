@@ -93,7 +93,10 @@ class Scenario:
         if self.footsteps:
             half = self.walk.step_width / 2
             return FootstepPlan.from_footsteps(
-                self.footsteps, terrain, left=(self.walk.start_x, half), right=(self.walk.start_x, -half),
+                self.footsteps,
+                terrain,
+                left=(self.walk.start_x, half),
+                right=(self.walk.start_x, -half),
                 initial_double_support=self.walk.initial_double_support,
             )
         return FootstepPlan.walk(self.walk, terrain)
@@ -135,19 +138,40 @@ class Scenario:
             "walk": dataclasses.asdict(self.walk),
             "footsteps": [dataclasses.asdict(s) for s in self.footsteps],
             "sqp": {
-                "max_iterations": g.sqp.max_iterations, "backend": g.backend,
+                "max_iterations": g.sqp.max_iterations,
+                "backend": g.backend,
                 "line_search": g.sqp.line_search,
-                "step_tolerance": g.sqp.step_tolerance, "violation_tolerance": g.sqp.violation_tolerance,
-                "max_backtracks": g.sqp.max_backtracks, "extra_iterations": g.sqp.extra_iterations,
+                "step_tolerance": g.sqp.step_tolerance,
+                "violation_tolerance": g.sqp.violation_tolerance,
+                "max_backtracks": g.sqp.max_backtracks,
+                "extra_iterations": g.sqp.extra_iterations,
                 "sample_tolerance": g.sqp.sample_tolerance,
             },
-            "disturbance": [{"time": d.time, "velocity_change": list(d.velocity_change)} for d in self.disturbances],
+            "disturbance": [
+                {"time": d.time, "velocity_change": list(d.velocity_change)} for d in self.disturbances
+            ],
         }
 
 
-_TOP = {"name", "description", "duration", "tick", "com_height", "paper_faithful", "reactive_stepping",
-        "freeze_landing", "horizon", "gravity",
-        "weights", "bounds", "terrain", "walk", "footsteps", "sqp", "disturbance"}
+_TOP = {
+    "name",
+    "description",
+    "duration",
+    "tick",
+    "com_height",
+    "paper_faithful",
+    "reactive_stepping",
+    "freeze_landing",
+    "horizon",
+    "gravity",
+    "weights",
+    "bounds",
+    "terrain",
+    "walk",
+    "footsteps",
+    "sqp",
+    "disturbance",
+}
 
 
 def _table(data: dict[str, Any], key: str, known: set[str]) -> dict[str, Any]:
@@ -195,8 +219,16 @@ def scenario_from_dict(data: Any, source: str = "scenario", base: Path | None = 
     horizon = _table(data, "horizon", {"steps", "dt", "phases"})
     bounds = _table(data, "bounds", {f.name for f in dataclasses.fields(Bounds)})
     walk = _table(data, "walk", {f.name for f in dataclasses.fields(WalkCommand)})
-    sqp_keys = {"max_iterations", "backend", "step_tolerance", "violation_tolerance", "line_search",
-                "max_backtracks", "extra_iterations", "sample_tolerance"}
+    sqp_keys = {
+        "max_iterations",
+        "backend",
+        "step_tolerance",
+        "violation_tolerance",
+        "line_search",
+        "max_backtracks",
+        "extra_iterations",
+        "sample_tolerance",
+    }
     sqp = dict(_table(data, "sqp", sqp_keys))  # a copy: "backend" is popped below, the caller's data stays
     backend = sqp.pop("backend", "daqp") if sqp else "daqp"
     if not isinstance(sqp.get("line_search", False), bool):
@@ -204,8 +236,12 @@ def scenario_from_dict(data: Any, source: str = "scenario", base: Path | None = 
     if not isinstance(backend, str) or backend not in BACKENDS:
         raise ConfigError("sqp.backend", backend, f"one of {sorted(BACKENDS)}")
     terrain_spec = data.get("terrain", {"kind": "flat"})
-    if (base is not None and isinstance(terrain_spec, dict) and isinstance(terrain_spec.get("file"), str)
-            and not Path(terrain_spec["file"]).is_absolute()):
+    if (
+        base is not None
+        and isinstance(terrain_spec, dict)
+        and isinstance(terrain_spec.get("file"), str)
+        and not Path(terrain_spec["file"]).is_absolute()
+    ):
         terrain_spec = {**terrain_spec, "file": str(base / terrain_spec["file"])}
     terrain = terrain_from_dict(terrain_spec)
     weights = Weights.from_dict(data.get("weights", {}))
@@ -223,9 +259,15 @@ def scenario_from_dict(data: Any, source: str = "scenario", base: Path | None = 
     )
     steps = data.get("footsteps", [])
     if not isinstance(steps, list):
-        raise ConfigError("footsteps", steps, "an array of tables {side, x, y, single_support, double_support}")
-    footsteps = tuple(_build(Footstep, f"footsteps[{k}]", dict(s)) if isinstance(s, dict) else
-                      _build(Footstep, f"footsteps[{k}]", {"side": s}) for k, s in enumerate(steps))
+        raise ConfigError(
+            "footsteps", steps, "an array of tables {side, x, y, single_support, double_support}"
+        )
+    footsteps = tuple(
+        _build(Footstep, f"footsteps[{k}]", dict(s))
+        if isinstance(s, dict)
+        else _build(Footstep, f"footsteps[{k}]", {"side": s})
+        for k, s in enumerate(steps)
+    )
     pushes = data.get("disturbance", [])
     if not isinstance(pushes, list):
         raise ConfigError("disturbance", pushes, "an array of tables {time, velocity_change}")
@@ -270,7 +312,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     else:
         path = Path(source)
         if not path.is_file():
-            raise ConfigError("scenario", source, f"a shipped scenario ({', '.join(shipped_scenarios())}) or a TOML file")
+            raise ConfigError(
+                "scenario", source, f"a shipped scenario ({', '.join(shipped_scenarios())}) or a TOML file"
+            )
         text = path.read_text()
         base = path.parent
     try:

@@ -18,8 +18,26 @@ GOLDEN = {
     "paper-sim1-inside-3s": ("paper-sim1", False, 3.0),
     "paper-sim2-paper-3s": ("paper-sim2", True, 3.0),
 }
-COLUMNS = ["t", "com_x", "com_y", "com_z", "com_vx", "com_vy", "com_vz", "com_ax", "com_ay", "com_az",
-           "zmp_x", "zmp_y", "left_x", "left_y", "left_z", "right_x", "right_y", "right_z"]
+COLUMNS = [
+    "t",
+    "com_x",
+    "com_y",
+    "com_z",
+    "com_vx",
+    "com_vy",
+    "com_vz",
+    "com_ax",
+    "com_ay",
+    "com_az",
+    "zmp_x",
+    "zmp_y",
+    "left_x",
+    "left_y",
+    "left_z",
+    "right_x",
+    "right_y",
+    "right_z",
+]
 
 
 def run(name: str) -> dict[str, np.ndarray]:

@@ -8,15 +8,17 @@ import click
 
 
 @click.command()
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"), show_default=True)
+@click.option(
+    "--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"), show_default=True
+)
 @click.option("--plot/--no-plot", default=True, show_default=True)
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 def demo(out: Path, plot: bool, quiet: bool) -> None:
     """Run paper-sim1 and paper-sim2 in both modes; write figures and the Table II timing table."""
     from tqdm import tqdm
 
-    from vhwalkgen.scenario import load_scenario
     from vhwalkgen.io.atomic import write_atomic
+    from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.output import write_run
     from vhwalkgen.sim.run import simulate
     from vhwalkgen.viz.table import timing_table
@@ -27,12 +29,18 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
     for mode, faithful in modes:
         for name in ("paper-sim1", "paper-sim2"):
             sc = load_scenario(name).replace(paper_faithful=faithful)
-            with tqdm(total=sc.ticks, desc=f"{name} ({mode})", unit="tick", disable=quiet, leave=False) as bar:
-                result = simulate(sc, progress=lambda k, bar=bar: bar.update(k - bar.n))
+            with tqdm(
+                total=sc.ticks, desc=f"{name} ({mode})", unit="tick", disable=quiet, leave=False
+            ) as bar:
+                def progress(done: int, bar: tqdm = bar) -> None:
+                    bar.update(done - bar.n)
+
+                result = simulate(sc, progress=progress)
             folder = out / f"{name}-{mode}"
             write_run(result, folder, plot=plot)
             results[(name, mode)] = folder
-            label = f"{'Sim 1' if name.endswith('1') else 'Sim 2'} ({'paper-faithful' if faithful else 'ZMP inside'})"
+            mode_label = "paper-faithful" if faithful else "ZMP inside"
+            label = f"{'Sim 1' if name.endswith('1') else 'Sim 2'} ({mode_label})"
             rows.append((label, result.summary))
     if plot:
         from vhwalkgen.sim.output import load_run
@@ -41,9 +49,16 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
         for mode, _ in modes:
             tight, _s = load_run(results[("paper-sim2", mode)])
             loose, _s = load_run(results[("paper-sim1", mode)])
-            figure_bounds_comparison(tight, loose, out / f"fig4_bounds_{mode}.png",
-                                     f"Fig. 4 ({mode}): ZMP with 0.04 m bounds over the 0.1 m run")
+            figure_bounds_comparison(
+                tight,
+                loose,
+                out / f"fig4_bounds_{mode}.png",
+                f"Fig. 4 ({mode}): ZMP with 0.04 m bounds over the 0.1 m run",
+            )
     table = timing_table(rows)
-    write_atomic(out / "table_ii.md", "# Table II: ZMP bound and calculation time (building + solving, per tick)\n\n" + table)
+    write_atomic(
+        out / "table_ii.md",
+        "# Table II: ZMP bound and calculation time (building + solving, per tick)\n\n" + table,
+    )
     click.echo(table)
     click.echo(f"wrote {out}/ (runs, figures, table_ii.md)")

@@ -9,8 +9,12 @@ import click
 
 @click.command()
 @click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
-@click.option("--compare", type=click.Path(exists=True, file_okay=False, path_type=Path), default=None,
-              help="A loose-bound run to superimpose on FOLDER's (Fig. 4).")
+@click.option(
+    "--compare",
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+    default=None,
+    help="A loose-bound run to superimpose on FOLDER's (Fig. 4).",
+)
 def plot(folder: Path, compare: Path | None) -> None:
     """Redraw Fig. 2 and 3 of FOLDER (from trajectory.csv and summary.json); with --compare, Fig. 4 too."""
     from vhwalkgen.sim.output import draw_run_figures, load_run
@@ -21,8 +25,13 @@ def plot(folder: Path, compare: Path | None) -> None:
         tight, s_tight = load_run(folder)
         loose, s_loose = load_run(compare)
         path = folder / "fig4_bounds.png"
-        figure_bounds_comparison(tight, loose, path, f"{s_tight['scenario']['name']} vs {s_loose['scenario']['name']}",
-                                 (s_tight["scenario"]["name"], s_loose["scenario"]["name"]))
+        figure_bounds_comparison(
+            tight,
+            loose,
+            path,
+            f"{s_tight['scenario']['name']} vs {s_loose['scenario']['name']}",
+            (s_tight["scenario"]["name"], s_loose["scenario"]["name"]),
+        )
         written.append(path)
     for path in written:
         click.echo(f"wrote {path}")

@@ -14,15 +14,17 @@ import click
 @click.argument("scenario")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @click.option("--quick", is_flag=True, help="4 directions, 2 push times, 4 bisection steps (about a minute).")
-@click.option("--jobs", type=click.IntRange(min=1), default=None, help="Worker processes (default: CPU count).")
+@click.option(
+    "--jobs", type=click.IntRange(min=1), default=None, help="Worker processes (default: CPU count)."
+)
 @click.option("--quiet", is_flag=True)
 def push_map(scenario: str, out: Path, quick: bool, jobs: int | None, quiet: bool) -> None:
     """Bisect the largest velocity change [m/s] SCENARIO recovers from, per direction and push time."""
     import numpy as np
     from tqdm import tqdm
 
-    from vhwalkgen.scenario import load_scenario
     from vhwalkgen.io.atomic import write_atomic
+    from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.push import push_map as compute
 
     sc = load_scenario(scenario)
@@ -47,15 +49,20 @@ def push_map(scenario: str, out: Path, quick: bool, jobs: int | None, quiet: boo
     with tqdm(total=total, desc="push map", unit="bisection", disable=quiet, leave=False) as bar:
         rows = compute(sc, directions, times, iterations=iterations, jobs=jobs, progress=bar.update)
     buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=["direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen"])
+    writer = csv.DictWriter(
+        buffer, fieldnames=["direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen"]
+    )
     writer.writeheader()
     writer.writerows(rows)
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(out / "push_map.csv", buffer.getvalue())
     _polar(rows, out / "push_map.png", f"{sc.name}: largest recoverable push [m/s]")
     for row in rows:
-        click.echo(f"{row['direction_deg']:5.0f} deg  t={row['push_time_s']:.2f} s  reactive {row['max_dv_reactive']:.3f}"
-                   f"  frozen {row['max_dv_frozen']:.3f} m/s")
+        click.echo(
+            f"{row['direction_deg']:5.0f} deg  t={row['push_time_s']:.2f} s"
+            f"  reactive {row['max_dv_reactive']:.3f}"
+            f"  frozen {row['max_dv_frozen']:.3f} m/s"
+        )
     click.echo(f"wrote {out / 'push_map.csv'} and {out / 'push_map.png'}")
 
 
@@ -68,7 +75,10 @@ def _polar(rows: list[dict[str, float]], path: Path, title: str) -> None:
     fig = plt.figure(figsize=(6, 6))
     ax = fig.add_subplot(projection="polar")
     directions = sorted({r["direction_deg"] for r in rows})
-    for key, label, colour in (("max_dv_reactive", "reactive stepping", "C0"), ("max_dv_frozen", "frozen footholds", "C3")):
+    for key, label, colour in (
+        ("max_dv_reactive", "reactive stepping", "C0"),
+        ("max_dv_frozen", "frozen footholds", "C3"),
+    ):
         worst = [min(r[key] for r in rows if r["direction_deg"] == d) for d in directions]
         angles = np.radians(directions + directions[:1])
         ax.plot(angles, worst + worst[:1], "o-", color=colour, label=f"{label} (worst over push times)")

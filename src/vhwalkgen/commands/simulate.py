@@ -11,17 +11,38 @@ from vhwalkgen.qp import BACKENDS
 
 @click.command()
 @click.argument("scenario")
-@click.option("--out", "out", type=click.Path(file_okay=False, path_type=Path), required=True,
-              help="Folder for trajectory.csv, summary.json and the figures.")
-@click.option("--paper-faithful/--inside", "paper_faithful", default=None,
-              help="Override the scenario's mode: the paper's formulation, or ZMP kept inside at every tick.")
+@click.option(
+    "--out",
+    "out",
+    type=click.Path(file_okay=False, path_type=Path),
+    required=True,
+    help="Folder for trajectory.csv, summary.json and the figures.",
+)
+@click.option(
+    "--paper-faithful/--inside",
+    "paper_faithful",
+    default=None,
+    help="Override the scenario's mode: the paper's formulation, or ZMP kept inside at every tick.",
+)
 @click.option("--iterations", type=click.IntRange(min=1), default=None, help="SQP iterations per tick.")
 @click.option("--backend", type=click.Choice(sorted(BACKENDS)), default=None, help="QP backend.")
-@click.option("--duration", type=click.FloatRange(min=0.0, min_open=True), default=None, help="Simulated time [s].")
-@click.option("--plot/--no-plot", default=True, show_default=True, help="Draw the figures (needs matplotlib).")
+@click.option(
+    "--duration", type=click.FloatRange(min=0.0, min_open=True), default=None, help="Simulated time [s]."
+)
+@click.option(
+    "--plot/--no-plot", default=True, show_default=True, help="Draw the figures (needs matplotlib)."
+)
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def simulate(scenario: str, out: Path, paper_faithful: bool | None, iterations: int | None, backend: str | None,
-             duration: float | None, plot: bool, quiet: bool) -> None:
+def simulate(
+    scenario: str,
+    out: Path,
+    paper_faithful: bool | None,
+    iterations: int | None,
+    backend: str | None,
+    duration: float | None,
+    plot: bool,
+    quiet: bool,
+) -> None:
     """Walk SCENARIO (a shipped name such as paper-sim1, or a TOML file) and write the run to --out."""
     import dataclasses
 

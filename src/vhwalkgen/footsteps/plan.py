@@ -164,7 +164,9 @@ class FootstepPlan:
             raise ConfigError("plan.phases", len(self.phases), "phases ending with an endless double support")
         object.__setattr__(self, "_starts", np.array([p.start for p in self.phases]))
         ends = np.array([p.end for p in self.phases])
-        object.__setattr__(self, "_durations", np.where(np.isfinite(ends), ends - self._starts, FINAL_TRANSITION))
+        object.__setattr__(
+            self, "_durations", np.where(np.isfinite(ends), ends - self._starts, FINAL_TRANSITION)
+        )
         object.__setattr__(self, "_feet", np.stack([p.feet for p in self.phases]))
         fixed = np.array([p.support.centre_weights for p in self.phases])
         before = np.vstack([[0.5, 0.5], fixed[:-1]])
@@ -201,14 +203,20 @@ class FootstepPlan:
         for k, step in enumerate(footsteps):
             side = FOOT_NAMES.index(step.side)
             if previous == side:
-                raise ConfigError(f"footsteps[{k}].side", step.side, "alternating feet (the other foot stepped last)")
+                raise ConfigError(
+                    f"footsteps[{k}].side", step.side, "alternating feet (the other foot stepped last)"
+                )
             previous = side
             stance = Support.RIGHT if side == LEFT else Support.LEFT
             phases.append(Phase(stance, t, t + step.single_support, feet.copy()))
             t += step.single_support
             feet[side] = (step.x, step.y, float(terrain.height(step.x, step.y)))
             if feet[LEFT, 1] <= feet[RIGHT, 1]:
-                raise ConfigError(f"footsteps[{k}]", (step.side, step.x, step.y), "feet that do not cross (left y > right y)")
+                raise ConfigError(
+                    f"footsteps[{k}]",
+                    (step.side, step.x, step.y),
+                    "feet that do not cross (left y > right y)",
+                )
             end = t + step.double_support if k + 1 < len(footsteps) else math.inf
             phases.append(Phase(Support.DOUBLE, t, end, feet.copy()))
             t = end
@@ -229,8 +237,10 @@ class FootstepPlan:
         )
 
     def phase_at(self, t: float | Array) -> Any:
-        """Index of the phase containing time ``t`` [s] (``start <= t < end``; a time within
-        1 ns of a switch belongs to the phase that starts there)."""
+        """Index of the phase containing time ``t`` [s].
+
+        ``start <= t < end``; a time within 1 ns of a switch belongs to the phase that starts there.
+        """
         index = np.searchsorted(self._starts, np.asarray(t) + _SWITCH_TOLERANCE, side="right") - 1
         return np.maximum(index, 0) if np.ndim(index) else max(int(index), 0)
 
@@ -254,8 +264,9 @@ class FootstepPlan:
         index = np.asarray(self.phase_at(t))
         return np.einsum("...s,...sa->...a", self.centre_weights(t, moving=moving), self._feet[index])
 
-    def capture_point(self, t: float, omega: float, *, moving: bool = True, span: float = 3.0,
-                      resolution: float = 0.01) -> Array:
+    def capture_point(
+        self, t: float, omega: float, *, moving: bool = True, span: float = 3.0, resolution: float = 0.01
+    ) -> Array:
         r"""``(2,)`` DCM at time ``t`` [s] that keeps the COM bounded if the ZMP follows the plan's centre.
 
         :math:`\xi(t) = \omega \int_0^\infty e^{-\omega s}\, c(t + s)\, ds` for the linear
@@ -281,10 +292,12 @@ class FootstepPlan:
         first = self.phase_at(t)
         last_plan = len(self.phases) - 1
         index = np.minimum(first + np.arange(phases), last_plan)
-        step_time = t + dt * np.arange(1, steps + 1)
+        step_time: Array = t + dt * np.arange(1, steps + 1, dtype=np.float64)
         preview = self.phase_at(step_time) - first
         if preview.max() >= phases:
-            raise ConfigError("phases", phases, f">= {int(preview.max()) + 1} phases to cover this horizon at t={t:.3f} s")
+            raise ConfigError(
+                "phases", phases, f">= {int(preview.max()) + 1} phases to cover this horizon at t={t:.3f} s"
+            )
         reference = self._feet[index]
         phases_ = self.phases
         return HorizonWindow(
@@ -303,6 +316,12 @@ class FootstepPlan:
     def to_dict(self) -> list[dict[str, Any]]:
         """Phases as plain data (for summaries)."""
         return [
-            {"support": p.support.value, "start": p.start, "end": p.end, "left": p.feet[0].tolist(), "right": p.feet[1].tolist()}
+            {
+                "support": p.support.value,
+                "start": p.start,
+                "end": p.end,
+                "left": p.feet[0].tolist(),
+                "right": p.feet[1].tolist(),
+            }
             for p in self.phases
         ]

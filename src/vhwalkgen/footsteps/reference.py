@@ -37,8 +37,17 @@ class PendulumComReference:
         span: How far the kernel reaches on each side [s].
     """
 
-    def __init__(self, plan: FootstepPlan, omega: float, com_height: float, *, moving: bool = True,
-                 until: float = 30.0, resolution: float = 0.005, span: float = 4.0) -> None:
+    def __init__(
+        self,
+        plan: FootstepPlan,
+        omega: float,
+        com_height: float,
+        *,
+        moving: bool = True,
+        until: float = 30.0,
+        resolution: float = 0.005,
+        span: float = 4.0,
+    ) -> None:
         self.resolution = resolution
         pad = int(np.ceil(span / resolution))
         self._t0 = -pad * resolution

@@ -28,7 +28,9 @@ def write_atomic(path: str | os.PathLike[str], body: str | Callable[[IO[str]], N
     try:
         fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
     except OSError as error:
-        raise ConfigError("output file", str(target), f"a writable path ({error.strerror or error})") from None
+        raise ConfigError(
+            "output file", str(target), f"a writable path ({error.strerror or error})"
+        ) from None
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -44,6 +46,8 @@ def write_atomic(path: str | os.PathLike[str], body: str | Callable[[IO[str]], N
     except BaseException as error:
         Path(temporary).unlink(missing_ok=True)
         if isinstance(error, OSError):
-            raise ConfigError("output file", str(target), f"a writable path ({error.strerror or error})") from None
+            raise ConfigError(
+                "output file", str(target), f"a writable path ({error.strerror or error})"
+            ) from None
         raise
     return target

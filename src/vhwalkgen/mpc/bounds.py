@@ -51,14 +51,20 @@ class Bounds:
         for name in ("zmp_x", "zmp_y"):
             low, high = getattr(self, name)
             if not low <= 0.0 <= high:
-                raise ConfigError(name, (low, high), "[min, max] with min <= 0 <= max (a box around the centre)")
+                raise ConfigError(
+                    name, (low, high), "[min, max] with min <= 0 <= max (a box around the centre)"
+                )
         object.__setattr__(
             self, "min_zdd_plus_g", v.real("min_zdd_plus_g", self.min_zdd_plus_g, minimum=0.0, exclusive=True)
         )
         if self.max_zdd_plus_g is not None:
             top = v.real("max_zdd_plus_g", self.max_zdd_plus_g)
             if top < self.min_zdd_plus_g:
-                raise ConfigError("max_zdd_plus_g", self.max_zdd_plus_g, f"a number >= min_zdd_plus_g = {self.min_zdd_plus_g:g}")
+                raise ConfigError(
+                    "max_zdd_plus_g",
+                    self.max_zdd_plus_g,
+                    f"a number >= min_zdd_plus_g = {self.min_zdd_plus_g:g}",
+                )
             object.__setattr__(self, "max_zdd_plus_g", top)
 
     @property

@@ -122,7 +122,9 @@ class HorizonConstraints:
         K = 0 if samples is None else samples.pos_u.shape[0]
         self.extra_samples = K
         # ZMP sample rows: the N grid steps, then the K extra times.
-        stack = (lambda name: np.vstack([getattr(prediction, name)] + ([getattr(samples, name)] if K else [])))
+        def stack(name: str) -> Array:
+            return np.vstack([getattr(prediction, name)] + ([getattr(samples, name)] if K else []))
+
         self._zp = {name: stack(name) for name in ("pos_s", "acc_s", "pos_u", "acc_u")}
         S = N + K
         sizes = {
@@ -151,7 +153,9 @@ class HorizonConstraints:
         self._write_linear_structure()
         # Foot coordinates in the order of the foot block of chi: axis, side, phase.
         sides, phases = np.meshgrid(np.arange(2), np.arange(M), indexing="ij")
-        self._foot_xyz = np.stack([layout.foot(a, sides.ravel(), phases.ravel()) for a in range(3)])  # (3, 2M)
+        self._foot_xyz = np.stack(
+            [layout.foot(a, sides.ravel(), phases.ravel()) for a in range(3)]
+        )  # (3, 2M)
         self._terrain_rows = np.arange(*self.blocks["terrain"])
         self._zmp_rows = np.arange(*self.blocks["zmp"]).reshape(2, 2, S)  # axis, (upper, lower), sample
         self._chi = np.zeros(n)
@@ -258,7 +262,9 @@ class HorizonConstraints:
             self.upper[rows] = self.bounds.max_zdd_plus_g - free_acc
         # Support centre at each ZMP sample (eq. 19-21): weights and foot columns.
         if len(horizon.sample_phase) != self.extra_samples:
-            raise ValueError(f"horizon has {len(horizon.sample_phase)} sample phases, generator {self.extra_samples}")
+            raise ValueError(
+                f"horizon has {len(horizon.sample_phase)} sample phases, generator {self.extra_samples}"
+            )
         phase_of = np.concatenate([horizon.preview_phase, horizon.sample_phase])
         if horizon.centre_weights is None:
             weights = np.array([s.centre_weights for s in horizon.support])[phase_of]  # (S, 2)
@@ -427,10 +433,18 @@ class HorizonConstraints:
         return self._lin_violation
 
     def violations(self) -> dict[str, float]:
-        """Worst violation of each constraint family at the evaluated iterate (units in CONSTRAINT_FAMILIES)."""
+        """Worst violation of each family at the evaluated iterate (units in ``CONSTRAINT_FAMILIES``)."""
         v = self._linear_violation()
         out: dict[str, float] = {}
-        for name in ("committed", "no_slide", "pinned", "constant_height", "com_height", "foot_distance", "capture"):
+        for name in (
+            "committed",
+            "no_slide",
+            "pinned",
+            "constant_height",
+            "com_height",
+            "foot_distance",
+            "capture",
+        ):
             start, stop = self._linear_span[name]
             out[name] = max(0.0, float(v[start:stop].max())) if stop > start else 0.0
         out["terrain"] = float(np.abs(self._foot[2] - self._height).max())
@@ -459,4 +473,13 @@ class HorizonConstraints:
 SOFT_FAMILIES = ("zmp", "contact", "com_height", "foot_distance", "capture")
 
 #: Blocks whose rows are linear in chi (their rows in A never change within a tick).
-_LINEAR_BLOCKS = ("committed", "no_slide", "pinned", "constant_height", "contact", "com_height", "foot_distance", "capture")
+_LINEAR_BLOCKS = (
+    "committed",
+    "no_slide",
+    "pinned",
+    "constant_height",
+    "contact",
+    "com_height",
+    "foot_distance",
+    "capture",
+)

@@ -77,10 +77,14 @@ class HorizonInput:
         except TypeError:
             steps = 0
         if steps < 1:
-            raise ConfigError("com_reference", self.com_reference, "one [x, y, z] row per preview step (N >= 1)")
+            raise ConfigError(
+                "com_reference", self.com_reference, "one [x, y, z] row per preview step (N >= 1)"
+            )
         object.__setattr__(self, "com_state", v.array("com_state", self.com_state, (3, 3)))
         object.__setattr__(self, "com_reference", v.array("com_reference", self.com_reference, (steps, 3)))
-        object.__setattr__(self, "foot_reference", v.array("foot_reference", self.foot_reference, (phases, 2, 3)))
+        object.__setattr__(
+            self, "foot_reference", v.array("foot_reference", self.foot_reference, (phases, 2, 3))
+        )
         object.__setattr__(self, "feet_committed", v.array("feet_committed", self.feet_committed, (2, 2)))
         object.__setattr__(self, "preview_phase", _phase_indices(self.preview_phase, steps, phases))
         try:
@@ -88,15 +92,23 @@ class HorizonInput:
         except TypeError:
             samples = -1
         object.__setattr__(
-            self, "sample_phase", _phase_indices(self.sample_phase, samples, phases, "sample_phase", monotone=False)
+            self,
+            "sample_phase",
+            _phase_indices(self.sample_phase, samples, phases, "sample_phase", monotone=False),
         )
         if self.centre_weights is not None:
             weights = v.array("centre_weights", self.centre_weights, (steps + samples, 2))
             phase_of = np.concatenate([self.preview_phase, self.sample_phase])
             contact = np.array([s.contact for s in self.support], dtype=bool)[phase_of]
-            if np.any(weights < 0) or np.any(np.abs(weights.sum(axis=1) - 1.0) > 1e-9) or np.any(weights[~contact] != 0):
+            if (
+                np.any(weights < 0)
+                or np.any(np.abs(weights.sum(axis=1) - 1.0) > 1e-9)
+                or np.any(weights[~contact] != 0)
+            ):
                 raise ConfigError(
-                    "centre_weights", self.centre_weights, "rows >= 0 summing to 1, zero for a foot not in contact"
+                    "centre_weights",
+                    self.centre_weights,
+                    "rows >= 0 summing to 1, zero for a foot not in contact",
                 )
             object.__setattr__(self, "centre_weights", weights)
         if self.feet_pinned is not None:
@@ -105,7 +117,9 @@ class HorizonInput:
             except (TypeError, ValueError):
                 pins = np.zeros(0)
             if pins.shape != (phases, 2, 2) or np.any(np.isinf(pins)):
-                raise ConfigError("feet_pinned", self.feet_pinned, f"numbers shaped ({phases}, 2, 2), NaN where free")
+                raise ConfigError(
+                    "feet_pinned", self.feet_pinned, f"numbers shaped ({phases}, 2, 2), NaN where free"
+                )
             pins.setflags(write=False)
             object.__setattr__(self, "feet_pinned", pins)
         if self.capture_point is not None:
@@ -134,8 +148,18 @@ class HorizonInput:
         """
         arrays = (com_state, com_reference, foot_reference, feet_committed, centre_weights, capture_point)
         if not all(a is None or np.isfinite(a).all() for a in arrays):
-            return cls(com_state, com_reference, support, preview_phase, foot_reference, feet_committed,
-                       sample_phase, centre_weights, capture_point, feet_pinned)
+            return cls(
+                com_state,
+                com_reference,
+                support,
+                preview_phase,
+                foot_reference,
+                feet_committed,
+                sample_phase,
+                centre_weights,
+                capture_point,
+                feet_pinned,
+            )
         out = object.__new__(cls)
         put = object.__setattr__
         put(out, "com_state", _read_only(com_state, float))
@@ -174,13 +198,17 @@ def _phase_indices(
         raw = np.array(value)
     except (TypeError, ValueError):
         raw = np.array([None])
-    allowed = f"{max(steps, 0)} whole numbers in 0..{phases - 1}" + (", non-decreasing (one per preview step)" if monotone else "")
+    allowed = f"{max(steps, 0)} whole numbers in 0..{phases - 1}" + (
+        ", non-decreasing (one per preview step)" if monotone else ""
+    )
     if steps == 0 and raw.size == 0:
         out = np.zeros(0, dtype=np.int64)
         out.setflags(write=False)
         return out
-    if raw.shape != (steps,) or raw.dtype.kind not in "iu" and not (
-        raw.dtype.kind == "f" and np.all(np.isfinite(raw)) and np.all(raw == np.round(raw))
+    if (
+        raw.shape != (steps,)
+        or raw.dtype.kind not in "iu"
+        and not (raw.dtype.kind == "f" and np.all(np.isfinite(raw)) and np.all(raw == np.round(raw)))
     ):
         raise ConfigError(field, value, allowed)
     out = raw.astype(np.int64)

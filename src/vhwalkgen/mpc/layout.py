@@ -11,6 +11,7 @@ foot coordinates [m] of both feet in each of the M support phases, axis by axis.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -44,7 +45,7 @@ class DecisionLayout:
         """Slice of the N jerks of ``axis`` (0 = x, 1 = y, 2 = z)."""
         return slice(axis * self.steps, (axis + 1) * self.steps)
 
-    def foot(self, axis: int, side: int, phase: int | NDArray[np.int64]) -> int | NDArray[np.int64]:
+    def foot(self, axis: int, side: Any, phase: Any) -> Any:
         """Index of coordinate ``axis`` of foot ``side`` (0 left, 1 right) in ``phase``."""
         return self.foot_offset + axis * 2 * self.phases + side * self.phases + phase
 
@@ -58,4 +59,6 @@ class DecisionLayout:
 
     def pack(self, jerks: NDArray[np.float64], feet: NDArray[np.float64]) -> NDArray[np.float64]:
         """Inverse of :meth:`jerks_of` and :meth:`feet_of`."""
-        return np.concatenate([np.asarray(jerks, float).T.ravel(), np.asarray(feet, float).transpose(2, 1, 0).ravel()])
+        return np.concatenate(
+            [np.asarray(jerks, float).T.ravel(), np.asarray(feet, float).transpose(2, 1, 0).ravel()]
+        )

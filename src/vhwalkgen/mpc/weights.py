@@ -43,12 +43,16 @@ class Weights:
             object.__setattr__(self, name, v.per_axis(f"weights.{name}", getattr(self, name)))
         foot = v.per_axis("weights.foot", self.foot)
         if min(foot) <= 0:
-            raise ConfigError("weights.foot", self.foot, "a number > 0 (or three), so the goal is strictly convex")
+            raise ConfigError(
+                "weights.foot", self.foot, "a number > 0 (or three), so the goal is strictly convex"
+            )
         object.__setattr__(self, "foot", foot)
         for axis, name in enumerate("xyz"):
             if max(self.axis(axis)[:3]) <= 0:
                 raise ConfigError(
-                    f"weights ({name} axis)", self.axis(axis), "jerk, velocity or com weight > 0 on every axis"
+                    f"weights ({name} axis)",
+                    self.axis(axis),
+                    "jerk, velocity or com weight > 0 on every axis",
                 )
 
     def axis(self, axis: int) -> tuple[float, float, float, float]:

@@ -17,7 +17,15 @@ from collections.abc import Callable
 from vhwalkgen.errors import SolverError
 from vhwalkgen.qp.base import QPBackend, QPResult, QPStatus
 
-__all__ = ["QPBackend", "QPResult", "QPStatus", "available_backends", "make_backend", "BACKENDS", "DEFAULT_BACKEND"]
+__all__ = [
+    "QPBackend",
+    "QPResult",
+    "QPStatus",
+    "available_backends",
+    "make_backend",
+    "BACKENDS",
+    "DEFAULT_BACKEND",
+]
 
 DEFAULT_BACKEND = "daqp"
 
@@ -31,7 +39,8 @@ BACKENDS: dict[str, tuple[str, str, str]] = {
 
 def _factory(name: str) -> Callable[[], QPBackend]:
     module, cls, _ = BACKENDS[name]
-    return getattr(importlib.import_module(module), cls)  # type: ignore[no-any-return]
+    factory: Callable[[], QPBackend] = getattr(importlib.import_module(module), cls)
+    return factory
 
 
 def available_backends() -> list[str]:
@@ -58,5 +67,6 @@ def make_backend(name: str) -> QPBackend:
         return _factory(name)()
     except ImportError as error:
         raise SolverError(
-            f"qp backend {name!r} is not installed ({error}); install it with `pip install {BACKENDS[name][2]}`"
+            f"qp backend {name!r} is not installed ({error}); "
+            f"install it with `pip install {BACKENDS[name][2]}`"
         ) from None

@@ -1,4 +1,4 @@
-"""The one interface every QP backend implements.
+r"""The one interface every QP backend implements.
 
 A backend solves, many times over with one constant Hessian,
 

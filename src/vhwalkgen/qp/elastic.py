@@ -28,8 +28,9 @@ class ElasticBackend(QPBackend):
 
     name = "elastic"
 
-    def __init__(self, inner: QPBackend, soft: NDArray[np.bool_], penalty: float = 1e5,
-                 regularization: float = 1.0) -> None:
+    def __init__(
+        self, inner: QPBackend, soft: NDArray[np.bool_], penalty: float = 1e5, regularization: float = 1.0
+    ) -> None:
         self.inner, self.soft = inner, np.asarray(soft, dtype=bool)
         self.penalty, self.regularization = penalty, regularization
         self._n = 0
@@ -48,7 +49,7 @@ class ElasticBackend(QPBackend):
         self.inner.reset()
 
     def solve(self, g: Array, A: Array, lower: Array, upper: Array, equality: NDArray[np.bool_]) -> QPResult:
-        """Solve the enlarged QP; return the plan part, with the slacks' sum in ``iterations``' place kept out."""
+        """Solve the enlarged QP and return its plan part (the slacks are dropped)."""
         n, soft = self._n, self.soft & ~equality
         k = int(self.soft.sum())
         index = np.flatnonzero(self.soft)

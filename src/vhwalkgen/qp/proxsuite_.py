@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -24,7 +26,7 @@ class ProxsuiteBackend(QPBackend):
         self._eps_abs = eps_abs
         self._max_iter = max_iter
         self._hessian: Array | None = None
-        self._qp = None
+        self._qp: Any = None
         self._shape: tuple[int, int] | None = None
 
     def setup(self, hessian: Array) -> None:

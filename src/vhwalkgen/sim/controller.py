@@ -97,10 +97,20 @@ class WalkingController:
         swing_height: Apex of the (logged) swing-foot arc [m]; cosmetic, it does not affect the plan.
     """
 
-    def __init__(self, generator: WalkingGenerator, plan: FootstepPlan, com_height: float = 0.8,
-                 moving_centre: bool = False, pendulum_reference: bool = False, tick: float = 0.005,
-                 clamp_next_zmp: bool = False, freeze_landing: float = 0.0, frozen_footholds: bool = False,
-                 max_fallback_ticks: int = 100, swing_height: float = 0.05) -> None:
+    def __init__(
+        self,
+        generator: WalkingGenerator,
+        plan: FootstepPlan,
+        com_height: float = 0.8,
+        moving_centre: bool = False,
+        pendulum_reference: bool = False,
+        tick: float = 0.005,
+        clamp_next_zmp: bool = False,
+        freeze_landing: float = 0.0,
+        frozen_footholds: bool = False,
+        max_fallback_ticks: int = 100,
+        swing_height: float = 0.05,
+    ) -> None:
         self.max_fallback_ticks = max_fallback_ticks
         self.consecutive_failures = 0
         self.freeze_landing = freeze_landing
@@ -112,8 +122,9 @@ class WalkingController:
         if pendulum_reference:
             omega = float(np.sqrt(generator.config.gravity / com_height))
             horizon = generator.config.steps * generator.config.dt
-            self._pendulum = PendulumComReference(plan, omega, com_height, moving=moving_centre,
-                                                  until=plan.duration + horizon + 5.0)
+            self._pendulum = PendulumComReference(
+                plan, omega, com_height, moving=moving_centre, until=plan.duration + horizon + 5.0
+            )
         self.moving_centre = moving_centre
         self._sample_times = np.array(generator.config.zmp_sample_times)
         self.footsteps = plan
@@ -164,7 +175,9 @@ class WalkingController:
         capture_point = None
         if self.generator.config.capture_height is not None:
             omega = float(np.sqrt(self.generator.config.gravity / self.generator.config.capture_height))
-            capture_point = self.footsteps.capture_point(float(window.step_time[-1]), omega, moving=self.moving_centre)
+            capture_point = self.footsteps.capture_point(
+                float(window.step_time[-1]), omega, moving=self.moving_centre
+            )
         if self._pendulum is not None:
             # The pendulum reference of the plan, moved by how far the adapted feet are from it.
             planned = _weighted_feet(grid_weights, window.foot_reference[window.preview_phase])
@@ -214,16 +227,32 @@ class WalkingController:
         planned_jerk = jerk.copy()
         if self.clamp_next_zmp:
             next_centre = self._next_centre(t, window, plan.feet, weights_next)
-            jerk = clamp_next_zmp(state, jerk, self.tick_period, next_centre,
-                                  self.generator.config.bounds.zmp, self.generator.config.gravity)
+            jerk = clamp_next_zmp(
+                state,
+                jerk,
+                self.tick_period,
+                next_centre,
+                self.generator.config.bounds.zmp,
+                self.generator.config.gravity,
+            )
         if self._pendulum is not None:
             feet_ref = self.footsteps.phases[int(window.phase_index[0])].feet
             reference_now = pendulum[-1] + centre_now - weights_now @ feet_ref
         else:
             reference_now = centre_now + np.array([0.0, 0.0, self.com_height])
-        return TickOutcome(jerk, plan, support, centre_now, feet, fallback, build_ms + plan.build_ms,
-                           float(np.max(np.abs(jerk - planned_jerk))), reference_now,
-                           self.consecutive_failures, exhausted)
+        return TickOutcome(
+            jerk,
+            plan,
+            support,
+            centre_now,
+            feet,
+            fallback,
+            build_ms + plan.build_ms,
+            float(np.max(np.abs(jerk - planned_jerk))),
+            reference_now,
+            self.consecutive_failures,
+            exhausted,
+        )
 
     def _next_centre(self, t: float, window: HorizonWindow, planned: Array, weights: Array) -> Array:
         """Support centre at the next tick, from that time's centre ``weights``.
@@ -232,8 +261,12 @@ class WalkingController:
         """
         t_next = t + self.tick_period
         phase = min(int(self.footsteps.phase_at(t_next)) - int(window.phase_index[0]), self._phases - 1)
-        feet = planned[phase] if phase > 0 else np.column_stack(
-            [self._committed, self._terrain.height(self._committed[:, 0], self._committed[:, 1])]
+        feet = (
+            planned[phase]
+            if phase > 0
+            else np.column_stack(
+                [self._committed, self._terrain.height(self._committed[:, 0], self._committed[:, 1])]
+            )
         )
         return weights @ feet
 

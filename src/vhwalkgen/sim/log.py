@@ -28,9 +28,28 @@ NUMERIC = (
     + [f"com_v{a}" for a in "xyz"]
     + [f"com_a{a}" for a in "xyz"]
     + ["com_ref_x", "com_ref_y", "com_ref_z"]
-    + ["zmp_x", "zmp_y", "support_x", "support_y", "support_z", "zmp_x_min", "zmp_x_max", "zmp_y_min", "zmp_y_max"]
+    + [
+        "zmp_x",
+        "zmp_y",
+        "support_x",
+        "support_y",
+        "support_z",
+        "zmp_x_min",
+        "zmp_x_max",
+        "zmp_y_min",
+        "zmp_y_max",
+    ]
     + [f"{side}_{a}" for side in ("left", "right") for a in "xyz"]
-    + ["iterations", "max_violation", "objective", "fallback", "jerk_correction", "build_ms", "solve_ms", "qp_ms"]
+    + [
+        "iterations",
+        "max_violation",
+        "objective",
+        "fallback",
+        "jerk_correction",
+        "build_ms",
+        "solve_ms",
+        "qp_ms",
+    ]
 )
 TEXT = ["support", "status"]
 COLUMNS = NUMERIC[:15] + ["support"] + NUMERIC[15:] + ["status"]
@@ -59,6 +78,7 @@ class TrajectoryLog:
 
     def write_csv(self, path: Path) -> None:
         """Write ``trajectory.csv`` atomically."""
+
         def body(handle: object) -> None:
             writer = csv.writer(handle)  # type: ignore[arg-type]
             writer.writerow(COLUMNS)

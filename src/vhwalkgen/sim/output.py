@@ -39,7 +39,9 @@ def load_run(folder: Path) -> tuple[TrajectoryLog, dict[str, Any]]:
     folder = Path(folder)
     for name in ("trajectory.csv", "summary.json"):
         if not (folder / name).is_file():
-            raise ConfigError("run folder", str(folder), f"a folder holding {name} (written by `vhwalkgen simulate`)")
+            raise ConfigError(
+                "run folder", str(folder), f"a folder holding {name} (written by `vhwalkgen simulate`)"
+            )
     summary = json.loads((folder / "summary.json").read_text())
     for phase in summary.get("plan", []):
         if phase.get("end") == "inf":

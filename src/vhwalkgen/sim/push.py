@@ -25,8 +25,14 @@ from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plant import Impulse
 from vhwalkgen.sim.run import simulate, zmp_excursion
 
-__all__ = ["RecoveryVerdict", "recovery_verdict", "max_recoverable_push", "ZMP_TOLERANCE", "RECOVERY_TIME",
-           "SPEED_TOLERANCE"]
+__all__ = [
+    "RecoveryVerdict",
+    "recovery_verdict",
+    "max_recoverable_push",
+    "ZMP_TOLERANCE",
+    "RECOVERY_TIME",
+    "SPEED_TOLERANCE",
+]
 
 ZMP_TOLERANCE = 1e-3  # [m]
 RECOVERY_TIME = 2.0  # [s]
@@ -54,7 +60,7 @@ def _early_failure(push_tick: int, scenario: Any):
         height = log["com_z"][i] - log["support_z"][i]
         if not HEIGHT_BAND[0] <= height <= HEIGHT_BAND[1]:
             return True
-        for axis, (low, high) in zip("xy", bounds.zmp):
+        for axis, (low, high) in zip("xy", bounds.zmp, strict=True):
             offset = log[f"zmp_{axis}"][i] - log[f"support_{axis}"][i]
             if offset > high + ZMP_TOLERANCE or offset < low - ZMP_TOLERANCE:
                 return True
@@ -63,7 +69,9 @@ def _early_failure(push_tick: int, scenario: Any):
     return stop
 
 
-def recovery_verdict(pushed: TrajectoryLog, nominal: TrajectoryLog, push_time: float, scenario: Any) -> RecoveryVerdict:
+def recovery_verdict(
+    pushed: TrajectoryLog, nominal: TrajectoryLog, push_time: float, scenario: Any
+) -> RecoveryVerdict:
     """Apply the recovery criterion (module docstring) to a pushed run's log."""
     if pushed.size < nominal.size:
         after = pushed["t"] >= push_time - 1e-12
@@ -80,7 +88,7 @@ def recovery_verdict(pushed: TrajectoryLog, nominal: TrajectoryLog, push_time: f
         return RecoveryVerdict(False, "COM height left its band")
     bounds = scenario.generator.bounds
     ds = after & (pushed["support"] == "double")
-    for axis, (low, high) in zip("xy", bounds.foot_distance):
+    for axis, (low, high) in zip("xy", bounds.foot_distance, strict=True):
         d = (pushed[f"left_{axis}"] - pushed[f"right_{axis}"])[ds]
         if d.size and (d.min() < low - 1e-3 or d.max() > high + 1e-3):
             return RecoveryVerdict(False, "feet beyond their distance limits")
@@ -89,7 +97,9 @@ def recovery_verdict(pushed: TrajectoryLog, nominal: TrajectoryLog, push_time: f
     late = pushed["t"] >= push_time + RECOVERY_TIME
     if not late.any():
         return RecoveryVerdict(False, "run too short to see the recovery")
-    speed = np.hypot(pushed["com_vx"][late] - nominal["com_vx"][late], pushed["com_vy"][late] - nominal["com_vy"][late])
+    speed = np.hypot(
+        pushed["com_vx"][late] - nominal["com_vx"][late], pushed["com_vy"][late] - nominal["com_vy"][late]
+    )
     if speed.max() > SPEED_TOLERANCE:
         return RecoveryVerdict(False, "not back to nominal speed")
     return RecoveryVerdict(True)
@@ -97,15 +107,25 @@ def recovery_verdict(pushed: TrajectoryLog, nominal: TrajectoryLog, push_time: f
 
 def pushed_run(scenario: Any, velocity_change: tuple[float, float, float], push_time: float) -> TrajectoryLog:
     """The scenario with one push added, stopped early once it has clearly failed."""
-    pushed = scenario.replace(disturbances=tuple(scenario.disturbances) + (Impulse(push_time, velocity_change),))
+    pushed = scenario.replace(
+        disturbances=tuple(scenario.disturbances) + (Impulse(push_time, velocity_change),)
+    )
     push_tick = int(round(push_time / scenario.tick))
     return simulate(pushed, stop=_early_failure(push_tick, scenario)).log
 
 
-def max_recoverable_push(scenario: Any, direction_deg: float, push_time: float, *, nominal: TrajectoryLog,
-                         upper: float = 1.5, iterations: int = 6) -> float:
-    """Largest horizontal velocity change [m/s] along ``direction_deg`` at ``push_time`` that the walk
-    recovers from, by bisection on ``[0, upper]`` to ``upper / 2**iterations``.
+def max_recoverable_push(
+    scenario: Any,
+    direction_deg: float,
+    push_time: float,
+    *,
+    nominal: TrajectoryLog,
+    upper: float = 1.5,
+    iterations: int = 6,
+) -> float:
+    """Largest horizontal velocity change [m/s] along ``direction_deg`` that the walk recovers from.
+
+    Bisection on ``[0, upper]``, to a resolution of ``upper / 2**iterations``.
 
     Args:
         scenario: The walk (its ``reactive_stepping`` decides the mode).
@@ -132,19 +152,33 @@ def _map_point(args: tuple[Any, float, float, bool, int, float]) -> tuple[float,
     scenario, direction, push_time, reactive, iterations, upper = args
     s = scenario.replace(reactive_stepping=reactive)
     nominal = simulate(s).log
-    return direction, push_time, reactive, max_recoverable_push(s, direction, push_time, nominal=nominal,
-                                                                upper=upper, iterations=iterations)
+    return (
+        direction,
+        push_time,
+        reactive,
+        max_recoverable_push(s, direction, push_time, nominal=nominal, upper=upper, iterations=iterations),
+    )
 
 
-def push_map(scenario: Any, directions: list[float], push_times: list[float], *, iterations: int = 6,
-             upper: float = 1.5, jobs: int = 1, progress: Any = None) -> list[dict[str, float]]:
+def push_map(
+    scenario: Any,
+    directions: list[float],
+    push_times: list[float],
+    *,
+    iterations: int = 6,
+    upper: float = 1.5,
+    jobs: int = 1,
+    progress: Any = None,
+) -> list[dict[str, float]]:
     """The largest recoverable push for each direction and push time, with and without reactive stepping.
 
     Returns:
         One row per (direction, time): ``direction_deg``, ``push_time_s``, ``max_dv_reactive`` and
         ``max_dv_frozen`` [m/s].
     """
-    tasks = [(scenario, d, t, r, iterations, upper) for d in directions for t in push_times for r in (True, False)]
+    tasks = [
+        (scenario, d, t, r, iterations, upper) for d in directions for t in push_times for r in (True, False)
+    ]
     results: list[tuple[float, float, bool, float]] = []
     if jobs > 1:
         import multiprocessing

@@ -78,8 +78,14 @@ def versions() -> dict[str, str]:
 
     import vhwalkgen
 
-    out = {"vhwalkgen": vhwalkgen.__version__, "python": platform.python_version(), "numpy": np.__version__,
-           "scipy": scipy.__version__, "machine": platform.machine(), "processor": platform.processor()}
+    out = {
+        "vhwalkgen": vhwalkgen.__version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "machine": platform.machine(),
+        "processor": platform.processor(),
+    }
     for name in ("daqp", "quadprog", "proxsuite"):
         try:
             module = __import__(name)
@@ -116,10 +122,17 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
     generator = WalkingGenerator(run_config(scenario))
     plan = scenario.footstep_plan()
     inside = not scenario.paper_faithful
-    controller = WalkingController(generator, plan, scenario.com_height, moving_centre=inside,
-                                   pendulum_reference=inside, tick=scenario.tick, clamp_next_zmp=inside,
-                                   freeze_landing=scenario.freeze_landing,
-                                   frozen_footholds=not scenario.reactive_stepping)
+    controller = WalkingController(
+        generator,
+        plan,
+        scenario.com_height,
+        moving_centre=inside,
+        pendulum_reference=inside,
+        tick=scenario.tick,
+        clamp_next_zmp=inside,
+        freeze_landing=scenario.freeze_landing,
+        frozen_footholds=not scenario.reactive_stepping,
+    )
     first = plan.phases[0].feet
     state = np.zeros((3, 3))
     state[:, 0] = first.mean(axis=0)
@@ -127,8 +140,11 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
     return controller, PendulumCart(state, scenario.tick, scenario.disturbances)
 
 
-def simulate(scenario: Any, progress: Callable[[int], None] | None = None,
-             stop: Callable[[int, TrajectoryLog], bool] | None = None) -> SimulationResult:
+def simulate(
+    scenario: Any,
+    progress: Callable[[int], None] | None = None,
+    stop: Callable[[int, TrajectoryLog], bool] | None = None,
+) -> SimulationResult:
     """Walk ``scenario`` (a :class:`vhwalkgen.scenario.Scenario`) in closed loop.
 
     Args:
@@ -154,6 +170,7 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None,
         n["t"][i] = t
         for k, a in enumerate("xyz"):
             n[f"com_{a}"][i], n[f"com_v{a}"][i], n[f"com_a{a}"][i] = x[k]
+        assert outcome.com_reference is not None
         n["com_ref_x"][i], n["com_ref_y"][i], n["com_ref_z"][i] = outcome.com_reference
         zmp = zmp_from_state(x[:, 0], x[:, 2], outcome.support_centre[2], g)
         n["zmp_x"][i], n["zmp_y"][i] = zmp
@@ -184,7 +201,9 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None,
     wall = time.perf_counter() - t_start
     n = log.numeric  # (cut short by ``stop``, perhaps)
     total = n["build_ms"] + n["solve_ms"]
-    landed = sum(1 for ph in plan.phases[1:] if ph.support.value == "double" and ph.start <= scenario.duration)
+    landed = sum(
+        1 for ph in plan.phases[1:] if ph.support.value == "double" and ph.start <= scenario.duration
+    )
     planned = sum(1 for ph in plan.phases[1:] if ph.support.value == "double")
     summary = {
         "scenario": scenario.to_dict(),
@@ -193,8 +212,12 @@ def simulate(scenario: Any, progress: Callable[[int], None] | None = None,
         "wall_time_s": wall,
         "steps_planned": planned,
         "steps_landed": landed,
-        "timing": {"tick": _timing(total), "build": _timing(n["build_ms"]), "solve": _timing(n["solve_ms"]),
-                   "qp": _timing(n["qp_ms"])},
+        "timing": {
+            "tick": _timing(total),
+            "build": _timing(n["build_ms"]),
+            "solve": _timing(n["solve_ms"]),
+            "qp": _timing(n["qp_ms"]),
+        },
         "zmp_excursion": excursion_stats(zmp_excursion(log), scenario.tick),
         "status_counts": dict(Counter(log.text["status"])),
         "sqp_iterations": {"mean": float(n["iterations"].mean()), "max": int(n["iterations"].max())},

@@ -58,7 +58,9 @@ class SQPSettings:
     soft_penalty: float = 1e5
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "max_backtracks", v.integer("sqp.max_backtracks", self.max_backtracks, minimum=0))
+        object.__setattr__(
+            self, "max_backtracks", v.integer("sqp.max_backtracks", self.max_backtracks, minimum=0)
+        )
         object.__setattr__(
             self, "extra_iterations", v.integer("sqp.extra_iterations", self.extra_iterations, minimum=0)
         )
@@ -69,9 +71,13 @@ class SQPSettings:
             object.__setattr__(
                 self, "deadline_ms", v.real("sqp.deadline_ms", self.deadline_ms, minimum=0.0, exclusive=True)
             )
-        object.__setattr__(self, "max_iterations", v.integer("sqp.max_iterations", self.max_iterations, minimum=1))
+        object.__setattr__(
+            self, "max_iterations", v.integer("sqp.max_iterations", self.max_iterations, minimum=1)
+        )
         for name in ("step_tolerance", "violation_tolerance"):
-            object.__setattr__(self, name, v.real(f"sqp.{name}", getattr(self, name), minimum=0.0, exclusive=True))
+            object.__setattr__(
+                self, name, v.real(f"sqp.{name}", getattr(self, name), minimum=0.0, exclusive=True)
+            )
 
     @classmethod
     def converged(cls, max_iterations: int = 500, tolerance: float = 1e-10) -> SQPSettings:

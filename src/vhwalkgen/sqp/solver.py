@@ -72,6 +72,8 @@ class SQPSolver:
 
     def __init__(self, goal: QuadraticGoal, constraints: HorizonConstraints, backend: QPBackend) -> None:
         self.goal, self.constraints, self.backend = goal, constraints, backend
+        self._elastic_backend: QPBackend | None = None
+        self._elastic_penalty = 0.0
         backend.setup(goal.hessian)
 
     def run(self, start: Array, settings: SQPSettings) -> SQPResult:
@@ -188,7 +190,7 @@ class SQPSolver:
 
     def _elastic(self, penalty: float) -> QPBackend:
         """The elastic-mode backend (built on first use, its enlarged Hessian factorised once)."""
-        if getattr(self, "_elastic_backend", None) is None or self._elastic_penalty != penalty:
+        if self._elastic_backend is None or self._elastic_penalty != penalty:
             from vhwalkgen.mpc.constraints import SOFT_FAMILIES
             from vhwalkgen.qp import make_backend
             from vhwalkgen.qp.elastic import ElasticBackend

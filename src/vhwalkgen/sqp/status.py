@@ -19,8 +19,9 @@ class SolveStatus(str, Enum):
     solution or in the goal or constraints there. ``DEADLINE``: the time budget
     (``SQPSettings.deadline_ms``) ended the iterations; the plan is the last accepted iterate, and
     usable when at least one iteration was done. ``RELAXED``: the horizon was infeasible and
-    ``SQPSettings.soft_constraints`` gave the least-violating plan (see ``max_violation``). A failure after a successful iteration keeps
-    that iteration's plan and reports ``ITERATION_LIMIT`` (the iteration table shows the failure).
+    ``SQPSettings.soft_constraints`` gave the least-violating plan (see ``max_violation``). A
+    failure after a successful iteration keeps that iteration's plan and reports
+    ``ITERATION_LIMIT`` (the iteration table shows the failure).
     """
 
     CONVERGED = "converged"
@@ -34,7 +35,12 @@ class SolveStatus(str, Enum):
     @property
     def ok(self) -> bool:
         """Whether the plan came from successful QP solves (at least one)."""
-        return self in (SolveStatus.CONVERGED, SolveStatus.ITERATION_LIMIT, SolveStatus.DEADLINE, SolveStatus.RELAXED)
+        return self in (
+            SolveStatus.CONVERGED,
+            SolveStatus.ITERATION_LIMIT,
+            SolveStatus.DEADLINE,
+            SolveStatus.RELAXED,
+        )
 
 
 class IterationStats(NamedTuple):

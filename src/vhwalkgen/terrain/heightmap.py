@@ -74,14 +74,19 @@ class HeightmapTerrain(Terrain):
 
     def to_dict(self) -> dict[str, Any]:
         """``{"kind": "heightmap", "file": .., "resolution": .., "origin": .., "scale": ..}``."""
-        out: dict[str, Any] = {"kind": "heightmap", "resolution": self.resolution, "origin": list(self.origin),
-                               "scale": self.scale}
+        out: dict[str, Any] = {
+            "kind": "heightmap",
+            "resolution": self.resolution,
+            "origin": list(self.origin),
+            "scale": self.scale,
+        }
         out["file"] = self.source if self.source is not None else self.heights.tolist()
         return out
 
     @classmethod
-    def from_file(cls, path: str | Path, resolution: float, origin: tuple[float, float] = (0.0, 0.0),
-                  scale: float = 1.0) -> HeightmapTerrain:
+    def from_file(
+        cls, path: str | Path, resolution: float, origin: tuple[float, float] = (0.0, 0.0), scale: float = 1.0
+    ) -> HeightmapTerrain:
         """Load ``.npy`` (heights in metres, times ``scale``) or a greyscale image (0..1 times ``scale``).
 
         Image rows run along -y from the top of the picture and columns along +x, as a map is drawn.
@@ -95,7 +100,9 @@ class HeightmapTerrain(Terrain):
             try:
                 import matplotlib.image as mpimg
             except ImportError:
-                raise ConfigError("terrain.file", str(path), "a .npy file, or the plot extra for images") from None
+                raise ConfigError(
+                    "terrain.file", str(path), "a .npy file, or the plot extra for images"
+                ) from None
             image = np.asarray(mpimg.imread(path), dtype=float)
             if image.ndim == 3:
                 image = image[..., :3].mean(axis=2)

@@ -42,4 +42,9 @@ class SineTerrain(Terrain):
 
     def to_dict(self) -> dict[str, Any]:
         """``{"kind": "sine", "amplitude": a, "wavenumber": k, "offset": z0}``."""
-        return {"kind": "sine", "amplitude": self.amplitude, "wavenumber": self.wavenumber, "offset": self.offset}
+        return {
+            "kind": "sine",
+            "amplitude": self.amplitude,
+            "wavenumber": self.wavenumber,
+            "offset": self.offset,
+        }

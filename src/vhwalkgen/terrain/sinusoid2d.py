@@ -35,16 +35,27 @@ class Sine2DTerrain(Terrain):
     def height(self, x: ArrayLike, y: ArrayLike) -> Array:
         """Height [m]."""
         xa, ya = as_arrays(x, y)
-        return (self.amplitude_x * np.sin(self.wavenumber_x * xa) + self.amplitude_y * np.sin(self.wavenumber_y * ya)
-                + self.offset)
+        return (
+            self.amplitude_x * np.sin(self.wavenumber_x * xa)
+            + self.amplitude_y * np.sin(self.wavenumber_y * ya)
+            + self.offset
+        )
 
     def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array]:
         """``(a_x k_x cos(k_x x), a_y k_y cos(k_y y))``."""
         xa, ya = as_arrays(x, y)
-        return (self.amplitude_x * self.wavenumber_x * np.cos(self.wavenumber_x * xa),
-                self.amplitude_y * self.wavenumber_y * np.cos(self.wavenumber_y * ya))
+        return (
+            self.amplitude_x * self.wavenumber_x * np.cos(self.wavenumber_x * xa),
+            self.amplitude_y * self.wavenumber_y * np.cos(self.wavenumber_y * ya),
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """The parameters, with ``"kind": "sine2d"``."""
-        return {"kind": "sine2d", "amplitude_x": self.amplitude_x, "wavenumber_x": self.wavenumber_x,
-                "amplitude_y": self.amplitude_y, "wavenumber_y": self.wavenumber_y, "offset": self.offset}
+        return {
+            "kind": "sine2d",
+            "amplitude_x": self.amplitude_x,
+            "wavenumber_x": self.wavenumber_x,
+            "amplitude_y": self.amplitude_y,
+            "wavenumber_y": self.wavenumber_y,
+            "offset": self.offset,
+        }

@@ -16,7 +16,7 @@ __all__ = ["SlopeTerrain"]
 
 @dataclass(frozen=True)
 class SlopeTerrain(Terrain):
-    """``z = offset + grade * ((x, y) . (cos d, sin d))``: a plane rising ``grade`` metres per metre along ``d``.
+    """A plane rising ``grade`` metres per metre along ``d``: ``z = offset + grade (x cos d + y sin d)``.
 
     Attributes:
         grade: Rise per metre along ``direction_deg`` [m/m] (0.1 is a 10 % slope).
@@ -48,4 +48,9 @@ class SlopeTerrain(Terrain):
 
     def to_dict(self) -> dict[str, Any]:
         """``{"kind": "slope", "grade": .., "direction_deg": .., "offset": ..}``."""
-        return {"kind": "slope", "grade": self.grade, "direction_deg": self.direction_deg, "offset": self.offset}
+        return {
+            "kind": "slope",
+            "grade": self.grade,
+            "direction_deg": self.direction_deg,
+            "offset": self.offset,
+        }

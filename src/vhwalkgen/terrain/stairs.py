@@ -47,7 +47,9 @@ class StairsTerrain(Terrain):
         width = v.real("terrain.transition", self.transition, minimum=0.0, exclusive=True)
         gaps = np.diff(edges)
         if np.any(gaps <= width):
-            raise ConfigError("terrain.edges", list(edges), f"increasing x positions more than transition={width} apart")
+            raise ConfigError(
+                "terrain.edges", list(edges), f"increasing x positions more than transition={width} apart"
+            )
         object.__setattr__(self, "edges", edges)
         object.__setattr__(self, "levels", levels)
         object.__setattr__(self, "transition", width)
@@ -73,12 +75,25 @@ class StairsTerrain(Terrain):
 
     def to_dict(self) -> dict[str, Any]:
         """The parameters, with ``"kind": "stairs"``."""
-        return {"kind": "stairs", "edges": list(self.edges), "levels": list(self.levels),
-                "transition": self.transition, "base": self.base}
+        return {
+            "kind": "stairs",
+            "edges": list(self.edges),
+            "levels": list(self.levels),
+            "transition": self.transition,
+            "base": self.base,
+        }
 
     @classmethod
-    def staircase(cls, start: float, tread: float, rise: float, up: int, down: int = 0,
-                  landing: float = 0.6, transition: float = 0.05) -> StairsTerrain:
+    def staircase(
+        cls,
+        start: float,
+        tread: float,
+        rise: float,
+        up: int,
+        down: int = 0,
+        landing: float = 0.6,
+        transition: float = 0.05,
+    ) -> StairsTerrain:
         """``up`` steps of ``rise`` [m] every ``tread`` [m] from ``start``, a landing, then ``down`` steps."""
         edges: Sequence[float] = [start + k * tread for k in range(up)]
         levels = [rise * (k + 1) for k in range(up)]

@@ -35,7 +35,9 @@ def _contact_segments(log: TrajectoryLog, side: str) -> np.ndarray:
     return (log["support"] == side) | (log["support"] == "double")
 
 
-def figure_feet(log: TrajectoryLog, reference: list[dict[str, Any]], terrain: Terrain, path: Path, title: str) -> None:
+def figure_feet(
+    log: TrajectoryLog, reference: list[dict[str, Any]], terrain: Terrain, path: Path, title: str
+) -> None:
     """Fig. 2: left foot, reference vs result: x over time, and z over x with the terrain."""
     plt = require_matplotlib()
     fig, (ax_t, ax_x) = plt.subplots(1, 2, figsize=(12, 4.2))
@@ -50,16 +52,34 @@ def figure_feet(log: TrajectoryLog, reference: list[dict[str, Any]], terrain: Te
         ref_x += [phase["left"][0]] * 2
         ref_z += [phase["left"][2]] * 2
     ax_t.plot(ref_t, ref_x, "--", color="0.4", label="left foot x, reference")
-    ax_t.plot(t, np.where(contact, log["left_x"], np.nan), color="C0", lw=2, label="left foot x, result (in contact)")
+    ax_t.plot(
+        t,
+        np.where(contact, log["left_x"], np.nan),
+        color="C0",
+        lw=2,
+        label="left foot x, result (in contact)",
+    )
     ax_t.plot(t, log["left_x"], color="C0", lw=0.6, alpha=0.5, label="left foot x, swing")
     ax_t.set_xlabel("time [s]")
     ax_t.set_ylabel("x [m]")
     ax_t.legend(loc="upper left", fontsize=8)
     ax_t.grid(alpha=0.3)
-    span = np.linspace(min(log["left_x"].min(), log["right_x"].min()) - 0.2, max(log["left_x"].max(), log["right_x"].max()) + 0.2, 400)
+    span = np.linspace(
+        min(log["left_x"].min(), log["right_x"].min()) - 0.2,
+        max(log["left_x"].max(), log["right_x"].max()) + 0.2,
+        400,
+    )
     ax_x.plot(span, terrain.height(span, 0.0), color="0.5", label="terrain")
     ax_x.plot(ref_x[::2], ref_z[::2], "x", color="0.2", ms=8, label="left foot, reference")
-    ax_x.plot(log["left_x"][contact], log["left_z"][contact], "o", color="C0", ms=4, mfc="none", label="left foot, result")
+    ax_x.plot(
+        log["left_x"][contact],
+        log["left_z"][contact],
+        "o",
+        color="C0",
+        ms=4,
+        mfc="none",
+        label="left foot, result",
+    )
     ax_x.set_xlabel("x [m]")
     ax_x.set_ylabel("z [m]")
     ax_x.legend(loc="best", fontsize=8)
@@ -85,8 +105,15 @@ def figure_tracking(log: TrajectoryLog, path: Path, title: str) -> None:
     for row, axis in enumerate("xy"):
         ax = axes[row, 1]
         centre = log[f"support_{axis}"]
-        ax.fill_between(t, centre + log[f"zmp_{axis}_min"], centre + log[f"zmp_{axis}_max"], color="C2", alpha=0.25,
-                        step="post", label="support region (bounds)")
+        ax.fill_between(
+            t,
+            centre + log[f"zmp_{axis}_min"],
+            centre + log[f"zmp_{axis}_max"],
+            color="C2",
+            alpha=0.25,
+            step="post",
+            label="support region (bounds)",
+        )
         ax.plot(t, log[f"zmp_{axis}"], color="C3", lw=1, label=f"ZMP {axis}")
         ax.set_ylabel(f"{axis} [m]")
         ax.grid(alpha=0.3)
@@ -113,16 +140,28 @@ def _excursion(log: TrajectoryLog) -> np.ndarray:
     return zmp_excursion(log)
 
 
-def figure_bounds_comparison(tight: TrajectoryLog, loose: TrajectoryLog, path: Path, title: str,
-                             labels: tuple[str, str] = ("Sim 2", "Sim 1")) -> None:
+def figure_bounds_comparison(
+    tight: TrajectoryLog,
+    loose: TrajectoryLog,
+    path: Path,
+    title: str,
+    labels: tuple[str, str] = ("Sim 2", "Sim 1"),
+) -> None:
     """Fig. 4: the tight run's ZMP and support region, with the loose run's ZMP and region superimposed."""
     plt = require_matplotlib()
     fig, axes = plt.subplots(2, 1, figsize=(12, 6), sharex=True)
-    for ax, axis in zip(axes, "xy"):
+    for ax, axis in zip(axes, "xy", strict=True):
         for log, label, colour, alpha in ((loose, labels[1], "C0", 0.12), (tight, labels[0], "C2", 0.3)):
             c = log[f"support_{axis}"]
-            ax.fill_between(log["t"], c + log[f"zmp_{axis}_min"], c + log[f"zmp_{axis}_max"], color=colour,
-                            alpha=alpha, step="post", label=f"support region {label}")
+            ax.fill_between(
+                log["t"],
+                c + log[f"zmp_{axis}_min"],
+                c + log[f"zmp_{axis}_max"],
+                color=colour,
+                alpha=alpha,
+                step="post",
+                label=f"support region {label}",
+            )
         ax.plot(loose["t"], loose[f"zmp_{axis}"], color="C0", lw=1, label=f"ZMP {axis} {labels[1]}")
         ax.plot(tight["t"], tight[f"zmp_{axis}"], color="C3", lw=1, label=f"ZMP {axis} {labels[0]}")
         ax.set_ylabel(f"{axis} [m]")

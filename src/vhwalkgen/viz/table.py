@@ -7,7 +7,10 @@ from typing import Any
 
 __all__ = ["timing_table"]
 
-PAPER_ROWS = (("Paper Sim 1 (C++, i7-4770)", 0.1, 2, 3.83, 2.31, 4.51), ("Paper Sim 2 (C++, i7-4770)", 0.04, 2, 4.01, 2.51, 4.81))
+PAPER_ROWS = (
+    ("Paper Sim 1 (C++, i7-4770)", 0.1, 2, 3.83, 2.31, 4.51),
+    ("Paper Sim 2 (C++, i7-4770)", 0.04, 2, 4.01, 2.51, 4.81),
+)
 
 
 def timing_table(rows: Sequence[tuple[str, dict[str, Any]]], *, with_paper: bool = True) -> str:
@@ -18,7 +21,8 @@ def timing_table(rows: Sequence[tuple[str, dict[str, Any]]], *, with_paper: bool
         with_paper: Add the paper's own rows for comparison.
     """
     lines = [
-        "| Simulation | ZMP bound [m] | SQP runs | Avg [ms] | Min [ms] | Max [ms] | Median [ms] | p99 [ms] | ZMP worst excursion [mm] |",
+        "| Simulation | ZMP bound [m] | SQP runs | Avg [ms] | Min [ms] | Max [ms] | Median [ms] | p99 [ms] "
+        "| ZMP worst excursion [mm] |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for label, s in rows:

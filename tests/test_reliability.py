@@ -96,6 +96,8 @@ class FaultyBackend(QPBackend):
             raise RuntimeError("injected")
         if fault == "infeasible":
             return QPResult(np.zeros(A.shape[1]), QPStatus.INFEASIBLE, 0)
+        if fault == "timeout":  # the backend's own iteration or time limit
+            return QPResult(np.zeros(A.shape[1]), QPStatus.ITERATION_LIMIT, 10_000)
         return self.inner.solve(g, A, lower, upper, equality)
 
 
@@ -121,7 +123,7 @@ def test_a_failing_first_qp_is_a_status(fault, status):
 
 def test_loop_survives_injected_faults_and_reports_fallback(monkeypatch):
     scenario = load_scenario("flat").replace(duration=2.0)
-    faults_by_tick = {40: "fail", 41: "nan", 42: "raise", 100: "infeasible"}
+    faults_by_tick = {40: "fail", 41: "nan", 42: "raise", 43: "timeout", 100: "infeasible"}
     backend = FaultyBackend({})
     monkeypatch.setattr("vhwalkgen.generator.make_backend", lambda name: backend)
     original = WalkingGenerator.solve
@@ -141,12 +143,12 @@ def test_loop_survives_injected_faults_and_reports_fallback(monkeypatch):
     result = simulate(scenario)
     status = result.log["status"]
     assert ticks[0] == scenario.ticks
-    assert [status[t] for t in sorted(faults_by_tick)] == ["fallback"] * 4
-    assert result.summary["status_counts"]["fallback"] == 4
+    assert [status[t] for t in sorted(faults_by_tick)] == ["fallback"] * 5
+    assert result.summary["status_counts"]["fallback"] == 5
     assert np.all(np.isfinite(result.log["com_x"]))
     monkeypatch.undo()
     clean = simulate(scenario)
-    # Four ticks on the previous plan barely change the walk.
+    # Five ticks on the previous plan barely change the walk.
     assert abs(result.log["com_x"][-1] - clean.log["com_x"][-1]) < 0.01
     assert abs(result.log["com_y"][-1] - clean.log["com_y"][-1]) < 0.01
 

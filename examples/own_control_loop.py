@@ -20,17 +20,28 @@ from vhwalkgen.sim.controller import WalkingController
 
 
 def main(seconds: float = 6.0) -> dict[str, float]:
+    """Walk ``seconds`` [s] with a noisy state estimate and a 1 % actuation error."""
     terrain = SineTerrain(amplitude=0.3, wavenumber=1.0)
     config = GeneratorConfig(
-        steps=16, dt=0.1, phases=5, terrain=terrain,
+        steps=16,
+        dt=0.1,
+        phases=5,
+        terrain=terrain,
         bounds=Bounds.symmetric(0.1, com_height=(0.6, 1.0)),
         sqp=SQPSettings(max_iterations=2, line_search=True),
         zmp_sample_times=(0.005,),  # also bound the ZMP at the next 5 ms tick
     )
     generator = WalkingGenerator(config)  # prediction matrices, Hessian factorisation: once
     plan = FootstepPlan.walk(WalkCommand(steps=6), terrain)
-    controller = WalkingController(generator, plan, com_height=0.8, moving_centre=True,
-                                   pendulum_reference=True, tick=0.005, clamp_next_zmp=True)
+    controller = WalkingController(
+        generator,
+        plan,
+        com_height=0.8,
+        moving_centre=True,
+        pendulum_reference=True,
+        tick=0.005,
+        clamp_next_zmp=True,
+    )
     rng = np.random.default_rng(0)
     state = np.zeros((3, 3))  # rows x, y, z; columns position [m], velocity [m/s], acceleration [m/s^2]
     state[2, 0] = 0.8
@@ -44,8 +55,10 @@ def main(seconds: float = 6.0) -> dict[str, float]:
         state = np.stack([propagate(state[a], 0.99 * outcome.jerk[a], 0.005) for a in range(3)])
         zmp = zmp_from_state(state[:, 0], state[:, 2], outcome.support_centre[2])
         worst_zmp_offset = max(worst_zmp_offset, float(np.max(np.abs(zmp - outcome.support_centre[:2]))))
-    print(f"walked {seconds:g} s: COM at x = {state[0, 0]:.3f} m, statuses {sorted(statuses)}, "
-          f"largest ZMP offset from the support centre {worst_zmp_offset:.3f} m")
+    print(
+        f"walked {seconds:g} s: COM at x = {state[0, 0]:.3f} m, statuses {sorted(statuses)}, "
+        f"largest ZMP offset from the support centre {worst_zmp_offset:.3f} m"
+    )
     return {"x": float(state[0, 0]), "worst_zmp_offset": worst_zmp_offset}
 
 

@@ -28,6 +28,7 @@ from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
 from vhwalkgen.generator import Plan, WalkingGenerator
 from vhwalkgen.model.zmp import clamp_next_zmp
 from vhwalkgen.mpc.horizon import HorizonInput
+from vhwalkgen.sqp.status import SolveStatus
 
 __all__ = ["WalkingController", "TickOutcome", "FALLBACK_SETTLE"]
 
@@ -57,6 +58,7 @@ class TickOutcome:
         consecutive_failures: Ticks in a row, this one included, whose solve failed.
         fallback_exhausted: The previous plan has run out (or failures exceeded
             ``max_fallback_ticks``): the jerk only settles the COM acceleration.
+        solve_status: The status of this tick's own solve (also when ``fallback`` replaced it).
     """
 
     jerk: Array
@@ -70,6 +72,7 @@ class TickOutcome:
     com_reference: Array | None = None
     consecutive_failures: int = 0
     fallback_exhausted: bool = False
+    solve_status: SolveStatus | None = None
 
 
 class WalkingController:
@@ -205,6 +208,7 @@ class WalkingController:
                 start = self._shifted_decision(start, shift)
         build_ms = 1e3 * (time.perf_counter() - t0)
         plan = gen.solve(horizon, start=start)
+        solve_status = plan.status
         fallback = not plan.status.ok and self._plan is not None
         exhausted = False
         if fallback:
@@ -252,6 +256,7 @@ class WalkingController:
             reference_now,
             self.consecutive_failures,
             exhausted,
+            solve_status,
         )
 
     def _next_centre(self, t: float, window: HorizonWindow, planned: Array, weights: Array) -> Array:

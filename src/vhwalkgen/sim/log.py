@@ -5,7 +5,8 @@ Columns (units): ``t`` [s]; ``com_{x,y,z}`` [m], ``com_v{x,y,z}`` [m/s], ``com_a
 ``zmp_{x,y}`` [m] from the logged state by eq. 2; ``support`` (left/right/double);
 ``support_{x,y,z}`` [m], the centre of the ZMP box actually used; ``zmp_{x,y}_{min,max}`` [m],
 the box bounds relative to that centre; ``left_{x,y,z}``, ``right_{x,y,z}`` [m];
-``status``; ``iterations``; ``max_violation`` (the plan's own, at its grid points) [m];
+``status`` (the plan used: the solve's status, or ``fallback`` / ``fallback_exhausted``);
+``solve_status`` (this tick's own solve, also under a fallback); ``iterations``; ``max_violation`` (the plan's own, at its grid points) [m];
 ``objective``; ``fallback`` (0/1); ``jerk_correction`` [m/s^3], the change the next-tick ZMP
 clamp made to the planned jerk; ``build_ms``, ``solve_ms`` (linearising + QP), ``qp_ms`` [ms].
 """
@@ -51,8 +52,8 @@ NUMERIC = (
         "qp_ms",
     ]
 )
-TEXT = ["support", "status"]
-COLUMNS = NUMERIC[:15] + ["support"] + NUMERIC[15:] + ["status"]
+TEXT = ["support", "status", "solve_status"]
+COLUMNS = NUMERIC[:15] + ["support"] + NUMERIC[15:] + ["status", "solve_status"]
 
 
 class TrajectoryLog:

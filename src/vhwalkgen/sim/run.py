@@ -184,6 +184,7 @@ def simulate(
             log.text["status"][i] = "fallback_exhausted" if outcome.fallback_exhausted else "fallback"
         else:
             log.text["status"][i] = p.status.value
+        log.text["solve_status"][i] = outcome.solve_status.value if outcome.solve_status else ""
         n["iterations"][i] = p.iterations
         n["max_violation"][i] = p.max_violation
         n["objective"][i] = p.objective

@@ -6,7 +6,8 @@ Columns (units): ``t`` [s]; ``com_{x,y,z}`` [m], ``com_v{x,y,z}`` [m/s], ``com_a
 ``support_{x,y,z}`` [m], the centre of the ZMP box actually used; ``zmp_{x,y}_{min,max}`` [m],
 the box bounds relative to that centre; ``left_{x,y,z}``, ``right_{x,y,z}`` [m];
 ``status`` (the plan used: the solve's status, or ``fallback`` / ``fallback_exhausted``);
-``solve_status`` (this tick's own solve, also under a fallback); ``iterations``; ``max_violation`` (the plan's own, at its grid points) [m];
+``solve_status`` (this tick's own solve, also under a fallback); ``iterations``;
+``max_violation`` (the plan's own, at its grid points) [m];
 ``objective``; ``fallback`` (0/1); ``jerk_correction`` [m/s^3], the change the next-tick ZMP
 clamp made to the planned jerk; ``build_ms``, ``solve_ms`` (linearising + QP), ``qp_ms`` [ms].
 """

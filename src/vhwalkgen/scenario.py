@@ -25,7 +25,7 @@ from vhwalkgen.generator import GeneratorConfig
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.weights import Weights
 from vhwalkgen.qp import BACKENDS
-from vhwalkgen.sim.plant import Impulse
+from vhwalkgen.sim.plant import Force, Impulse, disturbance_from_dict
 from vhwalkgen.sqp.settings import SQPSettings
 from vhwalkgen.terrain.base import terrain_from_dict
 
@@ -68,7 +68,7 @@ class Scenario:
     generator: GeneratorConfig = field(default_factory=lambda: GeneratorConfig(phases=5))
     walk: WalkCommand = field(default_factory=WalkCommand)
     footsteps: tuple[Footstep, ...] = ()
-    disturbances: tuple[Impulse, ...] = ()
+    disturbances: tuple[Impulse | Force, ...] = ()
     reactive_stepping: bool = True
     freeze_landing: float = 0.0
 
@@ -147,9 +147,7 @@ class Scenario:
                 "extra_iterations": g.sqp.extra_iterations,
                 "sample_tolerance": g.sqp.sample_tolerance,
             },
-            "disturbance": [
-                {"time": d.time, "velocity_change": list(d.velocity_change)} for d in self.disturbances
-            ],
+            "disturbance": [d.to_dict() for d in self.disturbances],
         }
 
 
@@ -203,6 +201,17 @@ def _build(cls: Any, field_name: str, kwargs: dict[str, Any]) -> Any:
         raise ConfigError(field_name, kwargs, f"valid keys ({error})") from None
     except ConfigError as error:
         raise _within(field_name, error) from None
+
+
+def _disturbance(k: int, spec: Any) -> Impulse | Force:
+    if not isinstance(spec, dict):
+        raise ConfigError(f"disturbance[{k}]", spec, "a table")
+    try:
+        return disturbance_from_dict(spec)
+    except ConfigError as error:
+        if error.field == "disturbance":
+            raise ConfigError(f"disturbance[{k}]", error.value, error.allowed) from None
+        raise _within(f"disturbance[{k}]", error) from None
 
 
 def scenario_from_dict(data: Any, source: str = "scenario", base: Path | None = None) -> Scenario:
@@ -271,7 +280,7 @@ def scenario_from_dict(data: Any, source: str = "scenario", base: Path | None = 
     pushes = data.get("disturbance", [])
     if not isinstance(pushes, list):
         raise ConfigError("disturbance", pushes, "an array of tables {time, velocity_change}")
-    disturbances = tuple(_build(Impulse, f"disturbance[{k}]", dict(p)) for k, p in enumerate(pushes))
+    disturbances = tuple(_disturbance(k, p) for k, p in enumerate(pushes))
     paper = data.get("paper_faithful", False)
     if not isinstance(paper, bool):
         raise ConfigError("paper_faithful", paper, "true or false")

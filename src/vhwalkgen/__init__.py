@@ -15,7 +15,15 @@ from vhwalkgen.mpc.weights import Weights
 from vhwalkgen.qp import available_backends
 from vhwalkgen.sqp.settings import SQPSettings
 from vhwalkgen.sqp.status import IterationStats, SolveStatus
-from vhwalkgen.terrain import FlatTerrain, SineTerrain, Terrain
+from vhwalkgen.terrain import (
+    FlatTerrain,
+    HeightmapTerrain,
+    Sine2DTerrain,
+    SineTerrain,
+    SlopeTerrain,
+    StairsTerrain,
+    Terrain,
+)
 
 __version__ = "0.1.0"
 
@@ -24,13 +32,17 @@ __all__ = [
     "ConfigError",
     "FlatTerrain",
     "GeneratorConfig",
+    "HeightmapTerrain",
     "HorizonInput",
     "InfeasibleStepError",
     "IterationStats",
     "Plan",
     "SQPSettings",
+    "Sine2DTerrain",
     "SineTerrain",
+    "SlopeTerrain",
     "SolveStatus",
+    "StairsTerrain",
     "SolverError",
     "Support",
     "Terrain",

@@ -1,7 +1,7 @@
 """``vhwalkgen simulate`` and ``vhwalkgen plot`` through ``vhwalkgen.cli.main``; short runs only.
 
 The run folder is checked from its files (CSV parsed with the csv module, eq. 2 recomputed here),
-and once by the independent checker /work/shared/tools/check_trajectory.py.
+and once by the independent checker ../shared/tools/check_trajectory.py (beside the checkout).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import pytest
 from vhwalkgen.cli import main
 
 G = 9.81
-CHECKER = Path("/work/shared/tools/check_trajectory.py")
+CHECKER = Path(__file__).resolve().parents[2] / "shared" / "tools" / "check_trajectory.py"
 PNG = b"\x89PNG\r\n\x1a\n"
 FIGURES = ("fig2_feet.png", "fig3_tracking.png")
 
@@ -216,7 +216,7 @@ def test_plot_of_a_folder_without_a_run_exits_2(tmp_path: Path, capsys: pytest.C
 
 
 def test_independent_checker_accepts_a_default_mode_run(sim1_run: Path) -> None:
-    """/work/shared/tools/check_trajectory.py: eq. 2, the ZMP within 1 mm of the +-0.1 m box, the
+    """../shared/tools/check_trajectory.py: eq. 2, the ZMP within 1 mm of the +-0.1 m box, the
     support centre between the feet, feet on the sine floor and still while in contact, COM height."""
     if not CHECKER.is_file():
         pytest.skip(f"{CHECKER} not present")

@@ -265,3 +265,19 @@ def test_soft_constraints_leave_a_feasible_horizon_alone():
     ).solve(case.horizon)
     assert a.status is b.status is SolveStatus.CONVERGED
     assert np.array_equal(a.decision, b.decision)
+
+
+def test_raise_for_status_for_callers_who_prefer_exceptions():
+    from vhwalkgen import InfeasibleStepError, SolverError
+
+    case = make_case(3)
+    good = WalkingGenerator(case.config).solve(case.horizon)
+    assert good.raise_for_status() is good
+    bounds = replace(case.config.bounds, foot_distance_y=(0.5, 0.6))
+    bad = WalkingGenerator(replace(case.config, bounds=bounds)).solve(case.horizon)
+    with pytest.raises(InfeasibleStepError, match="foot_distance"):
+        bad.raise_for_status()
+    failed = replace(good, status=SolveStatus.QP_FAILURE)
+    with pytest.raises(SolverError) as error:
+        failed.raise_for_status()
+    assert np.array_equal(error.value.last_iterate, good.decision)

@@ -43,7 +43,11 @@ class ConfigError(WalkingError, ValueError):
 
 
 class InfeasibleStepError(WalkingError):
-    """A horizon whose constraints contradict each other (raised only when asked to)."""
+    """A horizon whose constraints contradict each other.
+
+    Raised only when asked to, by :meth:`vhwalkgen.Plan.raise_for_status`; the per-tick call
+    itself returns a status.
+    """
 
 
 class SolverError(WalkingError):

@@ -16,8 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen import _validate as v
-from vhwalkgen.errors import ConfigError
-from vhwalkgen.footsteps.support import Support
+from vhwalkgen.errors import ConfigError, InfeasibleStepError, SolverError
 from vhwalkgen.model.integrator import prediction_matrices, sample_matrices
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.mpc.bounds import Bounds
@@ -159,6 +158,21 @@ class Plan:
     def solve_ms(self) -> float:
         """Time spent after building: linearising plus QP solving [ms]."""
         return self.linearize_ms + self.qp_ms
+
+    def raise_for_status(self) -> Plan:
+        """Return the plan if its status is ``ok``; raise otherwise (for callers who prefer exceptions).
+
+        Raises:
+            InfeasibleStepError: ``INFEASIBLE``; the message names the families at fault.
+            SolverError: ``QP_FAILURE`` or ``NUMERICAL_FAILURE``; ``last_iterate`` is the decision
+                vector the solver ended on.
+        """
+        if self.status.ok:
+            return self
+        if self.status is SolveStatus.INFEASIBLE:
+            at_fault = ", ".join(self.infeasible_families) or "not diagnosed"
+            raise InfeasibleStepError(f"infeasible horizon (constraint families at fault: {at_fault})")
+        raise SolverError(f"solve failed: {self.status.value}", last_iterate=self.decision)
 
     def to_dict(self) -> dict[str, Any]:
         """The solution-file form (see ``docs/problem-format.md``)."""
@@ -311,8 +325,3 @@ class WalkingGenerator:
             qp_ms=result.qp_ms,
             infeasible_families=families,
         )
-
-
-def support_names(supports: tuple[Support, ...]) -> list[str]:
-    """Support states as their file names."""
-    return [s.value for s in supports]

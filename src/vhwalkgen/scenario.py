@@ -146,6 +146,8 @@ class Scenario:
                 "max_backtracks": g.sqp.max_backtracks,
                 "extra_iterations": g.sqp.extra_iterations,
                 "sample_tolerance": g.sqp.sample_tolerance,
+                "soft_constraints": g.sqp.soft_constraints,
+                "soft_penalty": g.sqp.soft_penalty,
             },
             "disturbance": [d.to_dict() for d in self.disturbances],
         }
@@ -237,11 +239,14 @@ def scenario_from_dict(data: Any, source: str = "scenario", base: Path | None = 
         "max_backtracks",
         "extra_iterations",
         "sample_tolerance",
+        "soft_constraints",
+        "soft_penalty",
     }
     sqp = dict(_table(data, "sqp", sqp_keys))  # a copy: "backend" is popped below, the caller's data stays
     backend = sqp.pop("backend", "daqp") if sqp else "daqp"
-    if not isinstance(sqp.get("line_search", False), bool):
-        raise ConfigError("sqp.line_search", sqp["line_search"], "true or false")
+    for flag in ("line_search", "soft_constraints"):
+        if not isinstance(sqp.get(flag, False), bool):
+            raise ConfigError(f"sqp.{flag}", sqp[flag], "true or false")
     if not isinstance(backend, str) or backend not in BACKENDS:
         raise ConfigError("sqp.backend", backend, f"one of {sorted(BACKENDS)}")
     terrain_spec = data.get("terrain", {"kind": "flat"})

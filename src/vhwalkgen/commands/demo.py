@@ -32,6 +32,7 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
             with tqdm(
                 total=sc.ticks, desc=f"{name} ({mode})", unit="tick", disable=quiet, leave=False
             ) as bar:
+
                 def progress(done: int, bar: tqdm = bar) -> None:
                     bar.update(done - bar.n)
 

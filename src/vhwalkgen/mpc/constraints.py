@@ -121,6 +121,7 @@ class HorizonConstraints:
         N, M = layout.steps, layout.phases
         K = 0 if samples is None else samples.pos_u.shape[0]
         self.extra_samples = K
+
         # ZMP sample rows: the N grid steps, then the K extra times.
         def stack(name: str) -> Array:
             return np.vstack([getattr(prediction, name)] + ([getattr(samples, name)] if K else []))

@@ -34,7 +34,6 @@ class Impulse:
         dv = v.array("disturbance.velocity_change", self.velocity_change, (3,))
         object.__setattr__(self, "velocity_change", (float(dv[0]), float(dv[1]), float(dv[2])))
 
-
     @classmethod
     def from_impulse(cls, time: float, impulse: tuple[float, float, float], mass: float) -> Impulse:
         """A push of ``impulse`` [N s] on a robot of ``mass`` [kg]: ``dv = impulse / mass``."""

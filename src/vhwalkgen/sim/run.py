@@ -99,7 +99,8 @@ def run_config(scenario: Any) -> Any:
     """The generator configuration a scenario runs with.
 
     Paper-faithful: exactly the paper's constraint set and full SQP steps (the scenario's COM
-    height band, vertical push limit, line search and capturability rows are dropped). Default
+    height band, vertical push limit, line search, soft constraints and capturability rows are
+    dropped). Default
     (ZMP kept inside): the scenario's configuration plus ZMP rows at the next control tick.
     """
     config = scenario.generator
@@ -107,7 +108,9 @@ def run_config(scenario: Any) -> Any:
         return dataclasses.replace(
             config,
             bounds=dataclasses.replace(config.bounds, com_height=None, max_zdd_plus_g=None),
-            sqp=dataclasses.replace(config.sqp, line_search=False, extra_iterations=0),
+            sqp=dataclasses.replace(
+                config.sqp, line_search=False, extra_iterations=0, soft_constraints=False
+            ),
             zmp_sample_times=(),
             capture_height=None,
         )

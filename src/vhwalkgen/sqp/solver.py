@@ -105,9 +105,12 @@ class SQPSolver:
                 result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
             except Exception:  # noqa: BLE001 - a backend that raises is a failed QP, not a crash
                 result = QPResult(chi, QPStatus.FAILED, 0)
+            elastic = None
             if result.status is QPStatus.INFEASIBLE and not stats and settings.soft_constraints:
+                elastic = self._elastic(settings.soft_penalty)
+            if elastic is not None:
                 # Elastic mode from here on: the least-violating plan instead of none.
-                backend, relaxed = self._elastic(settings.soft_penalty), True
+                backend, relaxed = elastic, True
                 try:
                     result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
                 except Exception:  # noqa: BLE001
@@ -188,17 +191,26 @@ class SQPSolver:
             qp_ms=1e3 * qp_s,
         )
 
-    def _elastic(self, penalty: float) -> QPBackend:
-        """The elastic-mode backend (built on first use, its enlarged Hessian factorised once)."""
+    def _elastic(self, penalty: float) -> QPBackend | None:
+        """The elastic-mode backend (built on first use, its enlarged Hessian factorised once).
+
+        ``None`` when the backend is not one of the registry's (a user's own or a test double):
+        there is no second instance to solve the enlarged QP with, so no relaxation.
+        """
         if self._elastic_backend is None or self._elastic_penalty != penalty:
+            from vhwalkgen.errors import SolverError
             from vhwalkgen.mpc.constraints import SOFT_FAMILIES
             from vhwalkgen.qp import make_backend
             from vhwalkgen.qp.elastic import ElasticBackend
 
+            try:
+                inner = make_backend(self.backend.name)
+            except SolverError:
+                return None
             soft = np.zeros(self.constraints.A.shape[0], dtype=bool)
             for name in SOFT_FAMILIES:
                 soft[self.constraints.blocks[name].rows] = True
-            self._elastic_backend = ElasticBackend(make_backend(self.backend.name), soft, penalty)
+            self._elastic_backend = ElasticBackend(inner, soft, penalty)
             self._elastic_backend.setup(self.goal.hessian)
             self._elastic_penalty = penalty
         return self._elastic_backend

@@ -146,7 +146,12 @@ def test_loop_survives_injected_faults_and_reports_fallback(monkeypatch):
     assert [status[t] for t in sorted(faults_by_tick)] == ["fallback"] * 5
     solved = result.log["solve_status"]
     assert [solved[t] for t in sorted(faults_by_tick)] == [
-        "qp_failure", "numerical_failure", "qp_failure", "qp_failure", "infeasible"]
+        "qp_failure",
+        "numerical_failure",
+        "qp_failure",
+        "qp_failure",
+        "infeasible",
+    ]
     assert result.summary["status_counts"]["fallback"] == 5
     assert np.all(np.isfinite(result.log["com_x"]))
     monkeypatch.undo()

@@ -21,6 +21,7 @@ from typing import Any
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, WalkCommand
+from vhwalkgen.footsteps.velocity import VelocityCommand
 from vhwalkgen.generator import GeneratorConfig
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.weights import Weights
@@ -57,6 +58,7 @@ class Scenario:
             every foothold at the plan's reference.
         freeze_landing: In the last ``freeze_landing`` seconds of each swing the landing position
             no longer adapts [s]; 0 for never.
+        velocity: A velocity command whose footsteps override ``walk`` and ``footsteps``.
     """
 
     name: str = "custom"
@@ -71,6 +73,7 @@ class Scenario:
     disturbances: tuple[Impulse | Force, ...] = ()
     reactive_stepping: bool = True
     freeze_landing: float = 0.0
+    velocity: VelocityCommand | None = None
 
     def __post_init__(self) -> None:
         v.real("freeze_landing", self.freeze_landing, minimum=0.0)
@@ -90,6 +93,15 @@ class Scenario:
     def footstep_plan(self) -> FootstepPlan:
         """The plan this scenario walks."""
         terrain = self.generator.terrain
+        if self.velocity is not None:
+            half = self.velocity.step_width / 2
+            return FootstepPlan.from_footsteps(
+                self.velocity.footsteps((self.walk.start_x, 0.0)),
+                terrain,
+                left=(self.walk.start_x, half),
+                right=(self.walk.start_x, -half),
+                initial_double_support=self.velocity.initial_double_support,
+            )
         if self.footsteps:
             half = self.walk.step_width / 2
             return FootstepPlan.from_footsteps(
@@ -150,6 +162,16 @@ class Scenario:
                 "soft_penalty": g.sqp.soft_penalty,
             },
             "disturbance": [d.to_dict() for d in self.disturbances],
+            **(
+                {}
+                if self.velocity is None
+                else {
+                    "velocity": {
+                        **dataclasses.asdict(self.velocity),
+                        "segments": [list(s) for s in self.velocity.segments],
+                    }
+                }
+            ),
         }
 
 
@@ -171,6 +193,7 @@ _TOP = {
     "footsteps",
     "sqp",
     "disturbance",
+    "velocity",
 }
 
 
@@ -203,6 +226,21 @@ def _build(cls: Any, field_name: str, kwargs: dict[str, Any]) -> Any:
         raise ConfigError(field_name, kwargs, f"valid keys ({error})") from None
     except ConfigError as error:
         raise _within(field_name, error) from None
+
+
+def _velocity(spec: Any) -> VelocityCommand | None:
+    if spec is None:
+        return None
+    if not isinstance(spec, dict):
+        raise ConfigError("velocity", spec, "a table with segments = [[time, vx, vy], ...]")
+    known = {f.name for f in dataclasses.fields(VelocityCommand)}
+    unknown = sorted(set(spec) - known)
+    if unknown:
+        raise ConfigError(f"velocity.{unknown[0]}", spec[unknown[0]], f"one of {sorted(known)}")
+    segments = spec.get("segments", [[0.0, 0.25, 0.0]])
+    if not isinstance(segments, list) or not all(isinstance(s, list) for s in segments):
+        raise ConfigError("velocity.segments", segments, "a list of [time, vx, vy] rows")
+    return _build(VelocityCommand, "velocity", {**spec, "segments": tuple(tuple(s) for s in segments)})
 
 
 def _disturbance(k: int, spec: Any) -> Impulse | Force:
@@ -301,6 +339,7 @@ def scenario_from_dict(data: Any, source: str = "scenario", base: Path | None = 
         generator=generator,
         walk=_build(WalkCommand, "walk", walk),
         footsteps=footsteps,
+        velocity=_velocity(data.get("velocity")),
         disturbances=disturbances,
     )
 

@@ -39,8 +39,16 @@ def integer(field: str, value: Any, *, minimum: int) -> int:
     return int(value)
 
 
-def array(field: str, value: Any, shape: Sequence[int]) -> Array:
-    """A finite float array of exactly ``shape`` (a fresh copy; the caller's data stays untouched)."""
+#: Largest magnitude accepted for positions, velocities and accelerations of a horizon: far beyond
+#: any robot, small enough that squares and products stay far from overflow.
+PHYSICAL_LIMIT = 1e6
+
+
+def array(field: str, value: Any, shape: Sequence[int], *, limit: float | None = None) -> Array:
+    """A finite float array of exactly ``shape`` (a fresh copy; the caller's data stays untouched).
+
+    With ``limit``, every entry must also satisfy ``|x| <= limit``.
+    """
     try:
         kind = np.asarray(value).dtype.kind
         out = np.array(value, dtype=float)
@@ -52,6 +60,8 @@ def array(field: str, value: Any, shape: Sequence[int]) -> Array:
         raise ConfigError(field, value, f"numbers shaped {tuple(shape)}, not {out.shape}")
     if not np.all(np.isfinite(out)):
         raise ConfigError(field, value, "finite numbers (no NaN or Inf)")
+    if limit is not None and out.size and float(np.max(np.abs(out))) > limit:
+        raise ConfigError(field, value, f"numbers of magnitude <= {limit:g} (SI units)")
     out.setflags(write=False)
     return out
 

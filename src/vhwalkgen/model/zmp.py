@@ -27,12 +27,13 @@ def zmp_from_state(
         gravity: [m/s^2].
 
     Returns:
-        ``(..., 2)`` ZMP x, y [m].
+        ``(..., 2)`` ZMP x, y [m]; inf or nan where ``z'' + g = 0`` (the feet carry no load).
     """
     p = np.asarray(com_position, dtype=float)
     a = np.asarray(com_acceleration, dtype=float)
-    lever = (p[..., 2] - np.asarray(support_height, dtype=float)) / (a[..., 2] + gravity)
-    return p[..., :2] - lever[..., None] * a[..., :2]
+    with np.errstate(divide="ignore", invalid="ignore"):  # z'' + g = 0: no ZMP (inf or nan), a fall
+        lever = (p[..., 2] - np.asarray(support_height, dtype=float)) / (a[..., 2] + gravity)
+        return p[..., :2] - lever[..., None] * a[..., :2]
 
 
 def clamp_next_zmp(

@@ -80,12 +80,24 @@ class HorizonInput:
             raise ConfigError(
                 "com_reference", self.com_reference, "one [x, y, z] row per preview step (N >= 1)"
             )
-        object.__setattr__(self, "com_state", v.array("com_state", self.com_state, (3, 3)))
-        object.__setattr__(self, "com_reference", v.array("com_reference", self.com_reference, (steps, 3)))
         object.__setattr__(
-            self, "foot_reference", v.array("foot_reference", self.foot_reference, (phases, 2, 3))
+            self, "com_state", v.array("com_state", self.com_state, (3, 3), limit=v.PHYSICAL_LIMIT)
         )
-        object.__setattr__(self, "feet_committed", v.array("feet_committed", self.feet_committed, (2, 2)))
+        object.__setattr__(
+            self,
+            "com_reference",
+            v.array("com_reference", self.com_reference, (steps, 3), limit=v.PHYSICAL_LIMIT),
+        )
+        object.__setattr__(
+            self,
+            "foot_reference",
+            v.array("foot_reference", self.foot_reference, (phases, 2, 3), limit=v.PHYSICAL_LIMIT),
+        )
+        object.__setattr__(
+            self,
+            "feet_committed",
+            v.array("feet_committed", self.feet_committed, (2, 2), limit=v.PHYSICAL_LIMIT),
+        )
         object.__setattr__(self, "preview_phase", _phase_indices(self.preview_phase, steps, phases))
         try:
             samples = len(self.sample_phase)

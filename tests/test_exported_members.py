@@ -21,3 +21,14 @@ def test_public_members_are_in_all():
         if not name.startswith("_") and (inspect.isclass(member) or inspect.isfunction(member))
     }
     assert public <= set(vhwalkgen.__all__), sorted(public - set(vhwalkgen.__all__))
+
+
+def test_import_stays_light():
+    """``import vhwalkgen`` loads neither SciPy's interpolation nor a QP solver nor matplotlib."""
+    import subprocess
+    import sys
+
+    heavy = "('scipy.interpolate', 'matplotlib', 'casadi', 'proxsuite')"
+    code = f"import sys, vhwalkgen; print(sorted(m for m in {heavy} if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

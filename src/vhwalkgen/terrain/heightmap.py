@@ -8,7 +8,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import RectBivariateSpline
 
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
@@ -51,6 +50,8 @@ class HeightmapTerrain(Terrain):
         object.__setattr__(self, "origin", (float(origin[0]), float(origin[1])))
         xs = origin[0] + res * np.arange(grid.shape[0])
         ys = origin[1] + res * np.arange(grid.shape[1])
+        from scipy.interpolate import RectBivariateSpline  # here: importing it costs 0.6 s
+
         object.__setattr__(self, "_spline", RectBivariateSpline(xs, ys, grid, kx=3, ky=3, s=0))
         object.__setattr__(self, "_box", (xs[0], xs[-1], ys[0], ys[-1]))
 

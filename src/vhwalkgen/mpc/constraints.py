@@ -179,10 +179,16 @@ class HorizonConstraints:
             offset += b.stop - b.start
         self._linear_span = starts  # family -> (start, stop) within the linear rows
         # Flat indices into A of the foot entries of the ZMP rows (axis, bound, entry, sample) in
-        # phase 0; add the sample's phase. Entries: x or y of left, right, then z of left, right.
+        # phase 0; add the sample's phase. Entries: x of left, right; y of left, right; z of left,
+        # right (a box turned by a yaw involves both horizontal coordinates).
         base = self._foot_base
-        entry_columns = np.array([[base[e, 0], base[e, 1], base[2, 0], base[2, 1]] for e in range(2)])
+        entry_columns = np.array(
+            [[base[0, 0], base[0, 1], base[1, 0], base[1, 1], base[2, 0], base[2, 1]]] * 2
+        )
         self._zmp_flat_base = self._zmp_rows[:, :, None, :] * n + entry_columns[:, None, :, None]
+        #: Rotation of each ZMP sample's box: rho[box axis, world axis, sample] (identity: no yaw).
+        self._rho_identity = np.broadcast_to(np.eye(2)[:, :, None], (2, 2, S)).copy()
+        self._rho = self._rho_identity
         self._zmp_foot_flat = np.zeros(0, dtype=np.int64)  # this tick's (filled by set_tick)
         self._zmp_foot_values = np.empty(self._zmp_flat_base.shape)
         rows = self.blocks["com_height"]
@@ -272,6 +278,11 @@ class HorizonConstraints:
         else:
             weights = horizon.centre_weights
         self._w_left, self._w_right = weights[:, 0].copy(), weights[:, 1].copy()
+        if horizon.zmp_yaw is None:
+            self._rho = self._rho_identity
+        else:
+            cos, sin = np.cos(horizon.zmp_yaw), np.sin(horizon.zmp_yaw)
+            self._rho = np.array([[cos, sin], [-sin, cos]])  # world offset -> box frame
         self._col_left = self._foot_base[:, 0, None] + phase_of  # (3, S): column of each coordinate
         self._col_right = self._foot_base[:, 1, None] + phase_of
         # The foot entries of the ZMP rows: clear last tick's, index this tick's.
@@ -338,6 +349,9 @@ class HorizonConstraints:
         self._c = self.position[2] - self.centre[2]  # (S,)
         self._d = self.acceleration[:2]  # (2, S)
         self.moment = self._a * self._b - self._c * self._d  # (2, S): (zmp - centre) (zdd + g)
+        rho = self._rho
+        #: The moment in each sample's box frame (equal to ``moment`` without yaw).
+        self.moment_box = rho[:, 0] * self.moment[0] + rho[:, 1] * self.moment[1]
         fx, fy, fz = chi[self._foot_xyz]
         self._foot = (fx, fy, fz)
         self._height = self.terrain.height(fx, fy)
@@ -356,6 +370,7 @@ class HorizonConstraints:
         centre = self._w_left * chi[self._col_left] + self._w_right * chi[self._col_right]
         b = acceleration[2] + self.gravity
         w = (position[:2] - centre[:2]) * b - (position[2] - centre[2]) * acceleration[:2]
+        w = self._rho[:, 0] * w[0] + self._rho[:, 1] * w[1]  # in the box frame
         zmp = np.stack([w - self._zmp_high[:, None] * b, self._zmp_low[:, None] * b - w], axis=1)
         fx, fy, fz = chi[self._foot_xyz]
         return np.concatenate([zmp.ravel(), fz - self.terrain.height(fx, fy)])
@@ -384,25 +399,30 @@ class HorizonConstraints:
         low, high = self._zmp_low[:, None], self._zmp_high[:, None]
         # Jerk columns, all ZMP rows at once: J[axis, bound (upper, lower), sample, jerk axis, step].
         J = self._A_zmp_jerk
-        dw_de = b[:, None] * pos_u - c[:, None] * acc_u  # d w / d jerk of the row's own axis
-        J[0, 0, :, 0] = dw_de
-        J[1, 0, :, 1] = dw_de
-        J[0, 1, :, 0] = -dw_de
-        J[1, 1, :, 1] = J[0, 1, :, 0]
-        dw_dz = -d[:, :, None] * pos_u  # d w / d jerk_z, the a*db term added per bound below
-        J[:, 0, :, 2] = dw_dz + (a - high)[:, :, None] * acc_u
-        J[:, 1, :, 2] = -dw_dz - (a - low)[:, :, None] * acc_u
-        # Foot columns: -b and d times each foot's weight in the support centre (sign per bound).
+        rho = self._rho  # (box axis, world axis, sample)
+        dw_de = b[:, None] * pos_u - c[:, None] * acc_u  # d w_e / d jerk_e, the same for e = x, y
+        for e in range(2):  # the box axes mix the world axes by rho
+            J[:, 0, :, e] = rho[:, e, :, None] * dw_de
+        np.negative(J[:, 0, :, :2], out=J[:, 1, :, :2])
+        a_box = rho[:, 0] * a[0] + rho[:, 1] * a[1]  # (2, S)
+        d_box = rho[:, 0] * d[0] + rho[:, 1] * d[1]
+        dw_dz = -d_box[:, :, None] * pos_u  # d w / d jerk_z, the a*db term added per bound below
+        J[:, 0, :, 2] = dw_dz + (a_box - high)[:, :, None] * acc_u
+        J[:, 1, :, 2] = -dw_dz - (a_box - low)[:, :, None] * acc_u
+        # Foot columns: -b rho and d times each foot's weight in the support centre (sign per bound).
         values = self._zmp_foot_values  # (axis, bound, entry, sample)
-        values[:, 0, 0] = -(b * self._w_left)
-        values[:, 0, 1] = -(b * self._w_right)
-        values[:, 0, 2] = d * self._w_left
-        values[:, 0, 3] = d * self._w_right
+        bl, br = b * self._w_left, b * self._w_right
+        values[:, 0, 0] = -rho[:, 0] * bl
+        values[:, 0, 1] = -rho[:, 0] * br
+        values[:, 0, 2] = -rho[:, 1] * bl
+        values[:, 0, 3] = -rho[:, 1] * br
+        values[:, 0, 4] = d_box * self._w_left
+        values[:, 0, 5] = d_box * self._w_right
         np.negative(values[:, 0], out=values[:, 1])
         np.put(A, self._zmp_foot_flat, values)
         g = np.empty((2, 2, b.shape[0]))
-        g[:, 0] = self.moment - high * b
-        g[:, 1] = low * b - self.moment
+        g[:, 0] = self.moment_box - high * b
+        g[:, 1] = low * b - self.moment_box
         zmp = self.blocks["zmp"]
         self.upper[zmp.start : zmp.stop] = self._A_zmp @ chi - g.ravel()
         fx, fy, _ = self._foot
@@ -417,7 +437,7 @@ class HorizonConstraints:
     def zmp_excursion(self) -> Array:
         """``(2, N + K)`` distance [m] by which the ZMP leaves its box at each sample (0 inside)."""
         b = np.maximum(self._b, 1e-12)
-        offset = self.moment / b  # ZMP minus support centre, eq. 2
+        offset = self.moment_box / b  # ZMP minus support centre (eq. 2), in the box frame
         return np.maximum(np.maximum(offset - self._zmp_high[:, None], self._zmp_low[:, None] - offset), 0.0)
 
     def sample_excursion(self) -> float:
@@ -463,7 +483,7 @@ class HorizonConstraints:
         if self._l1 is None:
             total = float(np.maximum(self._linear_violation(), 0.0).sum())
             total += float(np.abs(self._foot[2] - self._height).sum())
-            w, b = self.moment, self._b
+            w, b = self.moment_box, self._b
             high, low = self._zmp_high[:, None] * b, self._zmp_low[:, None] * b
             total += float((np.maximum(w - high, 0.0) + np.maximum(low - w, 0.0)).sum())
             self._l1 = total

@@ -44,6 +44,9 @@ class HorizonInput:
         feet_pinned: ``(M, 2, 2)`` x, y [m] to hold fixed for each phase and foot (left, right),
             NaN where free; ``None`` pins nothing beyond the committed feet. Use it to freeze a
             landing position late in a swing, or every foothold (no reactive stepping).
+        zmp_yaw: ``(N + K,)`` orientation [rad] of the ZMP box at each preview step, then at each
+            extra sample (the support foot's yaw; between the feet in double support); ``None``
+            for boxes aligned with x and y (the paper).
         capture_point: ``(2,)`` target [m] of the DCM at step N for generators with a
             capturability constraint (``GeneratorConfig.capture_height``); ``None`` uses the
             support centre at step N (capturable in the last support of the horizon).
@@ -59,6 +62,7 @@ class HorizonInput:
     centre_weights: Array | None = None
     capture_point: Array | None = None
     feet_pinned: Array | None = None
+    zmp_yaw: Array | None = None
 
     def __post_init__(self) -> None:
         support = self.support
@@ -136,6 +140,10 @@ class HorizonInput:
             object.__setattr__(self, "feet_pinned", pins)
         if self.capture_point is not None:
             object.__setattr__(self, "capture_point", v.array("capture_point", self.capture_point, (2,)))
+        if self.zmp_yaw is not None:
+            object.__setattr__(
+                self, "zmp_yaw", v.array("zmp_yaw", self.zmp_yaw, (steps + samples,), limit=100.0)
+            )
 
     @classmethod
     def trusted(
@@ -150,6 +158,7 @@ class HorizonInput:
         centre_weights: Array | None = None,
         capture_point: Array | None = None,
         feet_pinned: Array | None = None,
+        zmp_yaw: Array | None = None,
     ) -> HorizonInput:
         """The same horizon, built without the shape and consistency checks (the control loop's path).
 
@@ -158,7 +167,15 @@ class HorizonInput:
         copied and made read-only. Data that is not finite goes through the checking constructor,
         which names the field.
         """
-        arrays = (com_state, com_reference, foot_reference, feet_committed, centre_weights, capture_point)
+        arrays = (
+            com_state,
+            com_reference,
+            foot_reference,
+            feet_committed,
+            centre_weights,
+            capture_point,
+            zmp_yaw,
+        )
         if not all(a is None or np.isfinite(a).all() for a in arrays):
             return cls(
                 com_state,
@@ -171,6 +188,7 @@ class HorizonInput:
                 centre_weights,
                 capture_point,
                 feet_pinned,
+                zmp_yaw,
             )
         out = object.__new__(cls)
         put = object.__setattr__
@@ -184,6 +202,7 @@ class HorizonInput:
         put(out, "centre_weights", None if centre_weights is None else _read_only(centre_weights, float))
         put(out, "capture_point", None if capture_point is None else _read_only(capture_point, float))
         put(out, "feet_pinned", None if feet_pinned is None else _read_only(feet_pinned, float))
+        put(out, "zmp_yaw", None if zmp_yaw is None else _read_only(zmp_yaw, float))
         return out
 
     @property

@@ -75,6 +75,19 @@ class Footstep:
         v.real("footstep.double_support", self.double_support, minimum=0.0, exclusive=True)
 
 
+def check_gait(table: str, gait: Any) -> None:
+    """Check the gait fields shared by walk and velocity commands, naming them inside ``table``.
+
+    ``step_width`` [m] and the ``single_support``, ``double_support`` and
+    ``initial_double_support`` durations [s] must be > 0; ``first_swing`` is ``"left"`` or ``"right"``.
+    """
+    v.real(f"{table}.step_width", gait.step_width, minimum=0.0, exclusive=True)
+    for name in ("single_support", "double_support", "initial_double_support"):
+        v.real(f"{table}.{name}", getattr(gait, name), minimum=0.0, exclusive=True)
+    if gait.first_swing not in FOOT_NAMES:
+        raise ConfigError(f"{table}.first_swing", gait.first_swing, '"left" or "right"')
+
+
 @dataclass(frozen=True)
 class WalkCommand:
     """A straight walk: alternate steps of fixed length and width.
@@ -102,12 +115,8 @@ class WalkCommand:
     def __post_init__(self) -> None:
         v.integer("walk.steps", self.steps, minimum=0)
         v.real("walk.step_length", self.step_length)
-        v.real("walk.step_width", self.step_width, minimum=0.0, exclusive=True)
-        for name in ("single_support", "double_support", "initial_double_support"):
-            v.real(f"walk.{name}", getattr(self, name), minimum=0.0, exclusive=True)
+        check_gait("walk", self)
         v.real("walk.start_x", self.start_x)
-        if self.first_swing not in FOOT_NAMES:
-            raise ConfigError("walk.first_swing", self.first_swing, '"left" or "right"')
 
     def footsteps(self) -> list[Footstep]:
         """The steps of this walk."""

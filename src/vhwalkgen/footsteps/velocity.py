@@ -16,7 +16,7 @@ import numpy as np
 
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.footsteps.plan import Footstep
+from vhwalkgen.footsteps.plan import Footstep, check_gait
 from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT
 
 __all__ = ["VelocityCommand"]
@@ -53,11 +53,7 @@ class VelocityCommand:
             )
         object.__setattr__(self, "segments", tuple((float(t), float(x), float(y)) for t, x, y in rows))
         v.real("velocity.duration", self.duration, minimum=0.0, exclusive=True)
-        v.real("velocity.step_width", self.step_width, minimum=0.0, exclusive=True)
-        for name in ("single_support", "double_support", "initial_double_support"):
-            v.real(f"velocity.{name}", getattr(self, name), minimum=0.0, exclusive=True)
-        if self.first_swing not in FOOT_NAMES:
-            raise ConfigError("velocity.first_swing", self.first_swing, '"left" or "right"')
+        check_gait("velocity", self)
 
     def speed(self, t: float) -> np.ndarray:
         """``(2,)`` commanded velocity at time ``t`` [m/s]."""

@@ -232,14 +232,14 @@ def _velocity(spec: Any) -> VelocityCommand | None:
     if spec is None:
         return None
     if not isinstance(spec, dict):
-        raise ConfigError("velocity", spec, "a table with segments = [[time, vx, vy], ...]")
+        raise ConfigError("velocity", spec, "a table with segments = [[time, vx, vy, yaw_rate], ...]")
     known = {f.name for f in dataclasses.fields(VelocityCommand)}
     unknown = sorted(set(spec) - known)
     if unknown:
         raise ConfigError(f"velocity.{unknown[0]}", spec[unknown[0]], f"one of {sorted(known)}")
-    segments = spec.get("segments", [[0.0, 0.25, 0.0]])
+    segments = spec.get("segments", [[0.0, 0.25, 0.0, 0.0]])
     if not isinstance(segments, list) or not all(isinstance(s, list) for s in segments):
-        raise ConfigError("velocity.segments", segments, "a list of [time, vx, vy] rows")
+        raise ConfigError("velocity.segments", segments, "a list of [time, vx, vy, yaw_rate] rows")
     return _build(VelocityCommand, "velocity", {**spec, "segments": tuple(tuple(s) for s in segments)})
 
 

@@ -1,10 +1,14 @@
 """Footstep plans: the timed sequence of support phases and the reference footholds.
 
 A plan is a list of :class:`Phase` objects that tile time from 0 to infinity (the last phase is
-a double support that never ends). Each phase holds the reference position of both feet: a foot
-in contact stands where it is, and a swinging foot keeps the position it lifted off from (its
-landing point is the position it has in the next phase). This matches the decision vector, in
-which a foot's phase-k position is tied to phase k+1 only while it is in contact during phase k.
+a double support that never ends). Each phase holds the reference position and yaw of both feet:
+a foot in contact stands where it is, and a swinging foot keeps the position it lifted off from
+(its landing point is the position it has in the next phase). This matches the decision vector,
+in which a foot's phase-k position is tied to phase k+1 only while it is in contact during phase k.
+
+Yaw is fixed per phase (it is planned, not optimised), so the ZMP box of a sample is turned by
+a known angle and its constraints stay bilinear: in single support the stance foot's yaw, in
+double support the yaw of the support centre's blend of the two feet (:meth:`FootstepPlan.zmp_yaw`).
 """
 
 from __future__ import annotations
@@ -22,13 +26,29 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT, RIGHT, Support
 from vhwalkgen.terrain.base import Terrain
 
-__all__ = ["Phase", "FootstepPlan", "WalkCommand", "Footstep", "HorizonWindow", "FINAL_TRANSITION"]
+__all__ = [
+    "Phase",
+    "FootstepPlan",
+    "WalkCommand",
+    "Footstep",
+    "HorizonWindow",
+    "FINAL_TRANSITION",
+    "MAX_FOOT_YAW_DIFFERENCE",
+    "wrap_angle",
+]
 
 #: Duration [s] over which the moving support centre returns to the midpoint after the last step.
 FINAL_TRANSITION = 1.0
 _SWITCH_TOLERANCE = 1e-9
+#: Largest yaw difference between the two feet [rad] a plan accepts (beyond it the feet cross).
+MAX_FOOT_YAW_DIFFERENCE = math.pi / 2
 
 Array = NDArray[np.float64]
+
+
+def wrap_angle(angle: Any) -> Any:
+    """``angle`` [rad] wrapped into ``[-pi, pi)`` (arrays elementwise)."""
+    return np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
 
 
 @dataclass(frozen=True)
@@ -40,12 +60,14 @@ class Phase:
         start: Start time [s].
         end: End time [s] (``inf`` for the final phase).
         feet: ``(2, 3)`` reference position of the left and right foot [m].
+        yaw: ``(2,)`` yaw of the left and right foot [rad] (0: toes along +x).
     """
 
     support: Support
     start: float
     end: float
     feet: Array
+    yaw: Array = field(default_factory=lambda: np.zeros(2))
 
 
 @dataclass(frozen=True)
@@ -58,6 +80,7 @@ class Footstep:
         y: Landing y [m].
         single_support: Swing duration [s] (the other foot supports).
         double_support: Double support after landing [s].
+        yaw: Orientation of the landed foot [rad] (0: toes along +x).
     """
 
     side: str
@@ -65,6 +88,7 @@ class Footstep:
     y: float
     single_support: float = 0.8
     double_support: float = 0.2
+    yaw: float = 0.0
 
     def __post_init__(self) -> None:
         if self.side not in FOOT_NAMES:
@@ -73,6 +97,7 @@ class Footstep:
             v.real(f"footstep.{name}", getattr(self, name))
         v.real("footstep.single_support", self.single_support, minimum=0.0, exclusive=True)
         v.real("footstep.double_support", self.double_support, minimum=0.0, exclusive=True)
+        v.real("footstep.yaw", self.yaw)
 
 
 def check_gait(table: str, gait: Any) -> None:
@@ -141,6 +166,7 @@ class HorizonWindow:
         preview_phase: ``(N,)`` window phase of each preview step 1..N.
         foot_reference: ``(M, 2, 3)`` reference footholds [m].
         step_time: ``(N,)`` time of each preview step [s].
+        foot_yaw: ``(M, 2)`` yaw of the left and right foot in each window phase [rad].
     """
 
     phase_index: NDArray[np.int64]
@@ -148,6 +174,7 @@ class HorizonWindow:
     preview_phase: NDArray[np.int64]
     foot_reference: Array
     step_time: Array
+    foot_yaw: Array
 
 
 @dataclass(frozen=True)
@@ -164,6 +191,7 @@ class FootstepPlan:
     _starts: Array = field(init=False, repr=False, compare=False)
     _durations: Array = field(init=False, repr=False, compare=False)
     _feet: Array = field(init=False, repr=False, compare=False)
+    _yaw: Array = field(init=False, repr=False, compare=False)
     _w_fixed: Array = field(init=False, repr=False, compare=False)
     _w_from: Array = field(init=False, repr=False, compare=False)
     _w_to: Array = field(init=False, repr=False, compare=False)
@@ -177,6 +205,7 @@ class FootstepPlan:
             self, "_durations", np.where(np.isfinite(ends), ends - self._starts, FINAL_TRANSITION)
         )
         object.__setattr__(self, "_feet", np.stack([p.feet for p in self.phases]))
+        object.__setattr__(self, "_yaw", np.stack([np.asarray(p.yaw, dtype=float) for p in self.phases]))
         fixed = np.array([p.support.centre_weights for p in self.phases])
         before = np.vstack([[0.5, 0.5], fixed[:-1]])
         after = np.vstack([fixed[1:], [0.5, 0.5]])
@@ -194,20 +223,26 @@ class FootstepPlan:
         left: Sequence[float] = (0.0, 0.1),
         right: Sequence[float] = (0.0, -0.1),
         initial_double_support: float = 1.0,
+        yaw: float = 0.0,
     ) -> FootstepPlan:
         """A plan from explicit steps, starting in double support with the feet at ``left``, ``right``.
 
+        Both feet start with orientation ``yaw`` [rad]; each step sets its foot's yaw.
+
         Raises:
-            ConfigError: A step whose feet would cross (left foot not left of the right foot) or
-                two steps in a row with the same foot.
+            ConfigError: A step whose feet would cross (the left foot not on the left of the right
+                foot, seen in the frame of their mean yaw), feet turned more than
+                ``MAX_FOOT_YAW_DIFFERENCE`` apart, or two steps in a row with the same foot.
         """
         feet = np.zeros((2, 3))
         feet[LEFT, :2] = v.array("plan.left", left, (2,))
         feet[RIGHT, :2] = v.array("plan.right", right, (2,))
         feet[:, 2] = terrain.height(feet[:, 0], feet[:, 1])
+        yaws = np.full(2, v.real("plan.yaw", yaw))
         v.real("plan.initial_double_support", initial_double_support, minimum=0.0, exclusive=True)
+        _check_stance("plan.left", (left, right), feet, yaws)
         t = float(initial_double_support)
-        phases = [Phase(Support.DOUBLE, 0.0, t, feet.copy())]
+        phases = [Phase(Support.DOUBLE, 0.0, t, feet.copy(), yaws.copy())]
         previous = None
         for k, step in enumerate(footsteps):
             side = FOOT_NAMES.index(step.side)
@@ -217,20 +252,16 @@ class FootstepPlan:
                 )
             previous = side
             stance = Support.RIGHT if side == LEFT else Support.LEFT
-            phases.append(Phase(stance, t, t + step.single_support, feet.copy()))
+            phases.append(Phase(stance, t, t + step.single_support, feet.copy(), yaws.copy()))
             t += step.single_support
             feet[side] = (step.x, step.y, float(terrain.height(step.x, step.y)))
-            if feet[LEFT, 1] <= feet[RIGHT, 1]:
-                raise ConfigError(
-                    f"footsteps[{k}]",
-                    (step.side, step.x, step.y),
-                    "feet that do not cross (left y > right y)",
-                )
+            yaws[side] = step.yaw
+            _check_stance(f"footsteps[{k}]", (step.side, step.x, step.y, step.yaw), feet, yaws)
             end = t + step.double_support if k + 1 < len(footsteps) else math.inf
-            phases.append(Phase(Support.DOUBLE, t, end, feet.copy()))
+            phases.append(Phase(Support.DOUBLE, t, end, feet.copy(), yaws.copy()))
             t = end
         if not footsteps:
-            phases[0] = Phase(Support.DOUBLE, 0.0, math.inf, feet.copy())
+            phases[0] = Phase(Support.DOUBLE, 0.0, math.inf, feet.copy(), yaws.copy())
         return cls(tuple(phases))
 
     @classmethod
@@ -272,6 +303,24 @@ class FootstepPlan:
         """``(..., 3)`` support centre [m] at ``t`` [s] from the plan's reference footholds."""
         index = np.asarray(self.phase_at(t))
         return np.einsum("...s,...sa->...a", self.centre_weights(t, moving=moving), self._feet[index])
+
+    def zmp_yaw(self, t: float | Array, *, moving: bool = False) -> Array:
+        """``(...)`` yaw [rad] of the ZMP box at ``t`` [s]: the support centre's blend of the foot yaws.
+
+        Single support: the stance foot's yaw; double support: the right foot's yaw turned towards
+        the left foot's by the left foot's centre weight (the two never differ by more than
+        ``MAX_FOOT_YAW_DIFFERENCE``, so the blend is unambiguous). Same ``moving`` as
+        :meth:`centre_weights`.
+        """
+        index = np.asarray(self.phase_at(t))
+        weights = self.centre_weights(t, moving=moving)
+        yaw = self._yaw[index]
+        return yaw[..., RIGHT] + weights[..., LEFT] * wrap_angle(yaw[..., LEFT] - yaw[..., RIGHT])
+
+    @property
+    def turns(self) -> bool:
+        """Whether any foot of the plan has a yaw other than 0."""
+        return bool(np.any(self._yaw != 0.0))
 
     def capture_point(
         self, t: float, omega: float, *, moving: bool = True, span: float = 3.0, resolution: float = 0.01
@@ -315,6 +364,7 @@ class FootstepPlan:
             preview_phase=preview.astype(np.int64),
             foot_reference=reference,
             step_time=step_time,
+            foot_yaw=self._yaw[index],
         )
 
     @property
@@ -331,6 +381,26 @@ class FootstepPlan:
                 "end": p.end,
                 "left": p.feet[0].tolist(),
                 "right": p.feet[1].tolist(),
+                "left_yaw": float(p.yaw[0]),
+                "right_yaw": float(p.yaw[1]),
             }
             for p in self.phases
         ]
+
+
+def _check_stance(field_name: str, value: Any, feet: Array, yaws: Array) -> None:
+    """Refuse feet that cross or are turned too far apart (``feet`` ``(2, 3)`` [m], ``yaws`` [rad])."""
+    difference = float(wrap_angle(yaws[LEFT] - yaws[RIGHT]))
+    if abs(difference) > MAX_FOOT_YAW_DIFFERENCE:
+        raise ConfigError(
+            field_name,
+            value,
+            f"feet turned at most {MAX_FOOT_YAW_DIFFERENCE:.4g} rad apart (here {difference:.4g} rad)",
+        )
+    mean = yaws[RIGHT] + 0.5 * difference
+    offset = feet[LEFT, :2] - feet[RIGHT, :2]
+    sideways = -math.sin(mean) * offset[0] + math.cos(mean) * offset[1]
+    if sideways <= 0.0:
+        raise ConfigError(
+            field_name, value, "feet that do not cross (left foot on the left of the right foot)"
+        )

@@ -43,21 +43,25 @@ def clamp_next_zmp(
     centre: NDArray[np.float64],
     bounds: tuple[tuple[float, float], tuple[float, float]],
     gravity: float = 9.81,
+    yaw: float = 0.0,
 ) -> NDArray[np.float64]:
     r"""The jerk closest to ``jerk`` whose ZMP after ``tau`` seconds lies in the box around ``centre``.
 
     With the vertical jerk fixed, the ZMP at :math:`\tau` is affine in the horizontal jerk of its
     axis, with slope :math:`\tau^3/6 - \tau (z(\tau) - z_{sup}) / (\ddot z(\tau) + g)` (non-zero
     for any real robot), so each axis is clamped in closed form. This removes the linearisation
-    residual that a capped SQP leaves on the next tick's ZMP rows.
+    residual that a capped SQP leaves on the next tick's ZMP rows. A box turned by ``yaw`` is
+    clamped the same way in its own frame (the slope is the same scalar on both axes, so turning
+    the horizontal jerk into the box frame keeps the axes separate).
 
     Args:
         state: ``(3, 3)`` COM state now (rows x, y, z; columns p, v, a).
         jerk: ``(3,)`` planned jerk [m/s^3].
         tau: Tick [s].
         centre: ``(3,)`` support centre at ``tau`` [m].
-        bounds: ``((x_min, x_max), (y_min, y_max))`` of ZMP minus centre [m].
+        bounds: ``((x_min, x_max), (y_min, y_max))`` of ZMP minus centre [m], in the box frame.
         gravity: [m/s^2].
+        yaw: Orientation of the box [rad] (0: aligned with x and y).
 
     Returns:
         ``(3,)`` jerk; equal to ``jerk`` when its ZMP is already inside.
@@ -71,10 +75,16 @@ def clamp_next_zmp(
         return out
     lever = (z - centre[2]) / zdd
     slope = tau**3 / 6 - lever * tau
-    for axis in range(2):
-        offset = p[axis] - lever * a[axis] - centre[axis] + slope * out[axis]
-        low, high = bounds[axis]
-        target = min(max(offset, low), high)
-        if target != offset and slope != 0.0:
-            out[axis] += (target - offset) / slope
+    if slope == 0.0:
+        return out
+    cos, sin = np.cos(yaw), np.sin(yaw)
+    world_to_box = np.array([[cos, sin], [-sin, cos]])
+    base = world_to_box @ (p[:2] - lever * a[:2] - centre[:2])  # ZMP offset with zero horizontal jerk
+    jerk_box = world_to_box @ out[:2]
+    offset = base + slope * jerk_box
+    target = np.clip(offset, [bounds[0][0], bounds[1][0]], [bounds[0][1], bounds[1][1]])
+    if np.array_equal(target, offset):
+        return out
+    jerk_box += (target - offset) / slope
+    out[:2] = world_to_box.T @ jerk_box
     return out

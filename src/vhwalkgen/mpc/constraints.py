@@ -19,7 +19,8 @@ block                rows         meaning
                                  x lower, y upper, y lower (eq. 3-4, 19-24)
 ``contact``          N            margin :math:`\le \ddot z_j + g \le` optional maximum (unilateral contact)
 ``com_height``       N or 0       COM height above the support centre within limits (leg length)
-``foot_distance``    2 M          left minus right in x and y within limits (eq. 30)
+``foot_distance``    2 M          left minus right in x and y within limits (eq. 30), in the
+                                 frame of the feet's mean yaw when ``foot_yaw`` is given
 ``capture``          2 or 0       DCM at step N within the ZMP box around its target
 ===================  ===========  =====================================================
 
@@ -228,13 +229,31 @@ class HorizonConstraints:
         A[rows, L.jerk(2)] = np.eye(N)[: rows.stop - rows.start]
         self.lower[rows] = self.upper[rows] = 0.0
         A[self.blocks["contact"].rows, L.jerk(2)] = P.acc_u
-        r = self.blocks["foot_distance"].start
+        block = self.blocks["foot_distance"]
         for axis in range(2):
-            for k in range(M):
-                A[r, L.foot(axis, 0, k)] = 1.0
-                A[r, L.foot(axis, 1, k)] = -1.0
-                self.lower[r], self.upper[r] = self.bounds.foot_distance[axis]
-                r += 1
+            axis_rows = slice(block.start + axis * M, block.start + (axis + 1) * M)
+            self.lower[axis_rows], self.upper[axis_rows] = self.bounds.foot_distance[axis]
+        self._foot_distance_turned = False
+        self._write_foot_distance(np.zeros(M))
+
+    def _write_foot_distance(self, frame_yaw: Array) -> None:
+        """Foot-distance rows (row axis, phase) in the frames turned by ``frame_yaw`` ``(M,)`` [rad].
+
+        Row e of phase k bounds ``R(frame_yaw[k])^T (left - right)`` along axis e: linear in the
+        feet, with coefficients (cos, sin) for e = x and (-sin, cos) for e = y.
+        """
+        L, A = self.layout, self.A
+        M = L.phases
+        cos, sin = np.cos(frame_yaw), np.sin(frame_yaw)
+        start = self.blocks["foot_distance"].start
+        coefficients = ((cos, sin), (-sin, cos))  # [box axis][world axis]
+        phases = np.arange(M)
+        for axis in range(2):
+            rows = start + axis * M + phases
+            for world in range(2):
+                value = coefficients[axis][world]
+                A[rows, L.foot(world, 0, phases)] = value
+                A[rows, L.foot(world, 1, phases)] = -value
 
     def set_tick(self, horizon: HorizonInput) -> None:
         """Write the rows and bounds that depend on this tick's support sequence and state."""
@@ -292,6 +311,14 @@ class HorizonConstraints:
             self._set_com_height(horizon, weights[: L.steps])
         if self.capture_omega is not None:
             self._set_capture(horizon, weights[L.steps - 1])
+        if horizon.foot_yaw is not None:
+            left, right = horizon.foot_yaw[:, 0], horizon.foot_yaw[:, 1]
+            difference = np.mod(left - right + np.pi, 2.0 * np.pi) - np.pi
+            self._write_foot_distance(right + 0.5 * difference)
+            self._foot_distance_turned = True
+        elif self._foot_distance_turned:
+            self._write_foot_distance(np.zeros(L.phases))
+            self._foot_distance_turned = False
         self.support: tuple[Support, ...] = horizon.support
         self.preview_phase = horizon.preview_phase
         self.equality[:] = self.lower == self.upper

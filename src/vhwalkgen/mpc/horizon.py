@@ -47,6 +47,9 @@ class HorizonInput:
         zmp_yaw: ``(N + K,)`` orientation [rad] of the ZMP box at each preview step, then at each
             extra sample (the support foot's yaw; between the feet in double support); ``None``
             for boxes aligned with x and y (the paper).
+        foot_yaw: ``(M, 2)`` yaw [rad] of the left and right foot in each phase; the foot-distance
+            limits of a phase hold in the frame of the two feet's mean yaw. ``None``: the world
+            frame (the paper).
         capture_point: ``(2,)`` target [m] of the DCM at step N for generators with a
             capturability constraint (``GeneratorConfig.capture_height``); ``None`` uses the
             support centre at step N (capturable in the last support of the horizon).
@@ -63,6 +66,7 @@ class HorizonInput:
     capture_point: Array | None = None
     feet_pinned: Array | None = None
     zmp_yaw: Array | None = None
+    foot_yaw: Array | None = None
 
     def __post_init__(self) -> None:
         support = self.support
@@ -144,6 +148,10 @@ class HorizonInput:
             object.__setattr__(
                 self, "zmp_yaw", v.array("zmp_yaw", self.zmp_yaw, (steps + samples,), limit=100.0)
             )
+        if self.foot_yaw is not None:
+            object.__setattr__(
+                self, "foot_yaw", v.array("foot_yaw", self.foot_yaw, (phases, 2), limit=100.0)
+            )
 
     @classmethod
     def trusted(
@@ -159,6 +167,7 @@ class HorizonInput:
         capture_point: Array | None = None,
         feet_pinned: Array | None = None,
         zmp_yaw: Array | None = None,
+        foot_yaw: Array | None = None,
     ) -> HorizonInput:
         """The same horizon, built without the shape and consistency checks (the control loop's path).
 
@@ -175,6 +184,7 @@ class HorizonInput:
             centre_weights,
             capture_point,
             zmp_yaw,
+            foot_yaw,
         )
         if not all(a is None or np.isfinite(a).all() for a in arrays):
             return cls(
@@ -189,6 +199,7 @@ class HorizonInput:
                 capture_point,
                 feet_pinned,
                 zmp_yaw,
+                foot_yaw,
             )
         out = object.__new__(cls)
         put = object.__setattr__
@@ -203,6 +214,7 @@ class HorizonInput:
         put(out, "capture_point", None if capture_point is None else _read_only(capture_point, float))
         put(out, "feet_pinned", None if feet_pinned is None else _read_only(feet_pinned, float))
         put(out, "zmp_yaw", None if zmp_yaw is None else _read_only(zmp_yaw, float))
+        put(out, "foot_yaw", None if foot_yaw is None else _read_only(foot_yaw, float))
         return out
 
     @property

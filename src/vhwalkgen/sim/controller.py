@@ -8,7 +8,9 @@ Each tick (paper, Sec. III):
 * the COM reference is the support centre of the previous tick's foot solution in x and y, and
   that centre's height plus the nominal COM height in z;
 * the generator runs its capped SQP, hot-started from the previous tick's solution (its foot
-  block shifted when a phase has ended).
+  block shifted when a phase has ended);
+* in a plan that turns, each ZMP sample's box is turned by the support's yaw and the foot
+  distance limits hold in the feet's frame (:meth:`FootstepPlan.zmp_yaw`).
 
 If a tick's solve fails, the previous plan is reused one tick later (its jerk at this time) and
 the feet stay where they are; the status says so.
@@ -59,6 +61,9 @@ class TickOutcome:
         fallback_exhausted: The previous plan has run out (or failures exceeded
             ``max_fallback_ticks``): the jerk only settles the COM acceleration.
         solve_status: The status of this tick's own solve (also when ``fallback`` replaced it).
+        support_yaw: Yaw of the ZMP box now [rad].
+        feet_yaw: ``(2,)`` yaw of the left and right foot now [rad] (a swinging foot: turning
+            towards its landing yaw).
     """
 
     jerk: Array
@@ -73,6 +78,8 @@ class TickOutcome:
     consecutive_failures: int = 0
     fallback_exhausted: bool = False
     solve_status: SolveStatus | None = None
+    support_yaw: float = 0.0
+    feet_yaw: Array | None = None
 
 
 class WalkingController:
@@ -141,6 +148,7 @@ class WalkingController:
         self._plan_time = 0.0
         first = plan.phases[0].feet
         self._committed = first[:, :2].copy()
+        self._turns = plan.turns
 
     def _shift(self, window: HorizonWindow) -> tuple[int, Array | None]:
         """Phases elapsed since the previous window, and the previous feet re-indexed to this one."""
@@ -175,6 +183,14 @@ class WalkingController:
             grid_weights = np.array([s.centre_weights for s in window.support])[window.preview_phase]
             weights_now, weights_next = self.footsteps.centre_weights(now_and_next, moving=False)
         centre = _weighted_feet(grid_weights, feet_for_reference[window.preview_phase])
+        zmp_yaw = foot_yaw = None
+        yaw_now = yaw_next = 0.0
+        if self._turns:
+            sample_times = t + self._sample_times if self.moving_centre else np.zeros(0)
+            times = np.concatenate([window.step_time, sample_times, now_and_next])
+            yaws = self.footsteps.zmp_yaw(times, moving=self.moving_centre)
+            zmp_yaw, yaw_now, yaw_next = yaws[:-2], float(yaws[-2]), float(yaws[-1])
+            foot_yaw = window.foot_yaw
         capture_point = None
         if self.generator.config.capture_height is not None:
             omega = float(np.sqrt(self.generator.config.gravity / self.generator.config.capture_height))
@@ -200,6 +216,8 @@ class WalkingController:
             centre_weights=centre_weights,
             capture_point=capture_point,
             feet_pinned=self._pins(t, window, previous_feet),
+            zmp_yaw=zmp_yaw,
+            foot_yaw=foot_yaw,
         )
         start = None
         if self._plan is not None:
@@ -238,6 +256,7 @@ class WalkingController:
                 next_centre,
                 self.generator.config.bounds.zmp,
                 self.generator.config.gravity,
+                yaw=yaw_next,
             )
         if self._pendulum is not None:
             feet_ref = self.footsteps.phases[int(window.phase_index[0])].feet
@@ -257,6 +276,8 @@ class WalkingController:
             self.consecutive_failures,
             exhausted,
             solve_status,
+            yaw_now,
+            self._feet_yaw_now(t, window),
         )
 
     def _next_centre(self, t: float, window: HorizonWindow, planned: Array, weights: Array) -> Array:
@@ -320,6 +341,20 @@ class WalkingController:
         feet[swing] = (1.0 - blend) * feet[swing] + blend * landing
         feet[swing, 2] += self.swing_height * np.sin(np.pi * s)
         return feet
+
+
+    def _feet_yaw_now(self, t: float, window: HorizonWindow) -> Array:
+        """``(2,)`` yaw [rad] of both feet at ``t``: a swinging foot turns with the arc's blend."""
+        yaw = window.foot_yaw[0].copy()
+        support = window.support[0]
+        if support is Support.DOUBLE or self._phases < 2:
+            return yaw
+        swing = RIGHT if support is Support.LEFT else LEFT
+        phase = self.footsteps.phases[int(window.phase_index[0])]
+        s = min(max((t - phase.start) / (phase.end - phase.start), 0.0), 1.0)
+        turn = float(np.mod(window.foot_yaw[1, swing] - yaw[swing] + np.pi, 2 * np.pi) - np.pi)
+        yaw[swing] += s * s * (3.0 - 2.0 * s) * turn
+        return yaw
 
 
 def _weighted_feet(weights: Array, feet: Array) -> Array:

@@ -4,7 +4,9 @@ Columns (units): ``t`` [s]; ``com_{x,y,z}`` [m], ``com_v{x,y,z}`` [m/s], ``com_a
 ``com_ref_{x,y,z}`` [m], the COM reference at the tick;
 ``zmp_{x,y}`` [m] from the logged state by eq. 2; ``support`` (left/right/double);
 ``support_{x,y,z}`` [m], the centre of the ZMP box actually used; ``zmp_{x,y}_{min,max}`` [m],
-the box bounds relative to that centre; ``left_{x,y,z}``, ``right_{x,y,z}`` [m];
+the box bounds relative to that centre, in the box frame; ``support_yaw`` [rad], the box's
+orientation (0: aligned with x and y); ``left_{x,y,z}``, ``right_{x,y,z}`` [m];
+``left_yaw``, ``right_yaw`` [rad];
 ``status`` (the plan used: the solve's status, or ``fallback`` / ``fallback_exhausted``);
 ``solve_status`` (this tick's own solve, also under a fallback); ``iterations``;
 ``max_violation`` (the plan's own, at its grid points) [m];
@@ -40,8 +42,10 @@ NUMERIC = (
         "zmp_x_max",
         "zmp_y_min",
         "zmp_y_max",
+        "support_yaw",
     ]
     + [f"{side}_{a}" for side in ("left", "right") for a in "xyz"]
+    + ["left_yaw", "right_yaw"]
     + [
         "iterations",
         "max_violation",

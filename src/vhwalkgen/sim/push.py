@@ -7,7 +7,8 @@ same scenario):
    status);
 2. the ZMP recomputed by eq. 2 from the logged COM state stays within its box (the scenario's
    bounds around the logged support centre) plus ``ZMP_TOLERANCE`` (1 mm) at every tick;
-3. in double support, left minus right foot stays within the foot-distance limits (+1 mm);
+3. in double support, left minus right foot (in the frame of the feet's mean yaw) stays within
+   the foot-distance limits (+1 mm);
 4. the COM height above the support centre stays within [0.5, 1.1] m;
 5. from ``RECOVERY_TIME`` (2 s) after the push to the end of the run, the horizontal COM velocity
    is within ``SPEED_TOLERANCE`` (0.15 m/s) of the unpushed run's at the same time: the walk is back
@@ -23,7 +24,7 @@ import numpy as np
 
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plant import Impulse
-from vhwalkgen.sim.run import simulate, zmp_excursion
+from vhwalkgen.sim.run import foot_distance, simulate, zmp_excursion
 
 __all__ = [
     "RecoveryVerdict",
@@ -88,8 +89,9 @@ def recovery_verdict(
         return RecoveryVerdict(False, "COM height left its band")
     bounds = scenario.generator.bounds
     ds = after & (pushed["support"] == "double")
-    for axis, (low, high) in zip("xy", bounds.foot_distance, strict=True):
-        d = (pushed[f"left_{axis}"] - pushed[f"right_{axis}"])[ds]
+    distance = foot_distance(pushed)
+    for axis, (low, high) in enumerate(bounds.foot_distance):
+        d = distance[axis][ds]
         if d.size and (d.min() < low - 1e-3 or d.max() > high + 1e-3):
             return RecoveryVerdict(False, "feet beyond their distance limits")
     if pushed.size < nominal.size:

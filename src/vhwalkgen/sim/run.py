@@ -37,12 +37,28 @@ class SimulationResult:
 
 
 def zmp_excursion(log: TrajectoryLog) -> np.ndarray:
-    """``(ticks,)`` distance [m] by which the logged ZMP leaves its logged box (0 inside)."""
+    """``(ticks,)`` distance [m] by which the logged ZMP leaves its logged box (0 inside).
+
+    The offset from the support centre is measured in the box's frame (turned by ``support_yaw``).
+    """
     out = np.zeros(log.size)
-    for axis in "xy":
-        offset = log[f"zmp_{axis}"] - log[f"support_{axis}"]
+    dx, dy = log["zmp_x"] - log["support_x"], log["zmp_y"] - log["support_y"]
+    cos, sin = np.cos(log["support_yaw"]), np.sin(log["support_yaw"])
+    for axis, offset in zip("xy", (cos * dx + sin * dy, -sin * dx + cos * dy), strict=True):
         out = np.maximum(out, np.maximum(offset - log[f"zmp_{axis}_max"], log[f"zmp_{axis}_min"] - offset))
     return np.maximum(out, 0.0)
+
+
+def foot_distance(log: TrajectoryLog) -> np.ndarray:
+    """``(2, ticks)`` left minus right foot [m] along x and y of the feet's mean-yaw frame.
+
+    The frame of the generator's foot-distance limits (the world frame when the feet do not turn).
+    """
+    right = log["right_yaw"]
+    mean = right + 0.5 * (np.mod(log["left_yaw"] - right + np.pi, 2 * np.pi) - np.pi)
+    dx, dy = log["left_x"] - log["right_x"], log["left_y"] - log["right_y"]
+    cos, sin = np.cos(mean), np.sin(mean)
+    return np.stack([cos * dx + sin * dy, -sin * dx + cos * dy])
 
 
 def excursion_stats(excursion: np.ndarray, tick: float, tolerance: float = 1e-3) -> dict[str, float]:
@@ -180,8 +196,11 @@ def simulate(
         n["support_x"][i], n["support_y"][i], n["support_z"][i] = outcome.support_centre
         n["zmp_x_min"][i], n["zmp_x_max"][i] = bounds.zmp_x
         n["zmp_y_min"][i], n["zmp_y_max"][i] = bounds.zmp_y
+        n["support_yaw"][i] = outcome.support_yaw
         for s, side in enumerate(("left", "right")):
             n[f"{side}_x"][i], n[f"{side}_y"][i], n[f"{side}_z"][i] = outcome.feet[s]
+            if outcome.feet_yaw is not None:
+                n[f"{side}_yaw"][i] = outcome.feet_yaw[s]
         log.text["support"][i] = outcome.support.value
         if outcome.fallback:
             log.text["status"][i] = "fallback_exhausted" if outcome.fallback_exhausted else "fallback"

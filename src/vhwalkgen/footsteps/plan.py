@@ -223,11 +223,14 @@ class FootstepPlan:
         left: Sequence[float] = (0.0, 0.1),
         right: Sequence[float] = (0.0, -0.1),
         initial_double_support: float = 1.0,
-        yaw: float = 0.0,
+        yaw: float | Sequence[float] = 0.0,
+        start: float = 0.0,
     ) -> FootstepPlan:
         """A plan from explicit steps, starting in double support with the feet at ``left``, ``right``.
 
-        Both feet start with orientation ``yaw`` [rad]; each step sets its foot's yaw.
+        The feet start with orientation ``yaw`` [rad] (one angle for both, or left and right);
+        each step sets its foot's yaw. The first double support begins at ``start`` [s] (a plan
+        that continues an earlier one; times before it belong to the first phase).
 
         Raises:
             ConfigError: A step whose feet would cross (the left foot not on the left of the right
@@ -238,11 +241,15 @@ class FootstepPlan:
         feet[LEFT, :2] = v.array("plan.left", left, (2,))
         feet[RIGHT, :2] = v.array("plan.right", right, (2,))
         feet[:, 2] = terrain.height(feet[:, 0], feet[:, 1])
-        yaws = np.full(2, v.real("plan.yaw", yaw))
+        if np.ndim(yaw) == 0:
+            yaws = np.full(2, v.real("plan.yaw", yaw))
+        else:
+            yaws = v.array("plan.yaw", yaw, (2,)).copy()
         v.real("plan.initial_double_support", initial_double_support, minimum=0.0, exclusive=True)
+        begin = v.real("plan.start", start)
         _check_stance("plan.left", (left, right), feet, yaws)
-        t = float(initial_double_support)
-        phases = [Phase(Support.DOUBLE, 0.0, t, feet.copy(), yaws.copy())]
+        t = begin + float(initial_double_support)
+        phases = [Phase(Support.DOUBLE, begin, t, feet.copy(), yaws.copy())]
         previous = None
         for k, step in enumerate(footsteps):
             side = FOOT_NAMES.index(step.side)
@@ -261,7 +268,7 @@ class FootstepPlan:
             phases.append(Phase(Support.DOUBLE, t, end, feet.copy(), yaws.copy()))
             t = end
         if not footsteps:
-            phases[0] = Phase(Support.DOUBLE, 0.0, math.inf, feet.copy(), yaws.copy())
+            phases[0] = Phase(Support.DOUBLE, begin, math.inf, feet.copy(), yaws.copy())
         return cls(tuple(phases))
 
     @classmethod

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.signal import fftconvolve
 
 from vhwalkgen.footsteps.plan import FootstepPlan
 
@@ -32,7 +33,7 @@ class PendulumComReference:
         omega: Natural frequency sqrt(g / h) [1/s].
         com_height: Nominal COM height above the support centre [m].
         moving: Use the moving double-support centre.
-        until: Last time the table must cover [s].
+        until: Last time the table must cover [s] (it starts at the plan's first phase).
         resolution: Table step [s].
         span: How far the kernel reaches on each side [s].
     """
@@ -50,13 +51,15 @@ class PendulumComReference:
     ) -> None:
         self.resolution = resolution
         pad = int(np.ceil(span / resolution))
-        self._t0 = -pad * resolution
-        times = self._t0 + resolution * np.arange(int(np.ceil(until / resolution)) + 2 * pad + 1)
-        centre = plan.centre(np.maximum(times, 0.0), moving=moving)
+        first = plan.phases[0].start
+        self._t0 = first - pad * resolution
+        count = int(np.ceil(max(until - first, 0.0) / resolution)) + 2 * pad + 1
+        times = self._t0 + resolution * np.arange(count)
+        centre = plan.centre(np.maximum(times, first), moving=moving)
         lags = resolution * np.arange(-pad, pad + 1)
         kernel = 0.5 * omega * np.exp(-omega * np.abs(lags)) * resolution
         kernel /= kernel.sum()
-        smooth = np.stack([np.convolve(centre[:, a], kernel, mode="same") for a in range(3)], axis=1)
+        smooth = fftconvolve(centre, kernel[:, None], mode="same", axes=0)
         smooth[:, 2] += com_height
         self._table = smooth
         self._times = times

@@ -96,6 +96,10 @@ class VelocityCommand:
         double_support: [s].
         initial_double_support: Standing time before the first step [s].
         first_swing: ``"left"`` or ``"right"``.
+        online: In closed-loop runs, give the segments to an
+            :class:`~vhwalkgen.footsteps.online.OnlineFootstepPlanner` at their start times, as
+            a joystick would (the generator learns of a change only when it happens, and the
+            walk goes on stepping after ``duration``), instead of planning every step in advance.
     """
 
     segments: tuple[tuple[float, ...], ...] = ((0.0, 0.25, 0.0, 0.0),)
@@ -105,8 +109,11 @@ class VelocityCommand:
     double_support: float = 0.2
     initial_double_support: float = 1.0
     first_swing: str = "left"
+    online: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.online, bool):
+            raise ConfigError("velocity.online", self.online, "true or false")
         allowed = "[time, vx, vy] or [time, vx, vy, yaw_rate] rows from time 0, times increasing"
         try:
             widths = {len(s) for s in self.segments}

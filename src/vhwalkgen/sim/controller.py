@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps.online import OnlineFootstepPlanner
 from vhwalkgen.footsteps.plan import FootstepPlan, HorizonWindow
 from vhwalkgen.footsteps.reference import PendulumComReference
 from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
@@ -87,7 +89,9 @@ class WalkingController:
 
     Args:
         generator: The generator (its N, dt and M define the preview).
-        plan: The footstep plan to follow.
+        plan: The footstep plan to follow, or an :class:`OnlineFootstepPlanner` asked for its
+            plan at every tick (a velocity command that changes during the walk); see also
+            :meth:`set_plan`.
         com_height: Nominal COM height above the support centre [m].
         moving_centre: Use the moving double-support centre (see
             :meth:`FootstepPlan.centre_weights`) for the ZMP box and the COM reference, and bound the
@@ -110,7 +114,7 @@ class WalkingController:
     def __init__(
         self,
         generator: WalkingGenerator,
-        plan: FootstepPlan,
+        plan: FootstepPlan | OnlineFootstepPlanner,
         com_height: float = 0.8,
         moving_centre: bool = False,
         pendulum_reference: bool = False,
@@ -128,17 +132,15 @@ class WalkingController:
         self.generator = generator
         self.tick_period = tick
         self.clamp_next_zmp = clamp_next_zmp
-        self._pendulum = None
-        if pendulum_reference:
-            omega = float(np.sqrt(generator.config.gravity / com_height))
-            horizon = generator.config.steps * generator.config.dt
-            self._pendulum = PendulumComReference(
-                plan, omega, com_height, moving=moving_centre, until=plan.duration + horizon + 5.0
-            )
         self.moving_centre = moving_centre
-        self._sample_times = np.array(generator.config.zmp_sample_times)
-        self.footsteps = plan
         self.com_height = com_height
+        self._pendulum_reference = pendulum_reference
+        self.planner = plan if isinstance(plan, OnlineFootstepPlanner) else None
+        if self.planner is not None:
+            plan = self.planner.plan(0.0)
+        assert isinstance(plan, FootstepPlan)
+        self._use_plan(plan)
+        self._sample_times = np.array(generator.config.zmp_sample_times)
         self.swing_height = swing_height
         config = generator.config
         self._steps, self._dt, self._phases = config.steps, config.dt, config.phases
@@ -148,19 +150,56 @@ class WalkingController:
         self._plan_time = 0.0
         first = plan.phases[0].feet
         self._committed = first[:, :2].copy()
+        self._window_start = -np.inf  # start time of the previous tick's first window phase
+
+    def _use_plan(self, plan: FootstepPlan) -> None:
+        self.footsteps = plan
         self._turns = plan.turns
+        self._pendulum = None
+        if self._pendulum_reference:
+            config = self.generator.config
+            omega = float(np.sqrt(config.gravity / self.com_height))
+            horizon = config.steps * config.dt
+            self._pendulum = PendulumComReference(
+                plan, omega, self.com_height, moving=self.moving_centre, until=plan.duration + horizon + 5.0
+            )
+
+    def set_plan(self, plan: FootstepPlan, t: float) -> None:
+        """Follow ``plan`` from time ``t`` [s] on (a replanned walk).
+
+        The phase under way at ``t`` must be the same in both plans (same support, start and end):
+        a step in progress keeps its timing. Its feet, the committed feet and the hot start carry
+        over; later phases may differ in every respect.
+
+        Raises:
+            ConfigError: The plans differ in the phase under way.
+        """
+        old, new = self.footsteps.phases, plan.phases
+        a, b = old[int(self.footsteps.phase_at(t))], new[int(plan.phase_at(t))]
+        if (a.support, a.start, a.end) != (b.support, b.start, b.end):
+            raise ConfigError(
+                "plan",
+                f"{b.support.value} phase {b.start:g}-{b.end:g} s at t={t:g} s",
+                f"the phase under way in the current plan ({a.support.value} {a.start:g}-{a.end:g} s)",
+            )
+        self._use_plan(plan)
 
     def _shift(self, window: HorizonWindow) -> tuple[int, Array | None]:
         """Phases elapsed since the previous window, and the previous feet re-indexed to this one."""
         if self._window is None or self._plan is None:
             return 0, None
-        shift = int(window.phase_index[0] - self._window.phase_index[0])
+        # Matched by time, so that a replaced plan (other phase indices) shifts correctly.
+        shift = int(window.phase_index[0] - self.footsteps.phase_at(self._window_start))
         index = np.minimum(np.arange(self._phases) + shift, self._phases - 1)
         return shift, self._plan.feet[index]
 
     def tick(self, t: float, state: Array) -> TickOutcome:
         """Plan at time ``t`` [s] from COM ``state`` ``(3, 3)`` and return the jerk to apply."""
         t0 = time.perf_counter()
+        if self.planner is not None:
+            replanned = self.planner.plan(t)
+            if replanned is not self.footsteps:
+                self.set_plan(replanned, t)
         gen = self.generator
         window = self.footsteps.window(t, self._steps, self._dt, self._phases)
         shift, previous_feet = self._shift(window)
@@ -243,6 +282,7 @@ class WalkingController:
             jerk = plan.jerk[0]
             if plan.status.ok:
                 self._plan, self._plan_time, self._window = plan, t, window
+                self._window_start = self.footsteps.phases[int(window.phase_index[0])].start
         support = window.support[0]
         feet = self._feet_now(t, window, plan.feet)
         centre_now = weights_now @ feet

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from vhwalkgen.footsteps.online import Gait, OnlineFootstepPlanner
+from vhwalkgen.footsteps.plan import FootstepPlan
 from vhwalkgen.generator import WalkingGenerator
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
@@ -141,9 +143,20 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
     generator = WalkingGenerator(run_config(scenario))
     plan = scenario.footstep_plan()
     inside = not scenario.paper_faithful
+    velocity = scenario.velocity
+    source: FootstepPlan | OnlineFootstepPlanner = plan
+    if velocity is not None and velocity.online:
+        gait = Gait(
+            velocity.step_width,
+            velocity.single_support,
+            velocity.double_support,
+            velocity.initial_double_support,
+            velocity.first_swing,
+        )
+        source = OnlineFootstepPlanner(generator.config.terrain, gait, start=(scenario.walk.start_x, 0.0))
     controller = WalkingController(
         generator,
-        plan,
+        source,
         scenario.com_height,
         moving_centre=inside,
         pendulum_reference=inside,
@@ -176,7 +189,7 @@ def simulate(
         The log and its summary. Solver failures are logged per tick, never raised.
     """
     controller, plant = closed_loop(scenario)
-    plan = controller.footsteps
+    joystick = _joystick(scenario, controller)
     bounds = scenario.generator.bounds
     g = scenario.generator.gravity
     log = TrajectoryLog(scenario.ticks)
@@ -184,6 +197,8 @@ def simulate(
     for i in range(scenario.ticks):
         t = i * scenario.tick
         x = plant.state
+        if joystick:
+            joystick(t)
         outcome = controller.tick(t, x)
         p = outcome.plan
         n["t"][i] = t
@@ -224,10 +239,18 @@ def simulate(
     wall = time.perf_counter() - t_start
     n = log.numeric  # (cut short by ``stop``, perhaps)
     total = n["build_ms"] + n["solve_ms"]
-    landed = sum(
-        1 for ph in plan.phases[1:] if ph.support.value == "double" and ph.start <= scenario.duration
-    )
-    planned = sum(1 for ph in plan.phases[1:] if ph.support.value == "double")
+    if controller.planner is None:
+        plan = controller.footsteps
+        landed = sum(
+            1 for ph in plan.phases[1:] if ph.support.value == "double" and ph.start <= scenario.duration
+        )
+        planned = sum(1 for ph in plan.phases[1:] if ph.support.value == "double")
+    else:  # online: the steps seen landing, and those the last plan has ahead
+        support = log.text["support"]
+        landed = int(np.sum((support[1:] == "double") & (support[:-1] != "double")))
+        end = log.size * scenario.tick
+        ahead = controller.footsteps.phases
+        planned = landed + sum(1 for ph in ahead if ph.support.value == "double" and ph.start > end)
     summary = {
         "scenario": scenario.to_dict(),
         "versions": versions(),
@@ -246,3 +269,18 @@ def simulate(
         "sqp_iterations": {"mean": float(n["iterations"].mean()), "max": int(n["iterations"].max())},
     }
     return SimulationResult(scenario, log, summary)
+
+
+def _joystick(scenario: Any, controller: WalkingController) -> Callable[[float], None] | None:
+    """For an online velocity scenario, a function that gives the planner each segment when due."""
+    planner = controller.planner
+    if planner is None or scenario.velocity is None:
+        return None
+    pending = list(scenario.velocity.segments)
+
+    def feed(t: float) -> None:
+        while pending and pending[0][0] <= t + 1e-9:
+            start, forward, lateral, yaw_rate = pending.pop(0)
+            planner.command(max(start, 0.0), forward, lateral, yaw_rate)
+
+    return feed

@@ -1,0 +1,191 @@
+"""Footsteps replanned online from a velocity command that arrives as it comes (a joystick).
+
+:class:`OnlineFootstepPlanner` keeps the gait's timing fixed (landings every step period) and
+places each step by the feed-forward rule of :mod:`vhwalkgen.footsteps.velocity` from the body
+pose integrated under the latest command. A new command at time ``t`` replans every step that
+lands after ``t`` (the swinging foot's reference landing too: the generator adapts it anyway);
+nothing that has landed moves, so every phase that started before ``t`` is unchanged.
+
+The planner always plans ``lookahead`` seconds beyond now, so the generator's horizon never sees
+the walk end, and it forgets steps that landed more than ``history`` seconds ago, so its plans
+stay the same size however long the walk: each :class:`FootstepPlan` it returns starts at the
+double support after the last forgotten step.
+
+Typical use, with :class:`~vhwalkgen.sim.controller.WalkingController` (which asks the planner for
+its plan every tick)::
+
+    planner = OnlineFootstepPlanner(terrain)
+    controller = WalkingController(generator, planner, ...)
+    ...
+    planner.command(t, forward=0.3, lateral=0.0, yaw_rate=0.2)   # whenever the joystick moves
+    outcome = controller.tick(t, state)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from vhwalkgen import _validate as v
+from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, check_gait
+from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT, RIGHT
+from vhwalkgen.footsteps.velocity import advance_pose, check_yaw_rate, place_footstep
+from vhwalkgen.terrain.base import Terrain
+
+__all__ = ["OnlineFootstepPlanner", "Gait"]
+
+
+@dataclass(frozen=True)
+class Gait:
+    """Timing and width of the steps an online planner places.
+
+    Attributes:
+        step_width: Lateral distance between the feet [m].
+        single_support: [s].
+        double_support: [s].
+        initial_double_support: Standing time before the first step [s].
+        first_swing: ``"left"`` or ``"right"``.
+    """
+
+    step_width: float = 0.2
+    single_support: float = 0.8
+    double_support: float = 0.2
+    initial_double_support: float = 1.0
+    first_swing: str = "left"
+
+    def __post_init__(self) -> None:
+        check_gait("gait", self)
+
+    @property
+    def period(self) -> float:
+        """Step period [s]."""
+        return self.single_support + self.double_support
+
+
+@dataclass(frozen=True)
+class _PlannedStep:
+    step: Footstep
+    landing: float  # [s]
+
+
+class OnlineFootstepPlanner:
+    """Footstep plans from a velocity command that may change at any tick.
+
+    Args:
+        terrain: Terrain the feet stand on.
+        gait: Step timing and width.
+        start: ``(x, y)`` [m] of the body at time 0 (the feet stand half the width to each side).
+        yaw: Heading at time 0 [rad].
+        lookahead: How far beyond now steps are always planned [s]; keep it above the
+            generator's horizon plus one step period.
+        history: How long landed steps are kept in the plans [s] (enough for the COM reference
+            filter, which looks about 1.5 s back).
+    """
+
+    def __init__(
+        self,
+        terrain: Terrain,
+        gait: Gait | None = None,
+        *,
+        start: Sequence[float] = (0.0, 0.0),
+        yaw: float = 0.0,
+        lookahead: float = 4.0,
+        history: float = 3.0,
+    ) -> None:
+        self.terrain = terrain
+        self.gait = Gait() if gait is None else gait
+        origin = v.array("planner.start", start, (2,))
+        self.lookahead = v.real("planner.lookahead", lookahead, minimum=0.0, exclusive=True)
+        self.history = v.real("planner.history", history, minimum=0.0)
+        #: Body pose (x, y, heading) at ``_anchor_time`` and the command since then.
+        self._anchor_time = 0.0
+        self._anchor = np.array([origin[0], origin[1], v.real("planner.yaw", yaw)])
+        self._velocity = np.zeros(3)
+        self._steps: list[_PlannedStep] = []
+        # The stance the kept steps start from: feet after the last forgotten step.
+        half = self.gait.step_width / 2
+        c, s = np.cos(self._anchor[2]), np.sin(self._anchor[2])
+        self._base_feet = np.array(
+            [[origin[0] - s * half, origin[1] + c * half], [origin[0] + s * half, origin[1] - c * half]]
+        )
+        self._base_yaw = np.full(2, self._anchor[2])
+        self._base_start, self._base_double = 0.0, self.gait.initial_double_support
+        self._plan: FootstepPlan | None = None
+        self._forgotten = 0  # steps dropped from the front so far
+        self.replans = 0  #: Plans built so far (each command change or extension builds one).
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """``(3,)`` current command: forward [m/s], lateral [m/s], yaw rate [rad/s] (body frame)."""
+        return self._velocity.copy()
+
+    def command(self, t: float, forward: float, lateral: float = 0.0, yaw_rate: float = 0.0) -> None:
+        """Walk at this body-frame velocity from time ``t`` [s] on (forward, lateral [m/s], [rad/s]).
+
+        Steps landing after ``t`` are replanned at the next :meth:`plan`. Times must not go back.
+
+        Raises:
+            ConfigError: A value that is not finite, a yaw rate the gait cannot turn at, or ``t``
+                before the previous command.
+        """
+        velocity = np.array(
+            [
+                v.real("command.forward", forward),
+                v.real("command.lateral", lateral),
+                v.real("command.yaw_rate", yaw_rate),
+            ]
+        )
+        check_yaw_rate("command.yaw_rate", float(velocity[2]), self.gait.period)
+        t = v.real("command.t", t, minimum=self._anchor_time)
+        if np.array_equal(velocity, self._velocity):
+            return
+        self._anchor = advance_pose(self._anchor, self._velocity, t - self._anchor_time)
+        self._anchor_time, self._velocity = t, velocity
+        self._steps = [s for s in self._steps if s.landing <= t]
+        self._plan = None
+
+    def plan(self, t: float) -> FootstepPlan:
+        """The plan to follow at ``t`` [s]; the same object until a command or the lookahead changes it."""
+        gait = self.gait
+        horizon_end = t + self.lookahead
+        if self._plan is not None and self._last_landing() >= horizon_end:
+            return self._plan
+        # Plan further: landings every period, from the body pose under the current command.
+        period = gait.period
+        first_landing = gait.initial_double_support + gait.single_support
+        count = len(self._steps) + self._forgotten
+        side = FOOT_NAMES.index(gait.first_swing) ^ (count % 2)
+        landing = first_landing + count * period
+        while landing < horizon_end + period:
+            pose = advance_pose(self._anchor, self._velocity, landing - self._anchor_time)
+            x, y, yaw = place_footstep(side, pose, self._velocity, period, gait.step_width)
+            step = Footstep(FOOT_NAMES[side], x, y, gait.single_support, gait.double_support, yaw)
+            self._steps.append(_PlannedStep(step, landing))
+            side, landing = 1 - side, landing + period
+        self._forget(t)
+        self._plan = FootstepPlan.from_footsteps(
+            [s.step for s in self._steps],
+            self.terrain,
+            left=self._base_feet[LEFT],
+            right=self._base_feet[RIGHT],
+            initial_double_support=self._base_double,
+            yaw=(float(self._base_yaw[LEFT]), float(self._base_yaw[RIGHT])),
+            start=self._base_start,
+        )
+        self.replans += 1
+        return self._plan
+
+    def _last_landing(self) -> float:
+        return self._steps[-1].landing if self._steps else -np.inf
+
+    def _forget(self, t: float) -> None:
+        """Drop steps that landed before ``t - history``; the plan restarts after the last of them."""
+        while len(self._steps) > 1 and self._steps[0].landing < t - self.history:
+            old = self._steps.pop(0)
+            side = FOOT_NAMES.index(old.step.side)
+            self._base_feet[side] = (old.step.x, old.step.y)
+            self._base_yaw[side] = old.step.yaw
+            self._base_start, self._base_double = old.landing, old.step.double_support
+            self._forgotten += 1

@@ -1,0 +1,132 @@
+"""Online replanning from a velocity command that changes during the walk (a joystick)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps.online import Gait, OnlineFootstepPlanner
+from vhwalkgen.footsteps.plan import FootstepPlan
+from vhwalkgen.footsteps.velocity import VelocityCommand
+from vhwalkgen.scenario import load_scenario
+from vhwalkgen.sim.run import closed_loop, simulate
+from vhwalkgen.terrain import FlatTerrain, SineTerrain
+
+G = 9.81
+
+
+def same_phase(a, b):
+    return (
+        a.support == b.support
+        and a.start == b.start
+        and a.end == b.end
+        and np.array_equal(a.feet, b.feet)
+        and np.array_equal(a.yaw, b.yaw)
+    )
+
+
+def phases_between(plan, start, stop):
+    return [p for p in plan.phases if start <= p.start < stop]
+
+
+def test_constant_command_online_equals_the_offline_plan():
+    terrain = SineTerrain(0.3, 1.0)
+    command = VelocityCommand(segments=((0.0, 0.2, 0.05, 0.15),), duration=12.0)
+    offline = FootstepPlan.from_footsteps(command.footsteps(), terrain)
+    planner = OnlineFootstepPlanner(terrain, lookahead=20.0, history=100.0)
+    planner.command(0.0, 0.2, 0.05, 0.15)
+    online = planner.plan(0.0)
+    both = phases_between(offline, 0.0, 12.0)
+    assert len(both) > 20
+    for a in both:
+        b = online.phases[int(online.phase_at(a.start))]
+        assert a.support == b.support and a.start == pytest.approx(b.start, abs=1e-12)
+        assert np.allclose(a.feet, b.feet, atol=1e-12) and np.allclose(a.yaw, b.yaw, atol=1e-12)
+
+
+def test_a_new_command_moves_only_what_has_not_landed():
+    planner = OnlineFootstepPlanner(FlatTerrain(0.0), lookahead=6.0, history=100.0)
+    planner.command(0.0, 0.3)
+    before = planner.plan(4.3)
+    planner.command(4.3, 0.0, 0.1, 0.4)
+    after = planner.plan(4.3)
+    assert after is not before
+    kept = phases_between(before, 0.0, 4.3 + 1e-9)
+    assert kept and all(same_phase(p, after.phases[int(after.phase_at(p.start))]) for p in kept)
+    # The first phase after the command differs (the swinging foot's reference landing moved).
+    later = [p for p in after.phases if p.start > 4.3]
+    old_later = [p for p in before.phases if p.start > 4.3]
+    assert not np.array_equal(later[0].feet, old_later[0].feet)
+    assert later[-1].yaw.max() > 0.4  # turning now
+    # Nothing new to plan: the same object comes back.
+    assert planner.plan(4.35) is after
+
+
+def test_long_walks_keep_plans_small_and_consistent():
+    reference = OnlineFootstepPlanner(FlatTerrain(0.0), lookahead=4.0, history=1e9)
+    trimmed = OnlineFootstepPlanner(FlatTerrain(0.0), lookahead=4.0, history=3.0)
+    for planner in (reference, trimmed):
+        planner.command(0.0, 0.25, 0.0, 0.1)
+    sizes = []
+    for t in np.arange(0.0, 200.0, 0.5):
+        if abs(t - 100.0) < 1e-9:
+            for planner in (reference, trimmed):
+                planner.command(t, -0.1, 0.05, -0.2)
+        full, short = reference.plan(t), trimmed.plan(t)
+        sizes.append(len(short.phases))
+        # Around now (3 s back to the lookahead), the trimmed plan is the full one.
+        for p in phases_between(short, t - 2.5, t + 4.0):
+            q = full.phases[int(full.phase_at(p.start))]
+            assert p.support == q.support and p.start == pytest.approx(q.start, abs=1e-9)
+            assert np.allclose(p.feet, q.feet, atol=1e-9) and np.allclose(p.yaw, q.yaw, atol=1e-12)
+    assert max(sizes) <= 20 and len(reference.plan(199.5).phases) > 350
+
+
+def test_bad_commands_name_the_field():
+    planner = OnlineFootstepPlanner(FlatTerrain(0.0))
+    planner.command(2.0, 0.1)
+    with pytest.raises(ConfigError, match="command.t"):
+        planner.command(1.0, 0.2)
+    with pytest.raises(ConfigError, match="command.yaw_rate"):
+        planner.command(3.0, 0.0, 0.0, 5.0)
+    with pytest.raises(ConfigError, match="command.forward"):
+        planner.command(3.0, float("nan"))
+    with pytest.raises(ConfigError, match="gait.step_width"):
+        Gait(step_width=-0.1)
+
+
+def test_set_plan_refuses_a_plan_that_changes_the_step_under_way():
+    scenario = load_scenario("flat")
+    controller, plant = closed_loop(scenario.replace(duration=2.0))
+    for i in range(300):  # into the first single support (1.0-1.8 s)
+        plant.advance(controller.tick(i * scenario.tick, plant.state).jerk)
+    other = FootstepPlan.from_footsteps([], scenario.generator.terrain, initial_double_support=0.5)
+    with pytest.raises(ConfigError, match="phase under way"):
+        controller.set_plan(other, 1.5)
+
+
+def test_joystick_walk_follows_each_command_when_it_arrives():
+    scenario = load_scenario("start-stop")
+    online = scenario.replace(velocity=replace(scenario.velocity, online=True))
+    result = simulate(online)
+    log = result.log
+    lever = (log["com_z"] - log["support_z"]) / (log["com_az"] + G)
+    zx = log["com_x"] - lever * log["com_ax"] - log["support_x"]
+    zy = log["com_y"] - lever * log["com_ay"] - log["support_y"]
+    assert np.max(np.maximum(np.abs(zx), np.abs(zy))) <= 0.1 + 1e-6
+    assert np.all((log["status"] == "converged") | (log["status"] == "iteration_limit"))
+    t = log["t"]
+
+    def mean_vx(a, b):
+        return float(np.mean(log["com_vx"][(t >= a) & (t < b)]))
+
+    # It learns of each change only when it comes, and still follows within about a second.
+    assert mean_vx(3.0, 6.0) == pytest.approx(0.3, abs=0.03)
+    assert abs(mean_vx(7.0, 8.0)) < 0.05
+    assert mean_vx(9.0, 12.0) == pytest.approx(-0.2, abs=0.03)
+    assert abs(log["com_vx"][-1]) < 0.05
+    # The walk goes on stepping in place after the last command (online plans do not end).
+    assert result.summary["steps_planned"] > result.summary["steps_landed"] >= 14

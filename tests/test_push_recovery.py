@@ -62,3 +62,68 @@ def test_same_push_is_not_recovered_with_frozen_footholds(runs):
     ref_y = {round(float(p.feet[0, 1]), 9) for p in plan.phases}
     contact = (pushed["support"] == "left") | (pushed["support"] == "double")
     assert {round(float(y), 9) for y in pushed["left_y"][contact]} <= ref_y
+
+
+def _standing_log(t, foot, com_velocity=(0.0, 0.0)):
+    """A one-row log: the COM above ``foot`` (the right foot) at time ``t`` with a given velocity."""
+    from vhwalkgen.sim.log import TrajectoryLog
+
+    log = TrajectoryLog(1)
+    log.numeric["t"][0] = t
+    log.numeric["right_x"][0], log.numeric["right_y"][0] = foot
+    log.numeric["com_x"][0], log.numeric["com_y"][0] = foot
+    log.numeric["com_vx"][0], log.numeric["com_vy"][0] = com_velocity
+    return log
+
+
+def test_pendulum_limit_matches_the_capturability_formula():
+    from vhwalkgen.sim.push import lip_push_limit
+
+    scenario = load_scenario("flat")  # left foot swings 1.0-1.8 s; box +-0.1; feet apart x +-0.6, y 0.1-0.4
+    assert scenario.footstep_plan().phases[1].support.value == "right"
+    omega = np.sqrt(G / scenario.com_height)
+    t, foot = 1.2, (0.0, -0.1)
+    log = _standing_log(t, foot)
+    shrink = np.exp(-omega * (1.8 - t))
+    assert lip_push_limit(log, scenario, 0.0, t) == pytest.approx(omega * (0.1 + 0.6 * shrink))
+    assert lip_push_limit(log, scenario, 180.0, t) == pytest.approx(omega * (0.1 + 0.6 * shrink))
+    # Towards the stance side the swing foot cannot help (it lands left of the right foot).
+    assert lip_push_limit(log, scenario, 270.0, t) == pytest.approx(omega * 0.1)
+    assert lip_push_limit(log, scenario, 90.0, t) == pytest.approx(omega * (0.1 + 0.4 * shrink))
+    # Diagonal: the tighter axis decides, scaled by the direction's component.
+    assert lip_push_limit(log, scenario, 315.0, t) == pytest.approx(omega * 0.1 / np.sin(np.pi / 4))
+    # A COM already moving towards the edge leaves less.
+    moving = _standing_log(t, foot, (0.0, -0.1))
+    assert lip_push_limit(moving, scenario, 270.0, t) == pytest.approx(omega * 0.1 - 0.1)
+    assert np.isnan(lip_push_limit(log, scenario, 0.0, 0.5))  # double support: not defined
+
+
+def test_a_push_beyond_the_pendulum_limit_is_not_recovered():
+    """Just after lift-off, 30 % above the limit towards the stance side: no footholds can save it."""
+    from vhwalkgen.sim.push import lip_push_limit, pushed_run
+
+    scenario = load_scenario("paper-sim1").replace(duration=6.0)
+    nominal = simulate(scenario).log
+    push_time = 2.0  # the right foot lifts off; left stance
+    limit = lip_push_limit(nominal, scenario, 90.0, push_time)
+    assert 0.3 < limit < 0.5
+    pushed = pushed_run(scenario, (0.0, 1.3 * limit, 0.0), push_time)
+    assert not recovery_verdict(pushed, nominal, push_time, scenario).recovered
+    below = pushed_run(scenario, (0.0, 0.5 * limit, 0.0), push_time)
+    assert recovery_verdict(below, nominal, push_time, scenario).recovered
+
+
+def test_push_map_rows_bisect_both_modes_and_give_the_pendulum_limit():
+    from vhwalkgen.sim.push import lip_push_limit, push_map
+
+    scenario = load_scenario("paper-sim1").replace(duration=5.5)
+    rows = push_map(scenario, [90.0], [2.5], iterations=2, upper=1.2)
+    assert len(rows) == 1
+    row = rows[0]
+    assert set(row) == {"direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen", "lip_limit"}
+    # Two bisection steps on [0, 1.2]: each result is one of 0, 0.3, 0.6, 0.9.
+    for key in ("max_dv_reactive", "max_dv_frozen"):
+        assert min(abs(row[key] - v) for v in (0.0, 0.3, 0.6, 0.9)) < 1e-12
+    nominal = simulate(scenario).log
+    assert row["lip_limit"] == pytest.approx(lip_push_limit(nominal, scenario, 90.0, 2.5))
+    assert row["max_dv_reactive"] <= row["lip_limit"] + 0.05

@@ -50,7 +50,7 @@ def push_map(scenario: str, out: Path, quick: bool, jobs: int | None, quiet: boo
         rows = compute(sc, directions, times, iterations=iterations, jobs=jobs, progress=bar.update)
     buffer = io.StringIO()
     writer = csv.DictWriter(
-        buffer, fieldnames=["direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen"]
+        buffer, fieldnames=["direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen", "lip_limit"]
     )
     writer.writeheader()
     writer.writerows(rows)
@@ -61,7 +61,8 @@ def push_map(scenario: str, out: Path, quick: bool, jobs: int | None, quiet: boo
         click.echo(
             f"{row['direction_deg']:5.0f} deg  t={row['push_time_s']:.2f} s"
             f"  reactive {row['max_dv_reactive']:.3f}"
-            f"  frozen {row['max_dv_frozen']:.3f} m/s"
+            f"  frozen {row['max_dv_frozen']:.3f}"
+            f"  pendulum limit {row['lip_limit']:.3f} m/s"
         )
     click.echo(f"wrote {out / 'push_map.csv'} and {out / 'push_map.png'}")
 

@@ -1,4 +1,4 @@
-"""Push recovery: when a walk counts as recovered, and the largest push it recovers from.
+r"""Push recovery: when a walk counts as recovered, and the largest push it recovers from.
 
 **Recovery criterion** (computed from the logged trajectory only, against an unpushed run of the
 same scenario):
@@ -13,6 +13,16 @@ same scenario):
 5. from ``RECOVERY_TIME`` (2 s) after the push to the end of the run, the horizontal COM velocity
    is within ``SPEED_TOLERANCE`` (0.15 m/s) of the unpushed run's at the same time: the walk is back
    to its nominal speed.
+
+**What a pendulum could do at best** (:func:`lip_push_limit`): for a linear inverted pendulum of
+the nominal height with the step timing fixed, the divergent component of motion
+:math:`\xi = x + \dot x/\omega` runs away from the ZMP as :math:`e^{\omega t}`. Holding the ZMP
+on the stance box's edge for the rest of the swing (time T) and landing the swing foot as far as
+the foot-distance limits allow, the walk is capturable at landing only if
+:math:`\xi_0 \le f + b + (g - f) e^{-\omega T}` per axis (f: stance foot, b: box edge, g:
+farthest landing), which bounds the push. Just after lift-off T is a whole swing and
+:math:`e^{-\omega T} \approx 0.06`: the landing barely helps, the stance box alone must hold the
+push. Variable height and later steps add a little; it is an estimate, not a proof.
 """
 
 from __future__ import annotations
@@ -33,6 +43,7 @@ __all__ = [
     "ZMP_TOLERANCE",
     "RECOVERY_TIME",
     "SPEED_TOLERANCE",
+    "lip_push_limit",
 ]
 
 ZMP_TOLERANCE = 1e-3  # [m]
@@ -107,6 +118,41 @@ def recovery_verdict(
     return RecoveryVerdict(True)
 
 
+def lip_push_limit(nominal: TrajectoryLog, scenario: Any, direction_deg: float, push_time: float) -> float:
+    """Largest push [m/s] along ``direction_deg`` a pendulum could absorb at ``push_time`` (module doc).
+
+    From the unpushed run's logged COM state and feet at ``push_time``, the scenario's ZMP and
+    foot-distance bounds, its nominal COM height and its plan's timing. ``nan`` in double support.
+    """
+    plan = scenario.footstep_plan()
+    phase = plan.phases[int(plan.phase_at(push_time))]
+    if phase.support.value == "double":
+        return float("nan")
+    i = int(np.argmin(np.abs(nominal["t"] - push_time)))
+    omega = float(np.sqrt(scenario.generator.gravity / scenario.com_height))
+    stance = phase.support.value
+    swing_is_right = stance == "left"
+    foot = np.array([nominal[f"{stance}_x"][i], nominal[f"{stance}_y"][i]])
+    xi = np.array([nominal[f"com_{a}"][i] + nominal[f"com_v{a}"][i] / omega for a in "xy"])
+    shrink = float(np.exp(-omega * (phase.end - push_time)))
+    bounds = scenario.generator.bounds
+    angle = np.radians(direction_deg)
+    unit = np.array([np.cos(angle), np.sin(angle)])
+    limit = np.inf
+    for axis in range(2):
+        low, high = bounds.zmp[axis]
+        near, far = bounds.foot_distance[axis]  # left minus right
+        # Landing range of the swing foot relative to the stance foot, along this axis.
+        reach = (-far, -near) if swing_is_right else (near, far)
+        upper = foot[axis] + high + max(reach[1], 0.0) * shrink
+        lower = foot[axis] + low + min(reach[0], 0.0) * shrink
+        if unit[axis] > 1e-12:
+            limit = min(limit, omega * (upper - xi[axis]) / unit[axis])
+        elif unit[axis] < -1e-12:
+            limit = min(limit, omega * (lower - xi[axis]) / unit[axis])
+    return max(float(limit), 0.0)
+
+
 def pushed_run(scenario: Any, velocity_change: tuple[float, float, float], push_time: float) -> TrajectoryLog:
     """The scenario with one push added, stopped early once it has clearly failed."""
     pushed = scenario.replace(
@@ -175,8 +221,8 @@ def push_map(
     """The largest recoverable push for each direction and push time, with and without reactive stepping.
 
     Returns:
-        One row per (direction, time): ``direction_deg``, ``push_time_s``, ``max_dv_reactive`` and
-        ``max_dv_frozen`` [m/s].
+        One row per (direction, time): ``direction_deg``, ``push_time_s``, ``max_dv_reactive``,
+        ``max_dv_frozen`` and ``lip_limit`` (:func:`lip_push_limit`) [m/s].
     """
     tasks = [
         (scenario, d, t, r, iterations, upper) for d in directions for t in push_times for r in (True, False)
@@ -199,4 +245,7 @@ def push_map(
     for direction, push_time, reactive, dv in results:
         row = table.setdefault((direction, push_time), {"direction_deg": direction, "push_time_s": push_time})
         row["max_dv_reactive" if reactive else "max_dv_frozen"] = dv
+    nominal = simulate(scenario.replace(reactive_stepping=True)).log
+    for (direction, push_time), row in table.items():
+        row["lip_limit"] = lip_push_limit(nominal, scenario, direction, push_time)
     return [table[key] for key in sorted(table)]

@@ -20,7 +20,7 @@ from vhwalkgen.cli import main
 G = 9.81
 CHECKER = Path(__file__).resolve().parents[2] / "shared" / "tools" / "check_trajectory.py"
 PNG = b"\x89PNG\r\n\x1a\n"
-FIGURES = ("fig2_feet.png", "fig3_tracking.png")
+FIGURES = ("fig2_feet.png", "fig3_tracking.png", "top_view.png")
 
 #: the columns issue 3 asks for, at least
 ISSUE_COLUMNS = (

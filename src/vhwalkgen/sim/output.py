@@ -52,7 +52,7 @@ def load_run(folder: Path) -> tuple[TrajectoryLog, dict[str, Any]]:
 def draw_run_figures(folder: Path) -> list[Path]:
     """Redraw Fig. 2 and Fig. 3 of a run folder."""
     from vhwalkgen.terrain.base import terrain_from_dict
-    from vhwalkgen.viz.figures import figure_feet, figure_tracking
+    from vhwalkgen.viz.figures import figure_feet, figure_top_view, figure_tracking
 
     folder = Path(folder)
     log, summary = load_run(folder)
@@ -63,4 +63,6 @@ def draw_run_figures(folder: Path) -> list[Path]:
     fig2, fig3 = folder / "fig2_feet.png", folder / "fig3_tracking.png"
     figure_feet(log, summary["plan"], terrain, fig2, f"{name} ({mode}): left foot, reference vs result")
     figure_tracking(log, fig3, f"{name} ({mode}): COM tracking and ZMP")
-    return [fig2, fig3]
+    top = folder / "top_view.png"
+    figure_top_view(log, top, f"{name} ({mode}): footprints, COM and ZMP from above")
+    return [fig2, fig3, top]

@@ -3,6 +3,8 @@
 * Fig. 2: reference vs resulting left-foot positions in x and z, with the terrain.
 * Fig. 3: COM tracking in x, y, z, and the ZMP against the support region in x and y.
 * Fig. 4: the tight-bound run's ZMP superimposed on the loose-bound run's.
+* Top view (not in the paper): footprints turned by their yaw, COM and ZMP paths in the x-y plane,
+  for walks that turn or step sideways.
 """
 
 from __future__ import annotations
@@ -16,7 +18,16 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.terrain.base import Terrain
 
-__all__ = ["figure_feet", "figure_tracking", "figure_bounds_comparison", "require_matplotlib"]
+__all__ = [
+    "figure_feet",
+    "figure_tracking",
+    "figure_bounds_comparison",
+    "figure_top_view",
+    "require_matplotlib",
+]
+
+#: Drawn footprint, length along the foot's heading and width [m] (cosmetic).
+FOOTPRINT = (0.2, 0.1)
 
 
 def require_matplotlib() -> Any:
@@ -169,6 +180,41 @@ def figure_bounds_comparison(
         ax.legend(loc="upper left", fontsize=7, ncol=2)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _footholds(log: TrajectoryLog, side: str) -> np.ndarray:
+    """``(K, 3)`` x, y, yaw of each distinct stance of foot ``side`` in the log."""
+    contact = _contact_segments(log, side)
+    starts = np.flatnonzero(contact & ~np.concatenate([[False], contact[:-1]]))
+    return np.column_stack([log[f"{side}_x"][starts], log[f"{side}_y"][starts], log[f"{side}_yaw"][starts]])
+
+
+def figure_top_view(log: TrajectoryLog, path: Path, title: str) -> None:
+    """Top view: footprints (turned by their yaw), the COM path and the ZMP, in the x-y plane."""
+    plt = require_matplotlib()
+    from matplotlib.patches import Polygon
+
+    fig, ax = plt.subplots(figsize=(7, 7))
+    length, width = FOOTPRINT
+    corners = 0.5 * np.array([[length, width], [-length, width], [-length, -width], [length, -width]])
+    for side, colour in (("left", "C0"), ("right", "C3")):
+        for k, (x, y, yaw) in enumerate(_footholds(log, side)):
+            c, s = np.cos(yaw), np.sin(yaw)
+            outline = corners @ np.array([[c, s], [-s, c]]) + (x, y)
+            label = f"{side} foot" if k == 0 else None
+            ax.add_patch(Polygon(outline, closed=True, fill=False, ec=colour, lw=1, label=label))
+    ax.plot(log["zmp_x"], log["zmp_y"], color="C2", lw=0.6, alpha=0.8, label="ZMP")
+    ax.plot(log["com_x"], log["com_y"], color="k", lw=1.2, label="COM")
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from cases import make_case
 from test_reference_ipopt import own_check
-from vhwalkgen import SolveStatus, SQPSettings
+from vhwalkgen import Bounds, SolveStatus, SQPSettings, Weights
 from vhwalkgen.generator import WalkingGenerator
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.qp.base import QPBackend, QPResult, QPStatus
@@ -286,3 +286,31 @@ def test_raise_for_status_for_callers_who_prefer_exceptions():
     with pytest.raises(SolverError) as error:
         failed.raise_for_status()
     assert np.array_equal(error.value.last_iterate, good.decision)
+
+
+@pytest.mark.parametrize(
+    ("build", "field"),
+    [
+        (lambda: Weights(com=1e300), "weights.com"),
+        (lambda: Weights(jerk=(1e-6, 1e-6, 1e12)), "weights.jerk.z"),
+        (lambda: Bounds(zmp_x=(-1e300, 0.1)), "zmp_x"),
+        (lambda: Bounds(foot_distance_y=(0.1, 1e7)), "foot_distance_y"),
+        (lambda: Bounds(min_zdd_plus_g=1e300), "min_zdd_plus_g"),
+        (lambda: Bounds(max_zdd_plus_g=1e300), "max_zdd_plus_g"),
+    ],
+)
+def test_absurd_weights_and_bounds_are_refused_by_name(build, field):
+    """Magnitudes that would end as a numerical failure deep in the solver are refused up front."""
+    from vhwalkgen.errors import ConfigError
+
+    with pytest.raises(ConfigError) as error:
+        build()
+    assert error.value.field == field
+    assert "<=" in str(error.value)
+
+
+def test_largest_accepted_weight_still_solves():
+    case = make_case(2)
+    config = replace(case.config, weights=Weights(com=1e9))
+    plan = WalkingGenerator(config).solve(case.horizon)
+    assert plan.status.ok and np.all(np.isfinite(plan.decision))

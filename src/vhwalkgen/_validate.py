@@ -14,8 +14,15 @@ from vhwalkgen.errors import ConfigError
 Array = NDArray[np.float64]
 
 
-def real(field: str, value: Any, *, minimum: float | None = None, exclusive: bool = False) -> float:
-    """A finite real number, optionally ``>= minimum`` (``> minimum`` when ``exclusive``)."""
+def real(
+    field: str,
+    value: Any,
+    *,
+    minimum: float | None = None,
+    exclusive: bool = False,
+    maximum: float | None = None,
+) -> float:
+    """A finite real number, optionally ``>= minimum`` (``> minimum`` when ``exclusive``), ``<= maximum``."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ConfigError(field, value, "a finite number")
     try:
@@ -29,6 +36,8 @@ def real(field: str, value: Any, *, minimum: float | None = None, exclusive: boo
             raise ConfigError(field, value, f"a number > {minimum:g}")
         if not exclusive and not number >= minimum:
             raise ConfigError(field, value, f"a number >= {minimum:g}")
+    if maximum is not None and number > maximum:
+        raise ConfigError(field, value, f"a number <= {maximum:g}")
     return number
 
 
@@ -42,6 +51,9 @@ def integer(field: str, value: Any, *, minimum: int) -> int:
 #: Largest magnitude accepted for positions, velocities and accelerations of a horizon: far beyond
 #: any robot, small enough that squares and products stay far from overflow.
 PHYSICAL_LIMIT = 1e6
+#: Largest goal weight accepted: the paper's are at most 1e3; beyond this the goal's Hessian
+#: (whose smallest weights are ~1e-6) cannot be factorised reliably in double precision.
+WEIGHT_LIMIT = 1e9
 
 
 def array(field: str, value: Any, shape: Sequence[int], *, limit: float | None = None) -> Array:
@@ -67,19 +79,19 @@ def array(field: str, value: Any, shape: Sequence[int], *, limit: float | None =
 
 
 def interval(field: str, value: Any) -> tuple[float, float]:
-    """A pair ``[min, max]`` of finite numbers with ``min <= max``."""
-    pair = array(field, value, (2,))
+    """A pair ``[min, max]`` of finite numbers with ``min <= max`` and magnitudes <= ``PHYSICAL_LIMIT``."""
+    pair = array(field, value, (2,), limit=PHYSICAL_LIMIT)
     if pair[0] > pair[1]:
         raise ConfigError(field, value, "[min, max] with min <= max")
     return float(pair[0]), float(pair[1])
 
 
 def per_axis(field: str, value: Any, *, minimum: float = 0.0) -> tuple[float, float, float]:
-    """A weight given once for all axes or as ``[x, y, z]``, each ``>= minimum``."""
+    """A weight given once for all axes or as ``[x, y, z]``, each ``>= minimum`` and ``<= WEIGHT_LIMIT``."""
     if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
-        number = real(field, value, minimum=minimum)
+        number = real(field, value, minimum=minimum, maximum=WEIGHT_LIMIT)
         return (number, number, number)
     values = array(field, value, (3,))
     for axis, number in zip("xyz", values, strict=True):
-        real(f"{field}.{axis}", float(number), minimum=minimum)
+        real(f"{field}.{axis}", float(number), minimum=minimum, maximum=WEIGHT_LIMIT)
     return (float(values[0]), float(values[1]), float(values[2]))

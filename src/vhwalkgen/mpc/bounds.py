@@ -55,10 +55,14 @@ class Bounds:
                     name, (low, high), "[min, max] with min <= 0 <= max (a box around the centre)"
                 )
         object.__setattr__(
-            self, "min_zdd_plus_g", v.real("min_zdd_plus_g", self.min_zdd_plus_g, minimum=0.0, exclusive=True)
+            self,
+            "min_zdd_plus_g",
+            v.real(
+                "min_zdd_plus_g", self.min_zdd_plus_g, minimum=0.0, exclusive=True, maximum=v.PHYSICAL_LIMIT
+            ),
         )
         if self.max_zdd_plus_g is not None:
-            top = v.real("max_zdd_plus_g", self.max_zdd_plus_g)
+            top = v.real("max_zdd_plus_g", self.max_zdd_plus_g, maximum=v.PHYSICAL_LIMIT)
             if top < self.min_zdd_plus_g:
                 raise ConfigError(
                     "max_zdd_plus_g",

@@ -637,3 +637,66 @@ def test_problem_to_dict_refuses_what_the_format_cannot_say(example: dict[str, A
     if "capture_point" in names:
         with pytest.raises(ConfigError, match="horizon.capture_point"):
             problem_to_dict(config, dataclasses.replace(horizon, capture_point=[0.1, 0.0]))
+
+
+# --------------------------------------------------------------------------------------------
+# optional per-tick keys: turning, pins, height band, push limit, SQP globalisation
+
+
+def _turning_problem(example: dict[str, Any]) -> dict[str, Any]:
+    data = copy.deepcopy(example)
+    steps = data["horizon"]["steps"]
+    for k, phase in enumerate(data["phases"]):
+        phase["foot_yaw"] = {"left": 0.1 * k, "right": 0.1 * k - 0.05}
+    data["phases"][3]["pinned"] = {"left": None, "right": [0.45, -0.12]}  # the right foot's landing
+    data["zmp_yaw"] = [0.02 * j for j in range(steps)]
+    data["com_height_bounds"] = [0.6, 1.0]
+    data["max_zdd_plus_g"] = 20.0
+    data["sqp"] = {"max_iterations": 40, "line_search": True, "soft_constraints": True}
+    return data
+
+
+def test_optional_per_tick_keys_reach_the_generator(example: dict[str, Any]) -> None:
+    data = _turning_problem(example)
+    config, horizon = problem_from_dict(data)
+    assert horizon.foot_yaw is not None and horizon.foot_yaw[2] == pytest.approx([0.2, 0.15])
+    assert horizon.zmp_yaw is not None and horizon.zmp_yaw[3] == pytest.approx(0.06)
+    assert horizon.feet_pinned is not None
+    assert np.isnan(horizon.feet_pinned[3, 0]).all()
+    assert horizon.feet_pinned[3, 1] == pytest.approx([0.45, -0.12])
+    assert np.isnan(np.delete(horizon.feet_pinned, 3, axis=0)).all()
+    assert config.bounds.com_height == (0.6, 1.0) and config.bounds.max_zdd_plus_g == 20.0
+    assert config.sqp.line_search and config.sqp.soft_constraints
+    # Written back, the same problem (and the writer checks that it reads back identically).
+    assert problem_to_dict(config, horizon) == {**data, "sqp": problem_to_dict(config, horizon)["sqp"]}
+    again = problem_from_dict(json.loads(json.dumps(problem_to_dict(config, horizon))))
+    np.testing.assert_array_equal(again.horizon.foot_yaw, horizon.foot_yaw)
+    np.testing.assert_array_equal(again.horizon.zmp_yaw, horizon.zmp_yaw)
+    np.testing.assert_array_equal(again.horizon.feet_pinned, horizon.feet_pinned)
+    # The pinned foot lands there; the turned rows hold.
+    plan = WalkingGenerator(config).solve(horizon)
+    assert plan.status is SolveStatus.CONVERGED
+    assert plan.feet[3, 1, :2] == pytest.approx([0.45, -0.12], abs=1e-9)
+    assert plan.max_violation <= 1e-8
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "field"),
+    [
+        (("phases", 0, "foot_yaw"), {"left": 0.0}, "phases[0].foot_yaw.right"),
+        (("phases", 0, "foot_yaw"), {"left": "0", "right": 0.0}, "phases[0].foot_yaw.left"),
+        (("phases", 3, "pinned"), {"middle": [0, 0]}, "phases[3].pinned.middle"),
+        (("phases", 3, "pinned"), {"left": [0.1]}, "phases[3].pinned.left"),
+        (("zmp_yaw",), [0.0, 1.0], "zmp_yaw"),
+        (("zmp_yaw",), NAN, "zmp_yaw"),
+        (("com_height_bounds",), [1.0, 0.5], "com_height_bounds"),
+        (("max_zdd_plus_g",), 0.1, "max_zdd_plus_g"),
+        (("sqp", "line_search"), 1, "sqp.line_search"),
+    ],
+)
+def test_bad_optional_per_tick_keys_name_the_field(
+    example: dict[str, Any], path: tuple[Any, ...], value: Any, field: str
+) -> None:
+    with pytest.raises(ConfigError) as error:
+        problem_from_dict(mutate(_turning_problem(example), path, value))
+    assert error.value.field == field

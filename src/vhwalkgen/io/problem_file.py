@@ -72,7 +72,17 @@ REQUIRED_KEYS = (
     "terrain",
 )
 #: Top-level keys a problem may have (defaults in ``docs/problem-format.md``).
-OPTIONAL_KEYS = ("gravity", "weights", "min_zdd_plus_g", "sqp", "backend", "constant_height")
+OPTIONAL_KEYS = (
+    "gravity",
+    "weights",
+    "min_zdd_plus_g",
+    "max_zdd_plus_g",
+    "com_height_bounds",
+    "zmp_yaw",
+    "sqp",
+    "backend",
+    "constant_height",
+)
 _KNOWN = REQUIRED_KEYS + OPTIONAL_KEYS
 
 #: SQP settings of a problem without an ``"sqp"`` key: iterate to convergence.
@@ -220,14 +230,25 @@ def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
         raise ConfigError("phases", phase_list, "a non-empty list of phases (phases[0] is the current one)")
     supports: list[Support] = []
     foot_reference: list[list[list[float]]] = []
+    foot_yaw = np.zeros((len(phase_list), 2))
+    pins = np.full((len(phase_list), 2, 2), np.nan)
     for k, phase in enumerate(phase_list):
         name = f"phases[{k}]"
         _table(
             name,
             phase,
             ("support", "foot_reference"),
-            what='an object {"support": ..., "foot_reference": ...}',
+            ("foot_yaw", "pinned"),
+            what='an object {"support": ..., "foot_reference": ...} (optional: "foot_yaw", "pinned")',
         )
+        if "foot_yaw" in phase:
+            yaws = _table(f"{name}.foot_yaw", phase["foot_yaw"], FOOT_NAMES)
+            foot_yaw[k] = [_number(f"{name}.foot_yaw.{foot}", yaws[foot]) for foot in FOOT_NAMES]
+        if "pinned" in phase:
+            pinned = _table(f"{name}.pinned", phase["pinned"], (), FOOT_NAMES)
+            for f, foot in enumerate(FOOT_NAMES):
+                if pinned.get(foot) is not None:
+                    pins[k, f] = _vector(f"{name}.pinned.{foot}", pinned[foot], "x, y")
         support = phase["support"]
         if not isinstance(support, str) or support not in {s.value for s in Support}:
             raise ConfigError(f"{name}.support", support, f"one of {_SUPPORTS}")
@@ -270,6 +291,16 @@ def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
     distance = _table("foot_distance", top["foot_distance"], ("x", "y"))
     distance_x, distance_y = (_interval(f"foot_distance.{axis}", distance[axis]) for axis in ("x", "y"))
     margin = _number("min_zdd_plus_g", top.get("min_zdd_plus_g", 0.1 * gravity), minimum=0.0, exclusive=True)
+    top_push = top.get("max_zdd_plus_g")
+    if top_push is not None:
+        top_push = _number("max_zdd_plus_g", top_push, minimum=margin)
+    height_band = top.get("com_height_bounds")
+    if height_band is not None:
+        height_band = _interval("com_height_bounds", height_band)
+    zmp_yaw = None
+    if "zmp_yaw" in top:
+        angles = _list("zmp_yaw", top["zmp_yaw"], f"a list of {steps} angles, one per preview step", steps)
+        zmp_yaw = np.array([_number(f"zmp_yaw[{j}]", a) for j, a in enumerate(angles)])
 
     terrain_spec = top["terrain"]
     if (
@@ -293,6 +324,8 @@ def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
         foot_distance_x=distance_x,
         foot_distance_y=distance_y,
         min_zdd_plus_g=margin,
+        max_zdd_plus_g=top_push,
+        com_height=height_band,
     )
     config = GeneratorConfig(
         steps=steps,
@@ -313,12 +346,23 @@ def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
         preview_phase=np.array(preview_phase, dtype=np.int64),
         foot_reference=np.array(foot_reference),
         feet_committed=np.array(feet_committed),
+        feet_pinned=pins if np.isfinite(pins).any() else None,
+        zmp_yaw=zmp_yaw,
+        foot_yaw=foot_yaw if any("foot_yaw" in phase for phase in phase_list) else None,
     )
     return Problem(config, horizon_input)
 
 
 def _sqp_settings(spec: Any) -> SQPSettings:
-    keys = ("max_iterations", "tolerance", "step_tolerance", "violation_tolerance", "hot_start")
+    keys = (
+        "max_iterations",
+        "tolerance",
+        "step_tolerance",
+        "violation_tolerance",
+        "hot_start",
+        "line_search",
+        "soft_constraints",
+    )
     _table("sqp", spec, (), keys)
     if "tolerance" in spec:
         for key in ("step_tolerance", "violation_tolerance"):
@@ -330,6 +374,10 @@ def _sqp_settings(spec: Any) -> SQPSettings:
             "sqp.max_iterations", spec.get("max_iterations", DEFAULT_SQP.max_iterations), minimum=1
         ),
         "hot_start": _flag("sqp.hot_start", spec.get("hot_start", DEFAULT_SQP.hot_start)),
+        "line_search": _flag("sqp.line_search", spec.get("line_search", DEFAULT_SQP.line_search)),
+        "soft_constraints": _flag(
+            "sqp.soft_constraints", spec.get("soft_constraints", DEFAULT_SQP.soft_constraints)
+        ),
     }
     for key in ("step_tolerance", "violation_tolerance"):
         field = "sqp.tolerance" if tolerance is not None else f"sqp.{key}"
@@ -369,7 +417,10 @@ def problem_to_dict(config: GeneratorConfig, horizon: HorizonInput) -> dict[str,
 
 def _same(a: Any, b: Any) -> bool:
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        return a is not None and b is not None and np.shape(a) == np.shape(b) and bool(np.array_equal(a, b))
+        if a is None or b is None or np.shape(a) != np.shape(b):
+            return False
+        floats = np.asarray(a).dtype.kind == "f" and np.asarray(b).dtype.kind == "f"
+        return bool(np.array_equal(a, b, equal_nan=floats))
     return bool(a == b)
 
 
@@ -386,34 +437,55 @@ def _check_expressible(config: GeneratorConfig, horizon: HorizonInput, back: Pro
                 )
 
 
+def _phase_dict(horizon: HorizonInput, k: int) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "support": horizon.support[k].value,
+        "foot_reference": {foot: horizon.foot_reference[k, f].tolist() for f, foot in enumerate(FOOT_NAMES)},
+    }
+    if horizon.foot_yaw is not None:
+        out["foot_yaw"] = {foot: float(horizon.foot_yaw[k, f]) for f, foot in enumerate(FOOT_NAMES)}
+    if horizon.feet_pinned is not None and np.isfinite(horizon.feet_pinned[k]).any():
+        pins = horizon.feet_pinned[k]
+        out["pinned"] = {
+            foot: pins[f].tolist() if np.isfinite(pins[f]).all() else None
+            for f, foot in enumerate(FOOT_NAMES)
+        }
+    return out
+
+
 def _to_dict(config: GeneratorConfig, horizon: HorizonInput) -> dict[str, Any]:
     w, b, s = config.weights, config.bounds, config.sqp
+    optional: dict[str, Any] = {}
+    if b.max_zdd_plus_g is not None:
+        optional["max_zdd_plus_g"] = b.max_zdd_plus_g
+    if b.com_height is not None:
+        optional["com_height_bounds"] = list(b.com_height)
+    if horizon.zmp_yaw is not None:
+        optional["zmp_yaw"] = horizon.zmp_yaw.tolist()
     return {
         "horizon": {"steps": config.steps, "dt": config.dt},
         "gravity": config.gravity,
         "weights": {name: _per_axis(getattr(w, name)) for name in ("jerk", "velocity", "com", "foot")},
         "com_initial": {axis: [float(x) for x in horizon.com_state[i]] for i, axis in enumerate(_AXES)},
         "com_reference": horizon.com_reference.tolist(),
-        "phases": [
-            {
-                "support": support.value,
-                "foot_reference": {
-                    foot: horizon.foot_reference[k, f].tolist() for f, foot in enumerate(FOOT_NAMES)
-                },
-            }
-            for k, support in enumerate(horizon.support)
-        ],
+        "phases": [_phase_dict(horizon, k) for k in range(horizon.phases)],
         "preview_phase": [int(k) for k in horizon.preview_phase],
         "feet_committed": {foot: horizon.feet_committed[f].tolist() for f, foot in enumerate(FOOT_NAMES)},
         "zmp_bounds": {"x": list(b.zmp_x), "y": list(b.zmp_y)},
         "foot_distance": {"x": list(b.foot_distance_x), "y": list(b.foot_distance_y)},
         "min_zdd_plus_g": b.min_zdd_plus_g,
+        **optional,
         "terrain": config.terrain.to_dict(),
         "sqp": {
             "max_iterations": s.max_iterations,
             "step_tolerance": s.step_tolerance,
             "violation_tolerance": s.violation_tolerance,
             "hot_start": s.hot_start,
+            **{
+                key: getattr(s, key)
+                for key in ("line_search", "soft_constraints")
+                if getattr(s, key) != getattr(DEFAULT_SQP, key)
+            },
         },
         "backend": config.backend,
         "constant_height": config.constant_height,

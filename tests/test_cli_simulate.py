@@ -240,3 +240,26 @@ def test_independent_checker_accepts_a_default_mode_run(sim1_run: Path) -> None:
     assert result.returncode == 0, result.stdout + result.stderr
     assert "all checks hold" in result.stdout
     assert "FAIL" not in result.stdout
+
+
+def test_independent_checker_accepts_a_turning_run(tmp_path: Path) -> None:
+    """The same independent checks on a walk whose feet and ZMP boxes turn (its box check is the
+    axis-aligned one, which holds here because the ZMP stays within +-0.1 m of the centre in both
+    frames; tests/test_turning.py checks the turned box itself)."""
+    if not CHECKER.is_file():
+        pytest.skip(f"{CHECKER} not present")
+    from vhwalkgen.scenario import load_scenario
+    from vhwalkgen.sim.run import simulate
+
+    log = simulate(load_scenario("turn-in-place").replace(duration=8.0)).log
+    assert np.max(np.abs(log["support_yaw"])) > 1.0  # it did turn
+    path = tmp_path / "trajectory.csv"
+    log.write_csv(path)
+    result = subprocess.run(
+        [sys.executable, str(CHECKER), str(path), "--bound", "0.1", "--terrain", "flat:0.0"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "all checks hold" in result.stdout

@@ -130,3 +130,23 @@ def test_joystick_walk_follows_each_command_when_it_arrives():
     assert abs(log["com_vx"][-1]) < 0.05
     # The walk goes on stepping in place after the last command (online plans do not end).
     assert result.summary["steps_planned"] > result.summary["steps_landed"] >= 14
+
+
+def test_replanning_keeps_the_phase_under_way_for_any_gait_timing():
+    """Odd durations: times summed in different orders must still match (within 1 ns)."""
+    gait = Gait(single_support=0.7, double_support=0.15, initial_double_support=0.35)
+    planner = OnlineFootstepPlanner(FlatTerrain(0.0), gait, lookahead=3.0, history=1.7)
+    previous = planner.plan(0.0)
+    rng = np.random.default_rng(3)
+    for i in range(1, 12000):
+        t = 0.005 * i
+        if i % 450 == 0:
+            planner.command(t, rng.uniform(-0.2, 0.3), rng.uniform(-0.1, 0.1), rng.uniform(-0.4, 0.4))
+        plan = planner.plan(t)
+        if plan is not previous:
+            a = previous.phases[int(previous.phase_at(t))]
+            b = plan.phases[int(plan.phase_at(t))]
+            assert a.support is b.support and abs(a.start - b.start) <= 1e-9
+            assert abs(a.end - b.end) <= 1e-9 or a.end == b.end
+            previous = plan
+    assert planner.replans > 20

@@ -167,8 +167,8 @@ class WalkingController:
     def set_plan(self, plan: FootstepPlan, t: float) -> None:
         """Follow ``plan`` from time ``t`` [s] on (a replanned walk).
 
-        The phase under way at ``t`` must be the same in both plans (same support, start and end):
-        a step in progress keeps its timing. Its feet, the committed feet and the hot start carry
+        The phase under way at ``t`` must be the same in both plans (same support, start and end
+        within 1 ns): a step in progress keeps its timing. Its feet, the committed feet and the hot start carry
         over; later phases may differ in every respect.
 
         Raises:
@@ -176,7 +176,8 @@ class WalkingController:
         """
         old, new = self.footsteps.phases, plan.phases
         a, b = old[int(self.footsteps.phase_at(t))], new[int(plan.phase_at(t))]
-        if (a.support, a.start, a.end) != (b.support, b.start, b.end):
+        same_times = np.allclose([a.start, a.end], [b.start, b.end], rtol=0.0, atol=1e-9)  # inf == inf
+        if a.support is not b.support or not same_times:
             raise ConfigError(
                 "plan",
                 f"{b.support.value} phase {b.start:g}-{b.end:g} s at t={t:g} s",

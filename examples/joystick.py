@@ -13,7 +13,7 @@ import argparse
 
 import numpy as np
 
-from vhwalkgen import Bounds, FlatTerrain, GeneratorConfig, SQPSettings, WalkingGenerator
+from vhwalkgen import Bounds, FlatTerrain, GeneratorConfig, SQPSettings
 from vhwalkgen.footsteps.online import OnlineFootstepPlanner
 from vhwalkgen.model.integrator import propagate
 from vhwalkgen.sim.controller import WalkingController
@@ -44,18 +44,9 @@ def main(seconds: float = 20.0) -> dict[str, float]:
         terrain=terrain,
         bounds=Bounds.symmetric(0.1, com_height=(0.6, 1.0)),
         sqp=SQPSettings(max_iterations=2, line_search=True, soft_constraints=True),
-        zmp_sample_times=(TICK,),
     )
     planner = OnlineFootstepPlanner(terrain)
-    controller = WalkingController(
-        WalkingGenerator(config),
-        planner,
-        com_height=0.8,
-        moving_centre=True,
-        pendulum_reference=True,
-        tick=TICK,
-        clamp_next_zmp=True,
-    )
+    controller = WalkingController.create(config, planner, com_height=0.8, tick=TICK)
     state = np.zeros((3, 3))  # rows x, y, z; columns position [m], velocity [m/s], acceleration [m/s^2]
     state[2, 0] = 0.8
     statuses: set[str] = set()

@@ -12,7 +12,7 @@ import argparse
 
 import numpy as np
 
-from vhwalkgen import Bounds, GeneratorConfig, SineTerrain, SQPSettings, WalkingGenerator
+from vhwalkgen import Bounds, GeneratorConfig, SineTerrain, SQPSettings
 from vhwalkgen.footsteps.plan import FootstepPlan, WalkCommand
 from vhwalkgen.model.integrator import propagate
 from vhwalkgen.model.zmp import zmp_from_state
@@ -29,19 +29,11 @@ def main(seconds: float = 6.0) -> dict[str, float]:
         terrain=terrain,
         bounds=Bounds.symmetric(0.1, com_height=(0.6, 1.0)),
         sqp=SQPSettings(max_iterations=2, line_search=True),
-        zmp_sample_times=(0.005,),  # also bound the ZMP at the next 5 ms tick
     )
-    generator = WalkingGenerator(config)  # prediction matrices, Hessian factorisation: once
     plan = FootstepPlan.walk(WalkCommand(steps=6), terrain)
-    controller = WalkingController(
-        generator,
-        plan,
-        com_height=0.8,
-        moving_centre=True,
-        pendulum_reference=True,
-        tick=0.005,
-        clamp_next_zmp=True,
-    )
+    # The generator (prediction matrices, Hessian factorisation: once) and the ZMP-inside loop;
+    # paper_faithful=True gives the paper's loop instead.
+    controller = WalkingController.create(config, plan, com_height=0.8, tick=0.005)
     rng = np.random.default_rng(0)
     state = np.zeros((3, 3))  # rows x, y, z; columns position [m], velocity [m/s], acceleration [m/s^2]
     state[2, 0] = 0.8

@@ -7,10 +7,12 @@ package: eq. 2 for the ZMP, the terrain formula for the feet, differences for fo
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from vhwalkgen.generator import WalkingGenerator
 from vhwalkgen.scenario import load_scenario
 from vhwalkgen.sim.run import simulate
 
@@ -180,3 +182,33 @@ def test_next_tick_clamp_is_a_small_correction(runs):
         assert np.mean(correction > 1e-6) < 0.02  # below 1e-6 m/s^3: round-off of a ZMP on its bound
         assert correction.max() < 20.0  # [m/s^3], against planned jerks of tens to hundreds
     assert runs[("paper-sim1", True)].log["jerk_correction"].max() == 0.0
+
+
+def test_create_sets_up_each_loop():
+    from vhwalkgen import FlatTerrain, GeneratorConfig
+    from vhwalkgen.footsteps.plan import FootstepPlan, WalkCommand
+    from vhwalkgen.sim.controller import WalkingController
+
+    config = GeneratorConfig(terrain=FlatTerrain(0.0))
+    plan = FootstepPlan.walk(WalkCommand(steps=2), config.terrain)
+    inside = WalkingController.create(config, plan, tick=0.004)
+    assert inside.generator.config.zmp_sample_times == (0.004,)  # the next tick's ZMP rows
+    assert inside.moving_centre and inside.clamp_next_zmp and inside._pendulum is not None
+    assert config.zmp_sample_times == ()  # the caller's configuration is left alone
+    paper = WalkingController.create(config, plan, paper_faithful=True, freeze_landing=0.1)
+    assert paper.generator.config == config
+    assert not paper.moving_centre and not paper.clamp_next_zmp and paper._pendulum is None
+    assert paper.freeze_landing == 0.1
+    # The same loop built by hand ticks identically.
+    by_hand = WalkingController(
+        WalkingGenerator(replace(config, zmp_sample_times=(0.004,))),
+        plan,
+        moving_centre=True,
+        pendulum_reference=True,
+        tick=0.004,
+        clamp_next_zmp=True,
+    )
+    state = np.zeros((3, 3))
+    state[2, 0] = 0.8
+    for t in (0.0, 0.004, 0.008):
+        assert np.array_equal(inside.tick(t, state).jerk, by_hand.tick(t, state).jerk)

@@ -18,8 +18,10 @@ the feet stay where they are; the status says so.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,7 +31,7 @@ from vhwalkgen.footsteps.online import OnlineFootstepPlanner
 from vhwalkgen.footsteps.plan import FootstepPlan, HorizonWindow
 from vhwalkgen.footsteps.reference import PendulumComReference
 from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
-from vhwalkgen.generator import Plan, WalkingGenerator
+from vhwalkgen.generator import GeneratorConfig, Plan, WalkingGenerator
 from vhwalkgen.model.zmp import clamp_next_zmp
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.sqp.status import SolveStatus
@@ -152,6 +154,47 @@ class WalkingController:
         self._committed = first[:, :2].copy()
         self._window_start = -np.inf  # start time of the previous tick's first window phase
 
+    @classmethod
+    def create(
+        cls,
+        config: GeneratorConfig,
+        plan: FootstepPlan | OnlineFootstepPlanner,
+        *,
+        paper_faithful: bool = False,
+        com_height: float = 0.8,
+        tick: float = 0.005,
+        **options: Any,
+    ) -> WalkingController:
+        """A generator and its controller, set up for one of the two loops of docs/method.md.
+
+        Default (``paper_faithful=False``): the ZMP-inside loop (section 8): the moving
+        double-support centre, the pendulum COM reference, the next-tick ZMP clamp, and ZMP rows
+        at the next tick (``tick`` is added to ``config.zmp_sample_times`` when missing).
+        ``paper_faithful=True``: the paper's loop, with ``config`` as given.
+
+        Args:
+            config: The generator configuration.
+            plan: A footstep plan or an online planner.
+            paper_faithful: Which loop.
+            com_height: Nominal COM height above the support centre [m].
+            tick: Control period [s].
+            options: Further keyword arguments of the constructor (``freeze_landing``,
+                ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``).
+        """
+        inside = not paper_faithful
+        if inside and not any(abs(s - tick) < 1e-12 for s in config.zmp_sample_times):
+            config = dataclasses.replace(config, zmp_sample_times=(*config.zmp_sample_times, tick))
+        return cls(
+            WalkingGenerator(config),
+            plan,
+            com_height,
+            moving_centre=inside,
+            pendulum_reference=inside,
+            tick=tick,
+            clamp_next_zmp=inside,
+            **options,
+        )
+
     def _use_plan(self, plan: FootstepPlan) -> None:
         self.footsteps = plan
         self._turns = plan.turns
@@ -168,8 +211,8 @@ class WalkingController:
         """Follow ``plan`` from time ``t`` [s] on (a replanned walk).
 
         The phase under way at ``t`` must be the same in both plans (same support, start and end
-        within 1 ns): a step in progress keeps its timing. Its feet, the committed feet and the hot start carry
-        over; later phases may differ in every respect.
+        within 1 ns): a step in progress keeps its timing. Its feet, the committed feet and the hot
+        start carry over; later phases may differ in every respect.
 
         Raises:
             ConfigError: The plans differ in the phase under way.

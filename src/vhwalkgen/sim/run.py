@@ -14,7 +14,6 @@ import numpy as np
 
 from vhwalkgen.footsteps.online import Gait, OnlineFootstepPlanner
 from vhwalkgen.footsteps.plan import FootstepPlan
-from vhwalkgen.generator import WalkingGenerator
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
@@ -140,9 +139,7 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
 
     The COM starts at rest above the midpoint of the feet, ``com_height`` above it.
     """
-    generator = WalkingGenerator(run_config(scenario))
     plan = scenario.footstep_plan()
-    inside = not scenario.paper_faithful
     velocity = scenario.velocity
     source: FootstepPlan | OnlineFootstepPlanner = plan
     if velocity is not None and velocity.online:
@@ -153,15 +150,13 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
             velocity.initial_double_support,
             velocity.first_swing,
         )
-        source = OnlineFootstepPlanner(generator.config.terrain, gait, start=(scenario.walk.start_x, 0.0))
-    controller = WalkingController(
-        generator,
+        source = OnlineFootstepPlanner(scenario.generator.terrain, gait, start=(scenario.walk.start_x, 0.0))
+    controller = WalkingController.create(
+        run_config(scenario),
         source,
-        scenario.com_height,
-        moving_centre=inside,
-        pendulum_reference=inside,
+        paper_faithful=scenario.paper_faithful,
+        com_height=scenario.com_height,
         tick=scenario.tick,
-        clamp_next_zmp=inside,
         freeze_landing=scenario.freeze_landing,
         frozen_footholds=not scenario.reactive_stepping,
     )

@@ -21,6 +21,7 @@ from vhwalkgen.model.integrator import prediction_matrices, sample_matrices
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.constraints import HorizonConstraints
+from vhwalkgen.mpc.factor import GoalFactor
 from vhwalkgen.mpc.goal import QuadraticGoal
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
@@ -214,6 +215,9 @@ class WalkingGenerator:
         self.prediction = prediction_matrices(c.steps, c.dt)
         self.goal = QuadraticGoal(self.layout, self.prediction, c.weights)
         samples = sample_matrices(np.array(c.zmp_sample_times), c.steps, c.dt) if c.zmp_sample_times else None
+        self.backend = make_backend(c.backend)
+        # A backend that takes least-distance QPs gets them in the goal's factored coordinates.
+        factor = GoalFactor(self.layout, self.goal.hessian) if self.backend.solves_least_distance else None
         self.constraints = HorizonConstraints(
             self.layout,
             self.prediction,
@@ -223,8 +227,8 @@ class WalkingGenerator:
             c.constant_height,
             samples,
             None if c.capture_height is None else float(np.sqrt(c.gravity / c.capture_height)),
+            factor,
         )
-        self.backend = make_backend(c.backend)
         self.sqp = SQPSolver(self.goal, self.constraints, self.backend)
         self._last: Array | None = None
 

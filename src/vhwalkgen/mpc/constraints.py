@@ -40,6 +40,16 @@ affine forms :math:`a_j = x_j - x^{sup}_j`, :math:`b_j = \ddot z_j + g`,
 and :math:`\nabla w_j = b_j \nabla a_j + a_j \nabla b_j - d_j \nabla c_j - c_j \nabla d_j`, each
 gradient of an affine form being one row of a prediction matrix or of the support-centre map.
 Divided by :math:`b_j > 0` this is exactly eq. 1 with eq. 2.
+
+**Rows in the goal's factored coordinates.** Given the goal's factor :math:`H = R^T R`
+(:class:`~vhwalkgen.mpc.factor.GoalFactor`), the same rows are also kept as ``M = A R^{-1}``,
+the constraint matrix of the least-distance form of the QP, without ever multiplying by
+:math:`R^{-1}` per iteration: a ZMP row's jerk part is
+:math:`b_j P_{pu}[j] - c_j P_{au}[j]` (x or y jerks) and
+:math:`-d_j P_{pu}[j] + (a_j - \text{bound}) P_{au}[j]` (z jerks), so with the rows
+:math:`P_{pu}[j] R_e^{-1}` and :math:`P_{au}[j] R_e^{-1}` precomputed it costs the same O(N) per
+row as in ``A``; the foot columns are scaled by the diagonal of :math:`R^{-1}`, and the linear
+rows are transformed once per tick.
 """
 
 from __future__ import annotations
@@ -52,6 +62,7 @@ from numpy.typing import NDArray
 from vhwalkgen.footsteps.support import Support
 from vhwalkgen.model.integrator import PredictionMatrices
 from vhwalkgen.mpc.bounds import Bounds
+from vhwalkgen.mpc.factor import GoalFactor
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
 from vhwalkgen.terrain.base import Terrain
@@ -104,6 +115,13 @@ class HorizonConstraints:
         samples: Prediction rows at K extra times where the ZMP is also bounded (for instance
             the next control tick); ``None`` for none.
         capture_omega: Natural frequency [1/s] of the capturability rows; ``None`` for none.
+        factor: The goal's factor ``H = R^T R``; when given, :attr:`M` keeps ``A R^{-1}`` too.
+
+    Attributes:
+        A: ``(m, n)`` constraint matrix; ``lower``, ``upper`` ``(m,)`` its bounds, ``equality``
+            ``(m,)`` the rows with ``lower == upper``.
+        M: ``(m, n)`` ``A R^{-1}``, the rows in the goal's factored coordinates ``y = R chi``, or
+            ``None`` without a factor. Valid after :meth:`set_tick` and :meth:`linearize`, like ``A``.
     """
 
     def __init__(
@@ -116,6 +134,7 @@ class HorizonConstraints:
         constant_height: bool = False,
         samples: PredictionMatrices | None = None,
         capture_omega: float | None = None,
+        factor: GoalFactor | None = None,
     ) -> None:
         self.layout, self.prediction, self.bounds, self.terrain = layout, prediction, bounds, terrain
         self.gravity = gravity
@@ -197,8 +216,37 @@ class HorizonConstraints:
         self._com_height_flat = np.zeros(0, dtype=np.int64)
         self._lin_violation: Array | None = None
         self._l1: float | None = None
+        self.factor = factor
+        self.M: Array | None = None
+        if factor is not None:
+            self._setup_factored(factor)
 
     # ----------------------------------------------------------------------------------- setup
+    def _setup_factored(self, factor: GoalFactor) -> None:
+        """Allocate ``M`` and transform the fixed rows that the ZMP Jacobian combines."""
+        zmp, N, S = self.blocks["zmp"], self.layout.steps, self._zp["pos_u"].shape[0]
+        self.M = np.zeros_like(self.A)
+        #: The jerk columns of the ZMP rows of M, shaped like ``_A_zmp_jerk``.
+        self._M_zmp_jerk = self.M[zmp.start : zmp.stop, : 3 * N].reshape(2, 2, S, 3, N)
+        assert np.shares_memory(self._M_zmp_jerk, self.M)
+        #: Per jerk axis e, ``(S, N)`` prediction rows times ``R_e^{-1}`` (position, acceleration).
+        self._pos_u_factored = tuple(factor.jerk_rows(self._zp["pos_u"]))
+        self._acc_u_factored = tuple(factor.jerk_rows(self._zp["acc_u"]))
+        self._lin_jerk_source: Array | None = None  # the linear rows' jerk part M_lin was built from
+        self._M_lin = np.zeros((len(self._linear_rows), self.A.shape[1]))
+
+    def _set_factored_linear_rows(self) -> None:
+        """``M = A R^{-1}`` on the linear rows (once per tick; their jerk part is reused while unchanged)."""
+        factor, offset = self.factor, self.layout.foot_offset
+        assert factor is not None and self.M is not None
+        A_lin = self._A_lin
+        if self._lin_jerk_source is None or not np.array_equal(A_lin[:, :offset], self._lin_jerk_source):
+            self._lin_jerk_source = A_lin[:, :offset].copy()
+            factor.transform_rows(A_lin, out=self._M_lin)
+        else:
+            np.multiply(A_lin[:, offset:], factor.foot_inverse, out=self._M_lin[:, offset:])
+        self.M[self._linear_rows] = self._M_lin
+
     def _write_linear_structure(self) -> None:
         L, P, A = self.layout, self.prediction, self.A
         N, M = L.steps, L.phases
@@ -328,6 +376,8 @@ class HorizonConstraints:
         self._lower_lin = self.lower[self._linear_rows]
         self._upper_lin = self.upper[self._linear_rows]
         self._lin_violation, self._l1 = None, None
+        if self.factor is not None:
+            self._set_factored_linear_rows()
 
     def _set_com_height(self, horizon: HorizonInput, weights: Array) -> None:
         P = self.prediction
@@ -417,25 +467,38 @@ class HorizonConstraints:
         out[samples, self._col_right[0] - base] += self._w_right
         return out
 
+    def _write_zmp_jerk_columns(
+        self, J: Array, pos_u: tuple[Array, ...], acc_u: tuple[Array, ...], a_box: Array, d_box: Array
+    ) -> None:
+        """Write the jerk columns of all ZMP rows into ``J`` (axis, bound, sample, jerk axis, step).
+
+        ``pos_u[e]``, ``acc_u[e]`` are the ``(S, N)`` rows that map jerk axis e to the samples'
+        position and acceleration: the prediction rows for ``A``, those times ``R_e^{-1}`` for ``M``.
+        """
+        b, c, rho = self._b, self._c, self._rho  # rho: (box axis, world axis, sample)
+        low, high = self._zmp_low[:, None], self._zmp_high[:, None]
+        dw_de = b[:, None] * pos_u[0] - c[:, None] * acc_u[0]  # d w_e / d jerk_e
+        J[:, 0, :, 0] = rho[:, 0, :, None] * dw_de  # the box axes mix the world axes by rho
+        if pos_u[1] is not pos_u[0] or acc_u[1] is not acc_u[0]:
+            dw_de = b[:, None] * pos_u[1] - c[:, None] * acc_u[1]
+        J[:, 0, :, 1] = rho[:, 1, :, None] * dw_de
+        np.negative(J[:, 0, :, :2], out=J[:, 1, :, :2])
+        dw_dz = -d_box[:, :, None] * pos_u[2]  # d w / d jerk_z, the a*db term added per bound below
+        J[:, 0, :, 2] = dw_dz + (a_box - high)[:, :, None] * acc_u[2]
+        J[:, 1, :, 2] = -dw_dz - (a_box - low)[:, :, None] * acc_u[2]
+
     def linearize(self) -> None:
         """Write the Jacobian rows and bounds of the nonlinear constraints at the evaluated iterate."""
         Z = self._zp
         pos_u, acc_u = Z["pos_u"], Z["acc_u"]
         A, chi = self.A, self._chi
-        a, b, c, d = self._a, self._b, self._c, self._d
+        a, b, d = self._a, self._b, self._d
         low, high = self._zmp_low[:, None], self._zmp_high[:, None]
-        # Jerk columns, all ZMP rows at once: J[axis, bound (upper, lower), sample, jerk axis, step].
-        J = self._A_zmp_jerk
         rho = self._rho  # (box axis, world axis, sample)
-        dw_de = b[:, None] * pos_u - c[:, None] * acc_u  # d w_e / d jerk_e, the same for e = x, y
-        for e in range(2):  # the box axes mix the world axes by rho
-            J[:, 0, :, e] = rho[:, e, :, None] * dw_de
-        np.negative(J[:, 0, :, :2], out=J[:, 1, :, :2])
         a_box = rho[:, 0] * a[0] + rho[:, 1] * a[1]  # (2, S)
         d_box = rho[:, 0] * d[0] + rho[:, 1] * d[1]
-        dw_dz = -d_box[:, :, None] * pos_u  # d w / d jerk_z, the a*db term added per bound below
-        J[:, 0, :, 2] = dw_dz + (a_box - high)[:, :, None] * acc_u
-        J[:, 1, :, 2] = -dw_dz - (a_box - low)[:, :, None] * acc_u
+        # Jerk columns, all ZMP rows at once.
+        self._write_zmp_jerk_columns(self._A_zmp_jerk, (pos_u,) * 3, (acc_u,) * 3, a_box, d_box)
         # Foot columns: -b rho and d times each foot's weight in the support centre (sign per bound).
         values = self._zmp_foot_values  # (axis, bound, entry, sample)
         bl, br = b * self._w_left, b * self._w_right
@@ -459,6 +522,14 @@ class HorizonConstraints:
         A[rows, self._foot_xyz[1]] = -hy
         terrain = self.blocks["terrain"].rows
         self.lower[terrain] = self.upper[terrain] = self._height - hx * fx - hy * fy
+        if self.M is not None:
+            assert self.factor is not None
+            self._write_zmp_jerk_columns(
+                self._M_zmp_jerk, self._pos_u_factored, self._acc_u_factored, a_box, d_box
+            )
+            offset, scale = self.layout.foot_offset, self.factor.foot_inverse
+            np.multiply(A[zmp.start : zmp.stop, offset:], scale, out=self.M[zmp.start : zmp.stop, offset:])
+            np.multiply(A[terrain, offset:], scale, out=self.M[terrain, offset:])
 
     # ------------------------------------------------------------------------------ violations
     def zmp_excursion(self) -> Array:

@@ -7,6 +7,16 @@ A backend solves, many times over with one constant Hessian,
 
 where rows with ``l == u`` are equalities and infinite bounds are absent. ``setup`` receives H
 once (the backend factorises it there); ``solve`` receives everything that changes.
+
+A backend may also solve the least-distance form that a factor ``H = R^T R`` gives with
+``y = R x`` (:attr:`QPBackend.solves_least_distance`, :meth:`QPBackend.solve_least_distance`):
+
+.. math::
+    \\min_y \\tfrac12 |y|^2 + v^T y \\quad \\text{s.t.} \\quad l \\le M y \\le u,
+    \\qquad v = R^{-T} g, \\ M = A R^{-1},
+
+for callers that can build ``M`` more cheaply than the backend could (the SQP does, from the rows'
+structure). Its rows, bounds and multipliers are those of the original QP.
 """
 
 from __future__ import annotations
@@ -66,6 +76,19 @@ class QPBackend(ABC):
         ``equality`` ``(m,)`` marks the rows with ``lower == upper``. The arrays belong to the caller
         and are reused: a backend copies what it keeps. Numerical failure is a status, not an error.
         """
+
+    #: Whether :meth:`solve_least_distance` is implemented.
+    solves_least_distance: bool = False
+
+    def solve_least_distance(
+        self, v: Array, M: Array, lower: Array, upper: Array, equality: NDArray[np.bool_]
+    ) -> QPResult:
+        """Solve ``min 1/2 |y|^2 + v'y`` s.t. ``lower <= M y <= upper``; the result's ``x`` is ``y`` ``(n,)``.
+
+        Same conventions as :meth:`solve`, with the identity for the Hessian. Only backends with
+        ``solves_least_distance`` implement it.
+        """
+        raise NotImplementedError(f"{type(self).__name__} does not solve least-distance problems")
 
     def reset(self) -> None:  # noqa: B027 - optional hook
         """Forget any warm-start information (the next solve starts cold)."""

@@ -1,13 +1,31 @@
 """DAQP, a dual active-set solver (Arnström, Bemporad, Axehill), through its reusable workspace.
 
-The workspace keeps H's factorisation from ``setup``; later solves only update the vector, the
-constraint rows and the bounds, and DAQP starts from the previous working set (a warm start).
+DAQP works on the least-distance form of a QP: given H it factorises ``H = R^T R`` once and, at
+every update of the constraint matrix, forms ``M = A R^{-1}``, a dense O(m n^2) product that
+dominates its time on our problems. Two entry points:
+
+* :meth:`DaqpBackend.solve`: the general QP; DAQP keeps H's factorisation from ``setup`` and
+  forms ``A R^{-1}`` itself at each solve.
+* :meth:`DaqpBackend.solve_least_distance`: the caller passes ``M = A R^{-1}`` and
+  ``v = R^{-T} g`` (the SQP builds them from the rows' structure in O(m n)). DAQP gets the
+  identity as Hessian, recognises it as diagonal and skips its own factor: an update then costs
+  O(m n) (copying and normalising the rows) plus refactoring the working set.
+
+Both keep a workspace each and warm-start from the previous working set.
+
+Accuracy: DAQP refines its solution on the active rows (one step, in x) only when its own error
+estimate exceeds ``primal_tol``. In the least-distance form it cannot see that the caller's
+``x = R^{-1} y`` amplifies the error of y (by up to the condition number of R, about 1e4 at
+N = 16); with the general form's tolerance the active rows of a plan then held to about 1e-12
+instead of 1e-15, and the SQP could not converge below 1e-11. The least-distance workspace
+therefore asks for ``primal_tol * 1e-2``, which makes DAQP refine: the rows then hold as in the
+general form, in the same number of iterations (tests/test_least_distance.py).
 
 Rows with both bounds infinite (no-slide rows of a swinging foot, pins that are off) constrain
-nothing and are not passed to DAQP: its update costs O(m n^2) in the rows it holds. They can
-never be active, so leaving them out changes neither the iterations nor the solution; their
-multipliers are reported as 0. The workspace is set up again only when that set of rows changes
-(at a change of support phase, when the equality rows change too).
+nothing and are not passed to DAQP, whose update cost grows with the rows it holds. They can never
+be active, so leaving them out changes neither the iterations nor the solution; their multipliers
+are reported as 0. A workspace is set up again only when that set of rows changes (at a change of
+support phase, when the equality rows change too).
 """
 
 from __future__ import annotations
@@ -22,41 +40,33 @@ from vhwalkgen.qp.base import Array, QPBackend, QPResult, QPStatus
 __all__ = ["DaqpBackend"]
 
 _INF = 1e30  # DAQP's own infinity
-_EQUALITY, _ACTIVE, _FREE = 5, 1, 0
+_LEAST_DISTANCE_TIGHTENING = 1e-2  # primal_tol factor of the least-distance workspace (see above)
+_EQUALITY, _FREE = 5, 0
 
 
-class DaqpBackend(QPBackend):
-    """DAQP with H factorised once and the working set carried over from solve to solve."""
+class _Workspace:
+    """One DAQP workspace for a fixed Hessian, set up again only when its rows change.
 
-    name = "daqp"
+    Args:
+        daqp: The ``daqp`` module.
+        settings: DAQP settings.
+        hessian: ``(n, n)`` Hessian, or ``None`` for the identity (of the size of the first ``A``).
+    """
 
-    def __init__(self, primal_tol: float = 1e-9, iter_limit: int = 2000) -> None:
-        import daqp
+    def __init__(self, daqp: Any, settings: dict[str, Any], hessian: Array | None) -> None:
+        self._daqp, self._settings, self._hessian = daqp, settings, hessian
+        self.reset()
 
-        self._daqp = daqp
-        self._settings = {"primal_tol": primal_tol, "iter_limit": iter_limit}
-        self._hessian: Array | None = None
+    def reset(self) -> None:
+        """Drop the workspace and its working set."""
         self._model: Any = None
         self._shape: tuple[int, int] | None = None
         self._equality: NDArray[np.bool_] | None = None
         self._free: NDArray[np.bool_] | None = None  # rows left out (both bounds infinite)
         self._rows: NDArray[np.intp] = np.zeros(0, dtype=np.intp)  # rows passed to DAQP
 
-    def setup(self, hessian: Array) -> None:
-        """Store H; the workspace is allocated at the first solve, when the rows are known."""
-        self._hessian = np.ascontiguousarray(hessian, dtype=float)
-        self.reset()
-
-    def reset(self) -> None:
-        """Drop the workspace and its working set."""
-        self._model = None
-        self._shape = None
-        self._equality = None
-        self._free = None
-
     def solve(self, g: Array, A: Array, lower: Array, upper: Array, equality: NDArray[np.bool_]) -> QPResult:
         """Solve, warm-started from the previous working set."""
-        assert self._hessian is not None, "setup() first"
         free = np.isneginf(lower) & np.isposinf(upper)
         same_rows = self._free is not None and self._shape == A.shape and np.array_equal(free, self._free)
         rebuild = self._model is None or not same_rows
@@ -72,7 +82,8 @@ class DaqpBackend(QPBackend):
                 self._model = self._daqp.Model()
                 self._model.settings = self._settings
             sense = np.where(equality[rows], _EQUALITY, _FREE).astype(np.int32)
-            self._model.setup(self._hessian, g, rows_A, up, lo, sense)
+            hessian = np.eye(A.shape[1]) if self._hessian is None else self._hessian
+            self._model.setup(hessian, g, rows_A, up, lo, sense)
             self._shape = A.shape
             self._equality = equality.copy()
         elif self._equality is not None and np.array_equal(self._equality, equality):
@@ -93,3 +104,46 @@ class DaqpBackend(QPBackend):
         self.reset()
         status = {-1: QPStatus.INFEASIBLE, -4: QPStatus.ITERATION_LIMIT}.get(int(exitflag), QPStatus.FAILED)
         return QPResult(np.asarray(x, dtype=float), status, int(info.get("iterations", 0)))
+
+
+class DaqpBackend(QPBackend):
+    """DAQP with H factorised once and the working set carried over from solve to solve.
+
+    Args:
+        primal_tol: DAQP's primal feasibility tolerance.
+        iter_limit: DAQP's cap on active-set changes per solve.
+    """
+
+    name = "daqp"
+    solves_least_distance = True
+
+    def __init__(self, primal_tol: float = 1e-9, iter_limit: int = 2000) -> None:
+        import daqp
+
+        self._daqp = daqp
+        self._settings = {"primal_tol": primal_tol, "iter_limit": iter_limit}
+        self._general: _Workspace | None = None
+        tight = {"primal_tol": primal_tol * _LEAST_DISTANCE_TIGHTENING, "iter_limit": iter_limit}
+        self._least_distance = _Workspace(daqp, tight, None)
+
+    def setup(self, hessian: Array) -> None:
+        """Store H; the workspace is allocated at the first solve, when the rows are known."""
+        self._general = _Workspace(self._daqp, self._settings, np.ascontiguousarray(hessian, dtype=float))
+        self._least_distance.reset()
+
+    def reset(self) -> None:
+        """Drop both workspaces' working sets."""
+        if self._general is not None:
+            self._general.reset()
+        self._least_distance.reset()
+
+    def solve(self, g: Array, A: Array, lower: Array, upper: Array, equality: NDArray[np.bool_]) -> QPResult:
+        """Solve the general QP (DAQP forms ``A R^{-1}``), warm-started from the previous working set."""
+        assert self._general is not None, "setup() first"
+        return self._general.solve(g, A, lower, upper, equality)
+
+    def solve_least_distance(
+        self, v: Array, M: Array, lower: Array, upper: Array, equality: NDArray[np.bool_]
+    ) -> QPResult:
+        """Solve ``min 1/2 |y|^2 + v'y`` s.t. ``lower <= M y <= upper`` (identity Hessian, warm-started)."""
+        return self._least_distance.solve(v, M, lower, upper, equality)

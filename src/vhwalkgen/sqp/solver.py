@@ -9,6 +9,12 @@ At iterate :math:`\chi_k` the constraints are linearised and the QP
 is solved for the next iterate directly (the paper's :math:`\delta = \chi_{k+1} - \chi_k`). The
 Hessian is the goal's, constant, so the backend factorises it once. A fixed point satisfies the
 KKT conditions of the QCQP, whatever (positive-definite) Hessian the QPs use.
+
+When the backend solves least-distance problems and the constraints keep their rows in the
+goal's factored coordinates (``constraints.M = A R^{-1}``, built from the rows' structure), each
+QP is passed in that form, ``min 1/2 |y|^2 + (R^{-T} q)^T y`` s.t. ``l <= M y <= u``, and its
+solution mapped back by ``chi = R^{-1} y``: the same QP, without the backend's own O(m n^2)
+product. ``SQPSolver.least_distance = False`` passes the general form instead.
 """
 
 from __future__ import annotations
@@ -68,10 +74,16 @@ class SQPSolver:
         goal: The goal (its Hessian is given to ``backend.setup`` here, once).
         constraints: The constraint rows.
         backend: QP backend.
+
+    Attributes:
+        least_distance: Pass the QPs in the goal's factored coordinates when the backend solves
+            least-distance problems and the constraints keep ``M`` (default); ``False`` always
+            passes the general form ``(q, A)``.
     """
 
     def __init__(self, goal: QuadraticGoal, constraints: HorizonConstraints, backend: QPBackend) -> None:
         self.goal, self.constraints, self.backend = goal, constraints, backend
+        self.least_distance = True
         self._elastic_backend: QPBackend | None = None
         self._elastic_penalty = 0.0
         backend.setup(goal.hessian)
@@ -93,6 +105,8 @@ class SQPSolver:
         relaxed = False
         started, slowest = t0, 0.0
         budget = None if settings.deadline_ms is None else 1e-3 * settings.deadline_ms
+        factor = cons.factor if self.least_distance and cons.M is not None else None
+        factored_linear = None if factor is None else factor.linear(goal.linear)  # R^{-T} q
         while iteration < cap:
             if budget is not None and stats and time.perf_counter() - started + slowest > budget:
                 status = SolveStatus.DEADLINE
@@ -102,7 +116,7 @@ class SQPSolver:
             cons.linearize()
             t1 = time.perf_counter()
             try:
-                result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
+                result = self._solve_qp(backend, factored_linear)
             except Exception:  # noqa: BLE001 - a backend that raises is a failed QP, not a crash
                 result = QPResult(chi, QPStatus.FAILED, 0)
             elastic = None
@@ -112,7 +126,7 @@ class SQPSolver:
                 # Elastic mode from here on: the least-violating plan instead of none.
                 backend, relaxed = elastic, True
                 try:
-                    result = backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
+                    result = self._solve_qp(backend, factored_linear)
                 except Exception:  # noqa: BLE001
                     result = QPResult(chi, QPStatus.FAILED, 0)
             t2 = time.perf_counter()
@@ -190,6 +204,20 @@ class SQPSolver:
             linearize_ms=1e3 * lin_s,
             qp_ms=1e3 * qp_s,
         )
+
+    def _solve_qp(self, backend: QPBackend, factored_linear: Array | None) -> QPResult:
+        """The linearised QP by ``backend``: in factored coordinates when it and the constraints can.
+
+        ``factored_linear`` is ``R^{-T} q`` (``None``: the general form). The result's ``x`` is chi.
+        """
+        goal, cons = self.goal, self.constraints
+        if factored_linear is not None and backend.solves_least_distance:
+            assert cons.factor is not None and cons.M is not None
+            result = backend.solve_least_distance(
+                factored_linear, cons.M, cons.lower, cons.upper, cons.equality
+            )
+            return result._replace(x=cons.factor.from_factored(result.x))
+        return backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
 
     def _elastic(self, penalty: float) -> QPBackend | None:
         """The elastic-mode backend (built on first use, its enlarged Hessian factorised once).

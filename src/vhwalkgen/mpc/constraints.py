@@ -167,7 +167,9 @@ class HorizonConstraints:
             self.blocks[name] = RowBlock(start, start + sizes[name])
             start += sizes[name]
         m, n = start, layout.size
-        self.A = np.zeros((m, n))
+        # A, and M = A R^{-1} with a factor, in one buffer: the ZMP Jacobian is written into both at once.
+        self._AM = np.zeros((1 if factor is None else 2, m, n))
+        self.A = self._AM[0]
         self.lower = np.full(m, -np.inf)
         self.upper = np.full(m, np.inf)
         self.equality = np.zeros(m, dtype=bool)
@@ -183,9 +185,15 @@ class HorizonConstraints:
         # Fixed views and indices of the hot path (nothing below depends on the tick).
         zmp = self.blocks["zmp"]
         self._A_zmp = self.A[zmp.start : zmp.stop]  # (4S, n) view, C-contiguous
-        #: The jerk columns of the ZMP rows as (axis, bound, sample, jerk axis, step), a view of A.
-        self._A_zmp_jerk = self.A[zmp.start : zmp.stop, : 3 * N].reshape(2, 2, S, 3, N)
-        assert np.shares_memory(self._A_zmp_jerk, self.A)
+        #: The jerk columns of the ZMP rows of A (and M) as (A or M, axis, bound, sample, jerk axis,
+        #: step), a view of the buffer.
+        self._zmp_jerk = self._AM[:, zmp.start : zmp.stop, : 3 * N].reshape(-1, 2, 2, S, 3, N)
+        assert np.shares_memory(self._zmp_jerk, self.A)
+        #: The rows that map jerk axis e to the samples' position and acceleration, (A or M, e, S, N):
+        #: the prediction rows for A (extended by the factored ones for M in _setup_factored).
+        self._zmp_pos_u = np.broadcast_to(self._zp["pos_u"], (1, 3, S, N))
+        self._zmp_acc_u = np.broadcast_to(self._zp["acc_u"], (1, 3, S, N))
+        self._zmp_xy_same = True  # the x and y jerks enter by the same rows (in A and M)
         self._zmp_low = np.array([bounds.zmp_x[0], bounds.zmp_y[0]])
         self._zmp_high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
         #: Column of coordinate a of foot side in phase 0 (add the phase index for later phases).
@@ -223,15 +231,13 @@ class HorizonConstraints:
 
     # ----------------------------------------------------------------------------------- setup
     def _setup_factored(self, factor: GoalFactor) -> None:
-        """Allocate ``M`` and transform the fixed rows that the ZMP Jacobian combines."""
-        zmp, N, S = self.blocks["zmp"], self.layout.steps, self._zp["pos_u"].shape[0]
-        self.M = np.zeros_like(self.A)
-        #: The jerk columns of the ZMP rows of M, shaped like ``_A_zmp_jerk``.
-        self._M_zmp_jerk = self.M[zmp.start : zmp.stop, : 3 * N].reshape(2, 2, S, 3, N)
-        assert np.shares_memory(self._M_zmp_jerk, self.M)
-        #: Per jerk axis e, ``(S, N)`` prediction rows times ``R_e^{-1}`` (position, acceleration).
-        self._pos_u_factored = tuple(factor.jerk_rows(self._zp["pos_u"]))
-        self._acc_u_factored = tuple(factor.jerk_rows(self._zp["acc_u"]))
+        """Point ``M`` into the buffer and transform the fixed rows that the ZMP Jacobian combines."""
+        self.M = self._AM[1]
+        # Per jerk axis e, the (S, N) prediction rows times R_e^{-1} (position, acceleration).
+        pos, acc = factor.jerk_rows(self._zp["pos_u"]), factor.jerk_rows(self._zp["acc_u"])
+        self._zmp_pos_u = np.stack([self._zmp_pos_u[0], pos])
+        self._zmp_acc_u = np.stack([self._zmp_acc_u[0], acc])
+        self._zmp_xy_same = bool(np.array_equal(pos[0], pos[1]) and np.array_equal(acc[0], acc[1]))
         self._lin_jerk_source: Array | None = None  # the linear rows' jerk part M_lin was built from
         self._M_lin = np.zeros((len(self._linear_rows), self.A.shape[1]))
 
@@ -467,38 +473,36 @@ class HorizonConstraints:
         out[samples, self._col_right[0] - base] += self._w_right
         return out
 
-    def _write_zmp_jerk_columns(
-        self, J: Array, pos_u: tuple[Array, ...], acc_u: tuple[Array, ...], a_box: Array, d_box: Array
-    ) -> None:
-        """Write the jerk columns of all ZMP rows into ``J`` (axis, bound, sample, jerk axis, step).
+    def _write_zmp_jerk_columns(self, a_box: Array, d_box: Array) -> None:
+        """Write the jerk columns of all ZMP rows, in ``A`` and (with a factor) in ``M`` at once.
 
-        ``pos_u[e]``, ``acc_u[e]`` are the ``(S, N)`` rows that map jerk axis e to the samples'
-        position and acceleration: the prediction rows for ``A``, those times ``R_e^{-1}`` for ``M``.
+        ``J[k, axis, bound, sample, jerk axis e, step]`` combines the rows ``P[k, e]``, ``Q[k, e]``
+        that map jerk axis e to the samples' position and acceleration: the prediction rows for
+        ``A`` (k = 0), those times ``R_e^{-1}`` for ``M`` (k = 1).
         """
-        b, c, rho = self._b, self._c, self._rho  # rho: (box axis, world axis, sample)
+        J, P, Q = self._zmp_jerk, self._zmp_pos_u, self._zmp_acc_u
+        b, c, rho = self._b[:, None], self._c[:, None], self._rho  # rho: (box axis, world axis, sample)
         low, high = self._zmp_low[:, None], self._zmp_high[:, None]
-        dw_de = b[:, None] * pos_u[0] - c[:, None] * acc_u[0]  # d w_e / d jerk_e
-        J[:, 0, :, 0] = rho[:, 0, :, None] * dw_de  # the box axes mix the world axes by rho
-        if pos_u[1] is not pos_u[0] or acc_u[1] is not acc_u[0]:
-            dw_de = b[:, None] * pos_u[1] - c[:, None] * acc_u[1]
-        J[:, 0, :, 1] = rho[:, 1, :, None] * dw_de
-        np.negative(J[:, 0, :, :2], out=J[:, 1, :, :2])
-        dw_dz = -d_box[:, :, None] * pos_u[2]  # d w / d jerk_z, the a*db term added per bound below
-        J[:, 0, :, 2] = dw_dz + (a_box - high)[:, :, None] * acc_u[2]
-        J[:, 1, :, 2] = -dw_dz - (a_box - low)[:, :, None] * acc_u[2]
+        dw_de = b * P[:, 0] - c * Q[:, 0]  # (k, S, N): d w_e / d jerk_e
+        J[:, :, 0, :, 0] = rho[:, 0, :, None] * dw_de[:, None]  # the box axes mix the world axes by rho
+        if not self._zmp_xy_same:
+            dw_de = b * P[:, 1] - c * Q[:, 1]
+        J[:, :, 0, :, 1] = rho[:, 1, :, None] * dw_de[:, None]
+        np.negative(J[:, :, 0, :, :2], out=J[:, :, 1, :, :2])
+        dw_dz = -d_box[:, :, None] * P[:, None, 2]  # d w / d jerk_z, the a*db term added per bound below
+        J[:, :, 0, :, 2] = dw_dz + (a_box - high)[:, :, None] * Q[:, None, 2]
+        J[:, :, 1, :, 2] = -dw_dz - (a_box - low)[:, :, None] * Q[:, None, 2]
 
     def linearize(self) -> None:
         """Write the Jacobian rows and bounds of the nonlinear constraints at the evaluated iterate."""
-        Z = self._zp
-        pos_u, acc_u = Z["pos_u"], Z["acc_u"]
         A, chi = self.A, self._chi
         a, b, d = self._a, self._b, self._d
         low, high = self._zmp_low[:, None], self._zmp_high[:, None]
         rho = self._rho  # (box axis, world axis, sample)
         a_box = rho[:, 0] * a[0] + rho[:, 1] * a[1]  # (2, S)
         d_box = rho[:, 0] * d[0] + rho[:, 1] * d[1]
-        # Jerk columns, all ZMP rows at once.
-        self._write_zmp_jerk_columns(self._A_zmp_jerk, (pos_u,) * 3, (acc_u,) * 3, a_box, d_box)
+        # Jerk columns, all ZMP rows at once (in A and M).
+        self._write_zmp_jerk_columns(a_box, d_box)
         # Foot columns: -b rho and d times each foot's weight in the support centre (sign per bound).
         values = self._zmp_foot_values  # (axis, bound, entry, sample)
         bl, br = b * self._w_left, b * self._w_right
@@ -524,9 +528,6 @@ class HorizonConstraints:
         self.lower[terrain] = self.upper[terrain] = self._height - hx * fx - hy * fy
         if self.M is not None:
             assert self.factor is not None
-            self._write_zmp_jerk_columns(
-                self._M_zmp_jerk, self._pos_u_factored, self._acc_u_factored, a_box, d_box
-            )
             offset, scale = self.layout.foot_offset, self.factor.foot_inverse
             np.multiply(A[zmp.start : zmp.stop, offset:], scale, out=self.M[zmp.start : zmp.stop, offset:])
             np.multiply(A[terrain, offset:], scale, out=self.M[terrain, offset:])

@@ -61,22 +61,22 @@ class _Workspace:
         """Drop the workspace and its working set."""
         self._model: Any = None
         self._shape: tuple[int, int] | None = None
-        self._equality: NDArray[np.bool_] | None = None
-        self._free: NDArray[np.bool_] | None = None  # rows left out (both bounds infinite)
+        self._equality = b""  # the equality mask of the last solve, as bytes (cheap to compare)
+        self._free = b""  # the rows left out (both bounds infinite), as bytes
         self._rows: NDArray[np.intp] = np.zeros(0, dtype=np.intp)  # rows passed to DAQP
 
     def solve(self, g: Array, A: Array, lower: Array, upper: Array, equality: NDArray[np.bool_]) -> QPResult:
         """Solve, warm-started from the previous working set."""
-        free = np.isneginf(lower) & np.isposinf(upper)
-        same_rows = self._free is not None and self._shape == A.shape and np.array_equal(free, self._free)
-        rebuild = self._model is None or not same_rows
+        free = ((lower == -np.inf) & (upper == np.inf)).tobytes()
+        rebuild = self._model is None or self._shape != A.shape or free != self._free
         if rebuild:
-            self._rows = np.flatnonzero(~free)
+            self._rows = np.flatnonzero(np.frombuffer(free, dtype=bool) == 0)
             self._free = free
         rows = self._rows
         up = np.minimum(upper[rows], _INF)
         lo = np.maximum(lower[rows], -_INF)
         rows_A = A[rows]
+        same_equality = equality.tobytes() == self._equality
         if rebuild:
             if self._model is None:
                 self._model = self._daqp.Model()
@@ -85,13 +85,13 @@ class _Workspace:
             hessian = np.eye(A.shape[1]) if self._hessian is None else self._hessian
             self._model.setup(hessian, g, rows_A, up, lo, sense)
             self._shape = A.shape
-            self._equality = equality.copy()
-        elif self._equality is not None and np.array_equal(self._equality, equality):
+        elif same_equality:
             self._model.update(f=g, A=rows_A, bupper=up, blower=lo)
         else:
             sense = np.where(equality[rows], _EQUALITY, _FREE).astype(np.int32)
             self._model.update(f=g, A=rows_A, bupper=up, blower=lo, sense=sense)
-            self._equality = equality.copy()
+        if not same_equality:
+            self._equality = equality.tobytes()
         try:
             x, _, exitflag, info = self._model.solve()
         except Exception:  # noqa: BLE001 - a backend failure is a status

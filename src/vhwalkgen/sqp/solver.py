@@ -216,7 +216,8 @@ class SQPSolver:
             result = backend.solve_least_distance(
                 factored_linear, cons.M, cons.lower, cons.upper, cons.equality
             )
-            return result._replace(x=cons.factor.from_factored(result.x))
+            x, status, iterations, multipliers = result
+            return QPResult(cons.factor.from_factored(x), status, iterations, multipliers)
         return backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
 
     def _elastic(self, penalty: float) -> QPBackend | None:

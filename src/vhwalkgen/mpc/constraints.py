@@ -206,6 +206,9 @@ class HorizonConstraints:
             starts[name] = (offset, offset + b.stop - b.start)
             offset += b.stop - b.start
         self._linear_span = starts  # family -> (start, stop) within the linear rows
+        # The linear families that have rows, and where each starts (for one reduceat per check).
+        self._linear_present = [name for name in _LINEAR_BLOCKS if starts[name][1] > starts[name][0]]
+        self._linear_starts = np.array([starts[name][0] for name in self._linear_present], dtype=np.intp)
         # Flat indices into A of the foot entries of the ZMP rows (axis, bound, entry, sample) in
         # phase 0; add the sample's phase. Entries: x of left, right; y of left, right; z of left,
         # right (a box turned by a yaw involves both horizontal coordinates).
@@ -528,9 +531,9 @@ class HorizonConstraints:
         self.lower[terrain] = self.upper[terrain] = self._height - hx * fx - hy * fy
         if self.M is not None:
             assert self.factor is not None
-            offset, scale = self.layout.foot_offset, self.factor.foot_inverse
-            np.multiply(A[zmp.start : zmp.stop, offset:], scale, out=self.M[zmp.start : zmp.stop, offset:])
-            np.multiply(A[terrain, offset:], scale, out=self.M[terrain, offset:])
+            # Foot columns (the ZMP and terrain rows changed; the others are rewritten unchanged).
+            offset = self.layout.foot_offset
+            np.multiply(A[:, offset:], self.factor.foot_inverse, out=self.M[:, offset:])
 
     # ------------------------------------------------------------------------------ violations
     def zmp_excursion(self) -> Array:
@@ -554,19 +557,11 @@ class HorizonConstraints:
 
     def violations(self) -> dict[str, float]:
         """Worst violation of each family at the evaluated iterate (units in ``CONSTRAINT_FAMILIES``)."""
-        v = self._linear_violation()
-        out: dict[str, float] = {}
-        for name in (
-            "committed",
-            "no_slide",
-            "pinned",
-            "constant_height",
-            "com_height",
-            "foot_distance",
-            "capture",
-        ):
-            start, stop = self._linear_span[name]
-            out[name] = max(0.0, float(v[start:stop].max())) if stop > start else 0.0
+        out = dict.fromkeys(_LINEAR_REPORTED, 0.0)
+        worst = np.maximum.reduceat(self._linear_violation(), self._linear_starts).tolist()
+        for name, value in zip(self._linear_present, worst, strict=True):
+            if name in out and value > 0.0:
+                out[name] = value
         out["terrain"] = float(np.abs(self._foot[2] - self._height).max())
         out["zmp"] = float(self.zmp_excursion().max())
         b = self._b[: self.layout.steps]
@@ -591,6 +586,17 @@ class HorizonConstraints:
 
 #: Inequality families that elastic mode may relax (``SQPSettings.soft_constraints``).
 SOFT_FAMILIES = ("zmp", "contact", "com_height", "foot_distance", "capture")
+
+#: Linear families that :meth:`HorizonConstraints.violations` reports from the linear rows, in order.
+_LINEAR_REPORTED = (
+    "committed",
+    "no_slide",
+    "pinned",
+    "constant_height",
+    "com_height",
+    "foot_distance",
+    "capture",
+)
 
 #: Blocks whose rows are linear in chi (their rows in A never change within a tick).
 _LINEAR_BLOCKS = (

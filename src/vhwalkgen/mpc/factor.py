@@ -72,7 +72,7 @@ class GoalFactor:
         """``(n,)`` ``y = R chi``."""
         N, offset = self.layout.steps, self.layout.foot_offset
         y = np.empty_like(chi)
-        y[:offset] = np.einsum("eij,ej->ei", self.jerk_factor, chi[:offset].reshape(3, N)).ravel()
+        np.matmul(self.jerk_factor, chi[:offset].reshape(3, N, 1), out=y[:offset].reshape(3, N, 1))
         y[offset:] = chi[offset:] / self.foot_inverse
         return y
 
@@ -88,7 +88,7 @@ class GoalFactor:
         """``(n,)`` the linear term in ``y``: ``R^{-T} q``."""
         N, offset = self.layout.steps, self.layout.foot_offset
         v = np.empty_like(q)
-        v[:offset] = np.einsum("eji,ej->ei", self.jerk_inverse, q[:offset].reshape(3, N)).ravel()
+        np.matmul(q[:offset].reshape(3, 1, N), self.jerk_inverse, out=v[:offset].reshape(3, 1, N))
         np.multiply(q[offset:], self.foot_inverse, out=v[offset:])
         return v
 

@@ -32,7 +32,7 @@ UNEVEN = Weights(
 
 def _rich(case: Case, **config: object) -> Case:
     """The case with every optional row family: next-tick samples, COM height band, capture rows,
-    an upper contact bound, turned ZMP boxes and some pinned feet."""
+    an upper contact bound, turned ZMP boxes, turned feet (foot-distance rows) and some pinned feet."""
     bounds = replace(case.config.bounds, com_height=(0.6, 1.0), max_zdd_plus_g=30.0)
     case = case.with_config(bounds=bounds, zmp_sample_times=(0.005, 0.15), capture_height=0.8, **config)
     h = case.horizon
@@ -45,6 +45,7 @@ def _rich(case: Case, **config: object) -> Case:
         sample_phase=phase[-2:],
         zmp_yaw=rng.uniform(-0.5, 0.5, len(phase)),
         feet_pinned=pins,
+        foot_yaw=rng.uniform(-0.3, 0.3, (h.phases, 2)),
     )
     return replace(case, horizon=horizon)
 
@@ -208,12 +209,13 @@ def test_two_iteration_plans_agree(case: Case) -> None:
     assert abs(factored.max_violation - general.max_violation) <= 1e-9
 
 
-def test_closed_loop_walk_unchanged() -> None:
-    """paper-sim1 (default mode), 1.5 s: the same COM states and feet both ways."""
+@pytest.mark.parametrize("name", ["paper-sim1", "turn-in-place"])
+def test_closed_loop_walk_unchanged(name: str) -> None:
+    """1.5 s of closed loop (default mode): the same COM states and feet both ways."""
     from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.run import closed_loop
 
-    scenario = load_scenario("paper-sim1")
+    scenario = load_scenario(name)
     loops = []
     for least_distance in (False, True):
         controller, plant = closed_loop(scenario)
@@ -240,4 +242,5 @@ def test_rich_cases_have_every_optional_row() -> None:
         assert cons.blocks[name].stop > cons.blocks[name].start
     assert cons.extra_samples == 2 and RICH[0].config.bounds.max_zdd_plus_g is not None
     assert RICH[0].horizon.zmp_yaw is not None and RICH[0].horizon.feet_pinned is not None
+    assert RICH[0].horizon.foot_yaw is not None
     assert WalkingGenerator(RICH[-1].config).constraints.blocks["constant_height"].stop > 0

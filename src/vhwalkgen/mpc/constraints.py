@@ -40,6 +40,16 @@ affine forms :math:`a_j = x_j - x^{sup}_j`, :math:`b_j = \ddot z_j + g`,
 and :math:`\nabla w_j = b_j \nabla a_j + a_j \nabla b_j - d_j \nabla c_j - c_j \nabla d_j`, each
 gradient of an affine form being one row of a prediction matrix or of the support-centre map.
 Divided by :math:`b_j > 0` this is exactly eq. 1 with eq. 2.
+
+**Rows in the goal's factored coordinates.** Given the goal's factor :math:`H = R^T R`
+(:class:`~vhwalkgen.mpc.factor.GoalFactor`), the same rows are also kept as ``M = A R^{-1}``,
+the constraint matrix of the least-distance form of the QP, without ever multiplying by
+:math:`R^{-1}` per iteration: a ZMP row's jerk part is
+:math:`b_j P_{pu}[j] - c_j P_{au}[j]` (x or y jerks) and
+:math:`-d_j P_{pu}[j] + (a_j - \text{bound}) P_{au}[j]` (z jerks), so with the rows
+:math:`P_{pu}[j] R_e^{-1}` and :math:`P_{au}[j] R_e^{-1}` precomputed it costs the same O(N) per
+row as in ``A``; the foot columns are scaled by the diagonal of :math:`R^{-1}`, and the linear
+rows are transformed once per tick.
 """
 
 from __future__ import annotations
@@ -52,6 +62,7 @@ from numpy.typing import NDArray
 from vhwalkgen.footsteps.support import Support
 from vhwalkgen.model.integrator import PredictionMatrices
 from vhwalkgen.mpc.bounds import Bounds
+from vhwalkgen.mpc.factor import GoalFactor
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
 from vhwalkgen.terrain.base import Terrain
@@ -104,6 +115,13 @@ class HorizonConstraints:
         samples: Prediction rows at K extra times where the ZMP is also bounded (for instance
             the next control tick); ``None`` for none.
         capture_omega: Natural frequency [1/s] of the capturability rows; ``None`` for none.
+        factor: The goal's factor ``H = R^T R``; when given, :attr:`M` keeps ``A R^{-1}`` too.
+
+    Attributes:
+        A: ``(m, n)`` constraint matrix; ``lower``, ``upper`` ``(m,)`` its bounds, ``equality``
+            ``(m,)`` the rows with ``lower == upper``.
+        M: ``(m, n)`` ``A R^{-1}``, the rows in the goal's factored coordinates ``y = R chi``, or
+            ``None`` without a factor. Valid after :meth:`set_tick` and :meth:`linearize`, like ``A``.
     """
 
     def __init__(
@@ -116,6 +134,7 @@ class HorizonConstraints:
         constant_height: bool = False,
         samples: PredictionMatrices | None = None,
         capture_omega: float | None = None,
+        factor: GoalFactor | None = None,
     ) -> None:
         self.layout, self.prediction, self.bounds, self.terrain = layout, prediction, bounds, terrain
         self.gravity = gravity
@@ -148,7 +167,9 @@ class HorizonConstraints:
             self.blocks[name] = RowBlock(start, start + sizes[name])
             start += sizes[name]
         m, n = start, layout.size
-        self.A = np.zeros((m, n))
+        # A, and M = A R^{-1} with a factor, in one buffer: the ZMP Jacobian is written into both at once.
+        self._AM = np.zeros((1 if factor is None else 2, m, n))
+        self.A = self._AM[0]
         self.lower = np.full(m, -np.inf)
         self.upper = np.full(m, np.inf)
         self.equality = np.zeros(m, dtype=bool)
@@ -164,9 +185,15 @@ class HorizonConstraints:
         # Fixed views and indices of the hot path (nothing below depends on the tick).
         zmp = self.blocks["zmp"]
         self._A_zmp = self.A[zmp.start : zmp.stop]  # (4S, n) view, C-contiguous
-        #: The jerk columns of the ZMP rows as (axis, bound, sample, jerk axis, step), a view of A.
-        self._A_zmp_jerk = self.A[zmp.start : zmp.stop, : 3 * N].reshape(2, 2, S, 3, N)
-        assert np.shares_memory(self._A_zmp_jerk, self.A)
+        #: The jerk columns of the ZMP rows of A (and M) as (A or M, axis, bound, sample, jerk axis,
+        #: step), a view of the buffer.
+        self._zmp_jerk = self._AM[:, zmp.start : zmp.stop, : 3 * N].reshape(-1, 2, 2, S, 3, N)
+        assert np.shares_memory(self._zmp_jerk, self.A)
+        #: The rows that map jerk axis e to the samples' position and acceleration, (A or M, e, S, N):
+        #: the prediction rows for A (extended by the factored ones for M in _setup_factored).
+        self._zmp_pos_u = np.broadcast_to(self._zp["pos_u"], (1, 3, S, N))
+        self._zmp_acc_u = np.broadcast_to(self._zp["acc_u"], (1, 3, S, N))
+        self._zmp_xy_same = True  # the x and y jerks enter by the same rows (in A and M)
         self._zmp_low = np.array([bounds.zmp_x[0], bounds.zmp_y[0]])
         self._zmp_high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
         #: Column of coordinate a of foot side in phase 0 (add the phase index for later phases).
@@ -179,6 +206,9 @@ class HorizonConstraints:
             starts[name] = (offset, offset + b.stop - b.start)
             offset += b.stop - b.start
         self._linear_span = starts  # family -> (start, stop) within the linear rows
+        # The linear families that have rows, and where each starts (for one reduceat per check).
+        self._linear_present = [name for name in _LINEAR_BLOCKS if starts[name][1] > starts[name][0]]
+        self._linear_starts = np.array([starts[name][0] for name in self._linear_present], dtype=np.intp)
         # Flat indices into A of the foot entries of the ZMP rows (axis, bound, entry, sample) in
         # phase 0; add the sample's phase. Entries: x of left, right; y of left, right; z of left,
         # right (a box turned by a yaw involves both horizontal coordinates).
@@ -197,8 +227,35 @@ class HorizonConstraints:
         self._com_height_flat = np.zeros(0, dtype=np.int64)
         self._lin_violation: Array | None = None
         self._l1: float | None = None
+        self.factor = factor
+        self.M: Array | None = None
+        if factor is not None:
+            self._setup_factored(factor)
 
     # ----------------------------------------------------------------------------------- setup
+    def _setup_factored(self, factor: GoalFactor) -> None:
+        """Point ``M`` into the buffer and transform the fixed rows that the ZMP Jacobian combines."""
+        self.M = self._AM[1]
+        # Per jerk axis e, the (S, N) prediction rows times R_e^{-1} (position, acceleration).
+        pos, acc = factor.jerk_rows(self._zp["pos_u"]), factor.jerk_rows(self._zp["acc_u"])
+        self._zmp_pos_u = np.stack([self._zmp_pos_u[0], pos])
+        self._zmp_acc_u = np.stack([self._zmp_acc_u[0], acc])
+        self._zmp_xy_same = bool(np.array_equal(pos[0], pos[1]) and np.array_equal(acc[0], acc[1]))
+        self._lin_jerk_source: Array | None = None  # the linear rows' jerk part M_lin was built from
+        self._M_lin = np.zeros((len(self._linear_rows), self.A.shape[1]))
+
+    def _set_factored_linear_rows(self) -> None:
+        """``M = A R^{-1}`` on the linear rows (once per tick; their jerk part is reused while unchanged)."""
+        factor, offset = self.factor, self.layout.foot_offset
+        assert factor is not None and self.M is not None
+        A_lin = self._A_lin
+        if self._lin_jerk_source is None or not np.array_equal(A_lin[:, :offset], self._lin_jerk_source):
+            self._lin_jerk_source = A_lin[:, :offset].copy()
+            factor.transform_rows(A_lin, out=self._M_lin)
+        else:
+            np.multiply(A_lin[:, offset:], factor.foot_inverse, out=self._M_lin[:, offset:])
+        self.M[self._linear_rows] = self._M_lin
+
     def _write_linear_structure(self) -> None:
         L, P, A = self.layout, self.prediction, self.A
         N, M = L.steps, L.phases
@@ -328,6 +385,8 @@ class HorizonConstraints:
         self._lower_lin = self.lower[self._linear_rows]
         self._upper_lin = self.upper[self._linear_rows]
         self._lin_violation, self._l1 = None, None
+        if self.factor is not None:
+            self._set_factored_linear_rows()
 
     def _set_com_height(self, horizon: HorizonInput, weights: Array) -> None:
         P = self.prediction
@@ -417,25 +476,36 @@ class HorizonConstraints:
         out[samples, self._col_right[0] - base] += self._w_right
         return out
 
+    def _write_zmp_jerk_columns(self, a_box: Array, d_box: Array) -> None:
+        """Write the jerk columns of all ZMP rows, in ``A`` and (with a factor) in ``M`` at once.
+
+        ``J[k, axis, bound, sample, jerk axis e, step]`` combines the rows ``P[k, e]``, ``Q[k, e]``
+        that map jerk axis e to the samples' position and acceleration: the prediction rows for
+        ``A`` (k = 0), those times ``R_e^{-1}`` for ``M`` (k = 1).
+        """
+        J, P, Q = self._zmp_jerk, self._zmp_pos_u, self._zmp_acc_u
+        b, c, rho = self._b[:, None], self._c[:, None], self._rho  # rho: (box axis, world axis, sample)
+        low, high = self._zmp_low[:, None], self._zmp_high[:, None]
+        dw_de = b * P[:, 0] - c * Q[:, 0]  # (k, S, N): d w_e / d jerk_e
+        J[:, :, 0, :, 0] = rho[:, 0, :, None] * dw_de[:, None]  # the box axes mix the world axes by rho
+        if not self._zmp_xy_same:
+            dw_de = b * P[:, 1] - c * Q[:, 1]
+        J[:, :, 0, :, 1] = rho[:, 1, :, None] * dw_de[:, None]
+        np.negative(J[:, :, 0, :, :2], out=J[:, :, 1, :, :2])
+        dw_dz = -d_box[:, :, None] * P[:, None, 2]  # d w / d jerk_z, the a*db term added per bound below
+        J[:, :, 0, :, 2] = dw_dz + (a_box - high)[:, :, None] * Q[:, None, 2]
+        J[:, :, 1, :, 2] = -dw_dz - (a_box - low)[:, :, None] * Q[:, None, 2]
+
     def linearize(self) -> None:
         """Write the Jacobian rows and bounds of the nonlinear constraints at the evaluated iterate."""
-        Z = self._zp
-        pos_u, acc_u = Z["pos_u"], Z["acc_u"]
         A, chi = self.A, self._chi
-        a, b, c, d = self._a, self._b, self._c, self._d
+        a, b, d = self._a, self._b, self._d
         low, high = self._zmp_low[:, None], self._zmp_high[:, None]
-        # Jerk columns, all ZMP rows at once: J[axis, bound (upper, lower), sample, jerk axis, step].
-        J = self._A_zmp_jerk
         rho = self._rho  # (box axis, world axis, sample)
-        dw_de = b[:, None] * pos_u - c[:, None] * acc_u  # d w_e / d jerk_e, the same for e = x, y
-        for e in range(2):  # the box axes mix the world axes by rho
-            J[:, 0, :, e] = rho[:, e, :, None] * dw_de
-        np.negative(J[:, 0, :, :2], out=J[:, 1, :, :2])
         a_box = rho[:, 0] * a[0] + rho[:, 1] * a[1]  # (2, S)
         d_box = rho[:, 0] * d[0] + rho[:, 1] * d[1]
-        dw_dz = -d_box[:, :, None] * pos_u  # d w / d jerk_z, the a*db term added per bound below
-        J[:, 0, :, 2] = dw_dz + (a_box - high)[:, :, None] * acc_u
-        J[:, 1, :, 2] = -dw_dz - (a_box - low)[:, :, None] * acc_u
+        # Jerk columns, all ZMP rows at once (in A and M).
+        self._write_zmp_jerk_columns(a_box, d_box)
         # Foot columns: -b rho and d times each foot's weight in the support centre (sign per bound).
         values = self._zmp_foot_values  # (axis, bound, entry, sample)
         bl, br = b * self._w_left, b * self._w_right
@@ -459,6 +529,11 @@ class HorizonConstraints:
         A[rows, self._foot_xyz[1]] = -hy
         terrain = self.blocks["terrain"].rows
         self.lower[terrain] = self.upper[terrain] = self._height - hx * fx - hy * fy
+        if self.M is not None:
+            assert self.factor is not None
+            # Foot columns (the ZMP and terrain rows changed; the others are rewritten unchanged).
+            offset = self.layout.foot_offset
+            np.multiply(A[:, offset:], self.factor.foot_inverse, out=self.M[:, offset:])
 
     # ------------------------------------------------------------------------------ violations
     def zmp_excursion(self) -> Array:
@@ -482,19 +557,11 @@ class HorizonConstraints:
 
     def violations(self) -> dict[str, float]:
         """Worst violation of each family at the evaluated iterate (units in ``CONSTRAINT_FAMILIES``)."""
-        v = self._linear_violation()
-        out: dict[str, float] = {}
-        for name in (
-            "committed",
-            "no_slide",
-            "pinned",
-            "constant_height",
-            "com_height",
-            "foot_distance",
-            "capture",
-        ):
-            start, stop = self._linear_span[name]
-            out[name] = max(0.0, float(v[start:stop].max())) if stop > start else 0.0
+        out = dict.fromkeys(_LINEAR_REPORTED, 0.0)
+        worst = np.maximum.reduceat(self._linear_violation(), self._linear_starts).tolist()
+        for name, value in zip(self._linear_present, worst, strict=True):
+            if name in out and value > 0.0:
+                out[name] = value
         out["terrain"] = float(np.abs(self._foot[2] - self._height).max())
         out["zmp"] = float(self.zmp_excursion().max())
         b = self._b[: self.layout.steps]
@@ -519,6 +586,17 @@ class HorizonConstraints:
 
 #: Inequality families that elastic mode may relax (``SQPSettings.soft_constraints``).
 SOFT_FAMILIES = ("zmp", "contact", "com_height", "foot_distance", "capture")
+
+#: Linear families that :meth:`HorizonConstraints.violations` reports from the linear rows, in order.
+_LINEAR_REPORTED = (
+    "committed",
+    "no_slide",
+    "pinned",
+    "constant_height",
+    "com_height",
+    "foot_distance",
+    "capture",
+)
 
 #: Blocks whose rows are linear in chi (their rows in A never change within a tick).
 _LINEAR_BLOCKS = (

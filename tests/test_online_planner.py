@@ -150,3 +150,37 @@ def test_replanning_keeps_the_phase_under_way_for_any_gait_timing():
             assert abs(a.end - b.end) <= 1e-9 or a.end == b.end
             previous = plan
     assert planner.replans > 20
+
+
+def _pushed_joystick_walk(follow: bool):
+    from vhwalkgen.sim.plant import Impulse
+
+    scenario = load_scenario("flat").replace(
+        velocity=VelocityCommand(segments=((0.0, 0.2, 0.0, 0.0),), online=True),
+        disturbances=(Impulse(4.3, (0.0, 0.35, 0.0)),),  # sideways, early in a right stance
+        duration=10.0,
+    )
+    controller, plant = closed_loop(scenario)
+    assert controller.planner is not None
+    controller.planner.follow_landings = follow
+    controller.planner.command(0.0, 0.2)
+    ys, statuses = [], set()
+    for i in range(scenario.ticks):
+        outcome = controller.tick(i * scenario.tick, plant.state)
+        statuses.add(outcome.plan.status.value)
+        plant.advance(outcome.jerk)
+        ys.append(plant.state[1, 0])
+    return np.array(ys), statuses
+
+
+def test_a_pushed_joystick_walk_carries_on_from_where_it_is():
+    """Velocity commands say how to move, not where to be: after a sideways push the walk goes on
+    along a shifted line; with follow_landings off it walks back to the old path."""
+    follow, statuses = _pushed_joystick_walk(True)
+    back, _ = _pushed_joystick_walk(False)
+    assert statuses <= {"converged", "iteration_limit"}
+    late_follow, late_back = follow[-400:].mean(), back[-400:].mean()  # the last 2 s
+    assert abs(late_back) < 0.03  # returned to y = 0
+    assert late_follow > 0.2  # stayed where the push took it (about 0.3 m)
+    # And it kept walking straight there: no lateral drift in the last 2 s.
+    assert abs(follow[-1] - follow[-400]) < 0.03

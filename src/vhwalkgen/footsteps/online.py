@@ -23,12 +23,14 @@ its plan every tick)::
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from vhwalkgen import _validate as v
+from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, check_gait
 from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT, RIGHT
 from vhwalkgen.footsteps.velocity import advance_pose, check_yaw_rate, place_footstep
@@ -82,6 +84,10 @@ class OnlineFootstepPlanner:
             generator's horizon plus one step period.
         history: How long landed steps are kept in the plans [s] (enough for the COM reference
             filter, which looks about 1.5 s back).
+        follow_landings: When told where a foot really landed (:meth:`landed`, which the
+            controller calls), move the body by the landing's offset from its plan, so that a
+            walk pushed off its path carries on from where it is, as a velocity command means,
+            instead of walking back to the old path. ``False`` keeps the integrated path.
     """
 
     def __init__(
@@ -93,12 +99,16 @@ class OnlineFootstepPlanner:
         yaw: float = 0.0,
         lookahead: float = 4.0,
         history: float = 3.0,
+        follow_landings: bool = True,
     ) -> None:
         self.terrain = terrain
         self.gait = Gait() if gait is None else gait
         origin = v.array("planner.start", start, (2,))
         self.lookahead = v.real("planner.lookahead", lookahead, minimum=0.0, exclusive=True)
         self.history = v.real("planner.history", history, minimum=0.0)
+        if not isinstance(follow_landings, bool):
+            raise ConfigError("planner.follow_landings", follow_landings, "true or false")
+        self.follow_landings = follow_landings
         #: Body pose (x, y, heading) at ``_anchor_time`` and the command since then.
         self._anchor_time = 0.0
         self._anchor = np.array([origin[0], origin[1], v.real("planner.yaw", yaw)])
@@ -144,6 +154,31 @@ class OnlineFootstepPlanner:
         self._anchor = advance_pose(self._anchor, self._velocity, t - self._anchor_time)
         self._anchor_time, self._velocity = t, velocity
         self._steps = [s for s in self._steps if s.landing <= t]
+        self._plan = None
+
+    def landed(self, t: float, side: int, position: Sequence[float]) -> None:
+        """Foot ``side`` (0 left, 1 right) has landed at ``position`` ``(x, y)`` [m] by time ``t`` [s].
+
+        With ``follow_landings``, the body (and so every step still to land) moves by the
+        landing's offset from the planned one; the next :meth:`plan` has the foot where it is.
+        """
+        if not self.follow_landings:
+            return
+        name = FOOT_NAMES[side]
+        for k in range(len(self._steps) - 1, -1, -1):
+            planned = self._steps[k]
+            if planned.step.side == name and planned.landing <= t + 1e-9:
+                break
+        else:
+            return  # not a step of this planner's memory (the initial stance, or forgotten)
+        offset = np.asarray(position, dtype=float)[:2] - (planned.step.x, planned.step.y)
+        if not np.all(np.isfinite(offset)) or float(np.max(np.abs(offset))) < 1e-12:
+            return
+        self._anchor[:2] += offset
+        moved = dataclasses.replace(planned.step, x=float(position[0]), y=float(position[1]))
+        self._steps[k] = _PlannedStep(moved, planned.landing)
+        del self._steps[k + 1 :]  # later landings: replanned from the moved body
+        self._steps = [s for s in self._steps if s.landing <= t + 1e-9]
         self._plan = None
 
     def plan(self, t: float) -> FootstepPlan:

@@ -240,15 +240,22 @@ class WalkingController:
     def tick(self, t: float, state: Array) -> TickOutcome:
         """Plan at time ``t`` [s] from COM ``state`` ``(3, 3)`` and return the jerk to apply."""
         t0 = time.perf_counter()
-        if self.planner is not None:
-            replanned = self.planner.plan(t)
-            if replanned is not self.footsteps:
-                self.set_plan(replanned, t)
         gen = self.generator
         window = self.footsteps.window(t, self._steps, self._dt, self._phases)
         shift, previous_feet = self._shift(window)
         if previous_feet is not None and shift > 0:
             self._committed = previous_feet[0, :, :2].copy()
+        if self.planner is not None:
+            if shift > 0 and self._window is not None and window.support[0] is Support.DOUBLE:
+                stance = self._window.support[0]  # the phase that just ended: a single support
+                if stance is not Support.DOUBLE:
+                    swing = RIGHT if stance is Support.LEFT else LEFT
+                    self.planner.landed(t, swing, self._committed[swing])
+            replanned = self.planner.plan(t)
+            if replanned is not self.footsteps:
+                self.set_plan(replanned, t)
+                window = self.footsteps.window(t, self._steps, self._dt, self._phases)
+                shift, previous_feet = self._shift(window)
         feet_for_reference = previous_feet if previous_feet is not None else window.foot_reference
         first = int(window.phase_index[0])
         sample_phase = np.zeros(0, dtype=np.int64)

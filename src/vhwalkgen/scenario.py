@@ -28,7 +28,7 @@ from vhwalkgen.mpc.weights import Weights
 from vhwalkgen.qp import BACKENDS
 from vhwalkgen.sim.plant import Force, Impulse, disturbance_from_dict
 from vhwalkgen.sqp.settings import SQPSettings
-from vhwalkgen.terrain.base import terrain_from_dict
+from vhwalkgen.terrain.factory import terrain_from_dict
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -18,8 +18,8 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
     from tqdm import tqdm
 
     from vhwalkgen.io.atomic import write_atomic
+    from vhwalkgen.run_folder import write_run
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.output import write_run
     from vhwalkgen.sim.run import simulate
     from vhwalkgen.viz.table import timing_table
 
@@ -44,7 +44,7 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
             label = f"{'Sim 1' if name.endswith('1') else 'Sim 2'} ({mode_label})"
             rows.append((label, result.summary))
     if plot:
-        from vhwalkgen.sim.output import load_run
+        from vhwalkgen.run_folder import load_run
         from vhwalkgen.viz.figures import figure_bounds_comparison
 
         for mode, _ in modes:

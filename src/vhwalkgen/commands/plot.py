@@ -17,7 +17,7 @@ import click
 )
 def plot(folder: Path, compare: Path | None) -> None:
     """Redraw Fig. 2 and 3 of FOLDER (from trajectory.csv and summary.json); with --compare, Fig. 4 too."""
-    from vhwalkgen.sim.output import draw_run_figures, load_run
+    from vhwalkgen.run_folder import draw_run_figures, load_run
     from vhwalkgen.viz.figures import figure_bounds_comparison
 
     written = draw_run_figures(folder)

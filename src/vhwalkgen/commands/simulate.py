@@ -48,8 +48,8 @@ def simulate(
 
     from tqdm import tqdm
 
+    from vhwalkgen.run_folder import write_run
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.output import write_run
     from vhwalkgen.sim.run import simulate as run
 
     sc = load_scenario(scenario)

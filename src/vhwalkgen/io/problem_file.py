@@ -38,7 +38,7 @@ from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.weights import Weights
 from vhwalkgen.qp import BACKENDS, DEFAULT_BACKEND
 from vhwalkgen.sqp.settings import SQPSettings
-from vhwalkgen.terrain.base import terrain_from_dict
+from vhwalkgen.terrain.factory import terrain_from_dict
 
 __all__ = [
     "Problem",

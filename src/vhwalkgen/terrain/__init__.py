@@ -1,6 +1,7 @@
 """Terrains the feet stand on: a height and its gradient at any (x, y)."""
 
-from vhwalkgen.terrain.base import Terrain, terrain_from_dict
+from vhwalkgen.terrain.base import Terrain
+from vhwalkgen.terrain.factory import terrain_from_dict
 from vhwalkgen.terrain.flat import FlatTerrain
 from vhwalkgen.terrain.heightmap import HeightmapTerrain
 from vhwalkgen.terrain.sinusoid import SineTerrain

@@ -51,7 +51,7 @@ def load_run(folder: Path) -> tuple[TrajectoryLog, dict[str, Any]]:
 
 def draw_run_figures(folder: Path) -> list[Path]:
     """Redraw Fig. 2 and Fig. 3 of a run folder."""
-    from vhwalkgen.terrain.base import terrain_from_dict
+    from vhwalkgen.terrain.factory import terrain_from_dict
     from vhwalkgen.viz.figures import figure_feet, figure_top_view, figure_tracking
 
     folder = Path(folder)

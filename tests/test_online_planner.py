@@ -6,6 +6,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.online import Gait, OnlineFootstepPlanner
@@ -184,3 +186,59 @@ def test_a_pushed_joystick_walk_carries_on_from_where_it_is():
     assert late_follow > 0.2  # stayed where the push took it (about 0.3 m)
     # And it kept walking straight there: no lateral drift in the last 2 s.
     assert abs(follow[-1] - follow[-400]) < 0.03
+
+
+def test_sideways_commands_never_cross_the_feet():
+    """Walking right, the left foot steps in beside the right one (half the width away)."""
+    command = VelocityCommand(segments=((0.0, 0.0, -0.3, 0.0),), duration=6.0)
+    steps = command.footsteps()
+    plan = FootstepPlan.from_footsteps(steps, FlatTerrain(0.0))  # would raise on crossed feet
+    assert steps[0].side == "left" and steps[0].y == pytest.approx(-0.1 + 0.1)
+    for phase in plan.phases:
+        assert phase.feet[0, 1] - phase.feet[1, 1] >= 0.1 - 1e-12
+    assert plan.phases[-1].feet[:, 1].mean() < -1.0  # and it does walk right
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.floats(0.0, 3.0),
+            st.floats(-0.6, 0.6),
+            st.floats(-0.6, 0.6),
+            st.floats(-0.78, 0.78),  # within MAX_TURN_PER_STEP per 1 s step
+        ),
+        min_size=1,
+        max_size=6,
+    )
+)
+def test_any_command_sequence_gives_valid_plans(commands):
+    """Random joystick input: every plan builds (no crossed or over-turned feet), times go on."""
+    planner = OnlineFootstepPlanner(FlatTerrain(0.0))
+    t = 0.0
+    for gap, forward, lateral, yaw_rate in commands:
+        t += gap
+        planner.command(t, forward, lateral, yaw_rate)
+        plan = planner.plan(t)
+        for phase in plan.phases:
+            difference = (phase.yaw[0] - phase.yaw[1] + np.pi) % (2 * np.pi) - np.pi
+            mean = phase.yaw[1] + difference / 2
+            offset = phase.feet[0, :2] - phase.feet[1, :2]
+            assert -np.sin(mean) * offset[0] + np.cos(mean) * offset[1] > 0.0
+
+
+def test_a_turn_commanded_while_standing_is_taken_at_most_45_degrees_a_step():
+    from vhwalkgen.footsteps.velocity import MAX_TURN_PER_STEP
+
+    planner = OnlineFootstepPlanner(FlatTerrain(0.0), lookahead=20.0)
+    planner.command(0.0, 0.0, 0.0, 0.7)  # the heading runs 1.26 rad ahead before the first landing
+    plan = planner.plan(0.0)
+    yaws = [p.yaw.copy() for p in plan.phases if p.support.value == "double"]
+    apart = [abs(y[0] - y[1]) for y in yaws]  # each landing against the standing foot
+    assert max(apart) <= MAX_TURN_PER_STEP + 1e-12
+    assert yaws[1].max() == pytest.approx(MAX_TURN_PER_STEP)  # the first step is held to the limit
+    # The feet gain 0.085 rad a step on the heading (0.7 rad/s, half a step ahead) and catch up.
+    last = plan.phases[-1]
+    assert last.yaw.max() == pytest.approx(0.7 * (last.start + 0.5), abs=1e-9)
+    lag = [0.7 * (p.start + 0.5) - p.yaw.max() for p in plan.phases[2::2]]
+    assert all(b <= a + 1e-12 for a, b in zip(lag, lag[1:], strict=False))

@@ -33,7 +33,7 @@ from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, check_gait
 from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT, RIGHT
-from vhwalkgen.footsteps.velocity import advance_pose, check_yaw_rate, place_footstep
+from vhwalkgen.footsteps.velocity import advance_pose, check_yaw_rate, initial_feet, place_footstep
 from vhwalkgen.terrain.base import Terrain
 
 __all__ = ["OnlineFootstepPlanner", "Gait"]
@@ -115,12 +115,9 @@ class OnlineFootstepPlanner:
         self._velocity = np.zeros(3)
         self._steps: list[_PlannedStep] = []
         # The stance the kept steps start from: feet after the last forgotten step.
-        half = self.gait.step_width / 2
-        c, s = np.cos(self._anchor[2]), np.sin(self._anchor[2])
-        self._base_feet = np.array(
-            [[origin[0] - s * half, origin[1] + c * half], [origin[0] + s * half, origin[1] - c * half]]
-        )
-        self._base_yaw = np.full(2, self._anchor[2])
+        start_feet = np.array(initial_feet(self._anchor, self.gait.step_width))
+        self._base_feet = start_feet[:, :2].copy()
+        self._base_yaw = start_feet[:, 2].copy()
         self._base_start, self._base_double = 0.0, self.gait.initial_double_support
         self._plan: FootstepPlan | None = None
         self._forgotten = 0  # steps dropped from the front so far
@@ -195,7 +192,8 @@ class OnlineFootstepPlanner:
         landing = first_landing + count * period
         while landing < horizon_end + period:
             pose = advance_pose(self._anchor, self._velocity, landing - self._anchor_time)
-            x, y, yaw = place_footstep(side, pose, self._velocity, period, gait.step_width)
+            standing = self._foot(1 - side)
+            x, y, yaw = place_footstep(side, pose, self._velocity, period, gait.step_width, standing)
             step = Footstep(FOOT_NAMES[side], x, y, gait.single_support, gait.double_support, yaw)
             self._steps.append(_PlannedStep(step, landing))
             side, landing = 1 - side, landing + period
@@ -211,6 +209,14 @@ class OnlineFootstepPlanner:
         )
         self.replans += 1
         return self._plan
+
+    def _foot(self, side: int) -> tuple[float, float, float]:
+        """Where foot ``side`` stands after the steps planned so far: x [m], y [m], yaw [rad]."""
+        name = FOOT_NAMES[side]
+        for planned in reversed(self._steps):
+            if planned.step.side == name:
+                return planned.step.x, planned.step.y, planned.step.yaw
+        return float(self._base_feet[side, 0]), float(self._base_feet[side, 1]), float(self._base_yaw[side])
 
     def _last_landing(self) -> float:
         return self._steps[-1].landing if self._steps else -np.inf

@@ -11,7 +11,11 @@ feed-forward placement of linear-MPC walking generators:
     \text{foot} = p(t_l) + R(\theta(t_l))\, v(t_l)\, T/2 + R(\psi)\,(0, \pm w/2),
 
 with :math:`T` the step period, :math:`w` the step width and :math:`\psi` the foot's yaw. A zero
-command steps in place, so a walk can start, stop, reverse and turn on the spot.
+command steps in place, so a walk can start, stop, reverse and turn on the spot. Sideways the
+landing is kept at least half the step width to its own side of the standing foot, in the frame
+of the two feet's mean yaw (the frame in which plans refuse crossed feet): walking to the right,
+the left foot then steps in beside the right one while the right foot steps out (otherwise the
+feet would cross on the first step).
 
 :class:`VelocityCommand` is a whole profile known in advance (a scenario);
 :class:`~vhwalkgen.footsteps.online.OnlineFootstepPlanner` takes the command as it comes (a
@@ -29,10 +33,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.footsteps.plan import MAX_FOOT_YAW_DIFFERENCE, Footstep, check_gait
+from vhwalkgen.footsteps.plan import Footstep, check_gait
 from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT
 
-__all__ = ["VelocityCommand", "advance_pose", "place_footstep"]
+__all__ = ["VelocityCommand", "advance_pose", "place_footstep", "initial_feet", "MAX_TURN_PER_STEP"]
+
+#: Largest turn of a landing foot against the standing one [rad] (45 deg): the yaw rate is limited
+#: to it per step period, and a landing whose heading ran further ahead (a turn commanded while
+#: standing) is held to it; the heading catches up over the next steps.
+MAX_TURN_PER_STEP = math.pi / 4
 
 Array = NDArray[np.float64]
 
@@ -57,12 +66,19 @@ def advance_pose(pose: ArrayLike, velocity: ArrayLike, span: float) -> Array:
 
 
 def place_footstep(
-    side: int, pose: ArrayLike, velocity: ArrayLike, period: float, width: float
+    side: int,
+    pose: ArrayLike,
+    velocity: ArrayLike,
+    period: float,
+    width: float,
+    stance: ArrayLike | None = None,
 ) -> tuple[float, float, float]:
     """Landing (x [m], y [m], yaw [rad]) of foot ``side`` for the body ``pose`` at its landing time.
 
     The feed-forward placement of the module docstring: half a period of the command ahead, half
-    the ``width`` [m] to the side of the foot.
+    the ``width`` [m] to the side of the foot; with ``stance`` (x, y, yaw of the other foot),
+    turned at most ``MAX_TURN_PER_STEP`` from it and no closer sideways to it than ``width / 2``
+    in the frame of the two feet's mean yaw.
     """
     vx, vy, wz = np.asarray(velocity, dtype=float).tolist()
     px, py, theta = np.asarray(pose, dtype=float).tolist()
@@ -72,14 +88,37 @@ def place_footstep(
     lateral = width / 2 if side == LEFT else -width / 2
     x = px + ahead * (cos * vx - sin * vy) - math.sin(yaw) * lateral
     y = py + ahead * (sin * vx + cos * vy) + math.cos(yaw) * lateral
+    if stance is not None:
+        sx, sy, syaw = np.asarray(stance, dtype=float).tolist()
+        turn = math.remainder(yaw - syaw, 2.0 * math.pi)
+        if abs(turn) > MAX_TURN_PER_STEP:
+            turn = math.copysign(MAX_TURN_PER_STEP, turn)
+            yaw = syaw + turn
+            x = px + ahead * (cos * vx - sin * vy) - math.sin(yaw) * lateral
+            y = py + ahead * (sin * vx + cos * vy) + math.cos(yaw) * lateral
+        mean = syaw + 0.5 * turn
+        across = (-math.sin(mean), math.cos(mean))  # the feet's left
+        sideways = across[0] * (x - sx) + across[1] * (y - sy)
+        least = width / 2 if side == LEFT else -width / 2
+        if (side == LEFT and sideways < least) or (side != LEFT and sideways > least):
+            x += (least - sideways) * across[0]
+            y += (least - sideways) * across[1]
     return float(x), float(y), float(yaw)
 
 
+def initial_feet(pose: ArrayLike, width: float) -> list[tuple[float, float, float]]:
+    """Left and right foot (x [m], y [m], yaw [rad]) standing half ``width`` [m] beside ``pose``."""
+    x, y, theta = np.asarray(pose, dtype=float).tolist()
+    c, s = math.cos(theta), math.sin(theta)
+    half = width / 2
+    return [(x - s * half, y + c * half, theta), (x + s * half, y - c * half, theta)]
+
+
 def check_yaw_rate(field: str, yaw_rate: float, period: float) -> None:
-    """Refuse a yaw rate that turns the feet more than ``MAX_FOOT_YAW_DIFFERENCE`` per step."""
-    limit = MAX_FOOT_YAW_DIFFERENCE / period
-    if abs(yaw_rate) >= limit:
-        raise ConfigError(field, yaw_rate, f"a yaw rate below {limit:.4g} rad/s in magnitude for this gait")
+    """Refuse a yaw rate that turns the feet more than ``MAX_TURN_PER_STEP`` per step."""
+    limit = MAX_TURN_PER_STEP / period
+    if abs(yaw_rate) > limit:
+        raise ConfigError(field, yaw_rate, f"a yaw rate of magnitude <= {limit:.4g} rad/s for this gait")
 
 
 @dataclass(frozen=True)
@@ -165,12 +204,15 @@ class VelocityCommand:
         period = self.period
         origin = (float(start[0]), float(start[1]), float(yaw))
         side = FOOT_NAMES.index(self.first_swing)
+        feet = initial_feet(origin, self.step_width)
         out: list[Footstep] = []
         t = self.initial_double_support + self.single_support  # first landing
         while t <= self.duration:
             pose = self.pose(t, origin)
-            x, y, foot_yaw = place_footstep(side, pose, self.speed(t), period, self.step_width)
+            landing = place_footstep(side, pose, self.speed(t), period, self.step_width, feet[1 - side])
+            x, y, foot_yaw = landing
             out.append(Footstep(FOOT_NAMES[side], x, y, self.single_support, self.double_support, foot_yaw))
+            feet[side] = landing
             side = 1 - side
             t += period
         return out

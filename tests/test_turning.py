@@ -227,3 +227,16 @@ def test_circle_walk_follows_the_circle():
     # Heading at the end: 8 s at 0.2 rad/s.
     assert log["left_yaw"][-1] == pytest.approx(1.6, abs=0.11)
     assert log["right_yaw"][-1] == pytest.approx(1.6, abs=0.11)
+
+
+def test_joystick_scenario_replays_its_commands_online():
+    from vhwalkgen.footsteps.velocity import VelocityCommand
+
+    scenario = load_scenario("joystick")
+    assert scenario.velocity is not None and scenario.velocity.online
+    result = simulate(scenario)
+    log = result.log
+    _check_turning_log(log)
+    x, y, heading = VelocityCommand(segments=scenario.velocity.segments, duration=30.0).pose(22.0)
+    assert log["com_x"][-1] == pytest.approx(x, abs=0.1) and log["com_y"][-1] == pytest.approx(y, abs=0.1)
+    assert 0.5 * (log["left_yaw"][-1] + log["right_yaw"][-1]) == pytest.approx(heading, abs=0.05)

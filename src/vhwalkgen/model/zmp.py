@@ -9,6 +9,8 @@ enforces that with a positive margin.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -67,24 +69,31 @@ def clamp_next_zmp(
         ``(3,)`` jerk; equal to ``jerk`` when its ZMP is already inside.
     """
     out = np.array(jerk, dtype=float)
-    p = state[:, 0] + state[:, 1] * tau + state[:, 2] * tau * tau / 2  # position at tau with zero jerk
-    a = state[:, 2]
-    z = p[2] + out[2] * tau**3 / 6
-    zdd = a[2] + out[2] * tau + gravity
+    # Scalar arithmetic: a handful of numbers per call, every control tick.
+    (px, vx, ax), (py, vy, ay), (pz, vz, az) = np.asarray(state, dtype=float).tolist()
+    jx, jy, jz = out.tolist()
+    cx, cy, cz = np.asarray(centre, dtype=float).tolist()
+    half_tau2, tau3 = tau * tau / 2, tau**3 / 6
+    z = pz + vz * tau + az * half_tau2 + jz * tau3  # height at tau
+    zdd = az + jz * tau + gravity
     if zdd <= 0:
         return out
-    lever = (z - centre[2]) / zdd
-    slope = tau**3 / 6 - lever * tau
+    lever = (z - cz) / zdd
+    slope = tau3 - lever * tau
     if slope == 0.0:
         return out
-    cos, sin = np.cos(yaw), np.sin(yaw)
-    world_to_box = np.array([[cos, sin], [-sin, cos]])
-    base = world_to_box @ (p[:2] - lever * a[:2] - centre[:2])  # ZMP offset with zero horizontal jerk
-    jerk_box = world_to_box @ out[:2]
-    offset = base + slope * jerk_box
-    target = np.clip(offset, [bounds[0][0], bounds[1][0]], [bounds[0][1], bounds[1][1]])
-    if np.array_equal(target, offset):
+    cos, sin = math.cos(yaw), math.sin(yaw)
+    # ZMP offset at tau with zero horizontal jerk, in the world, then in the box frame.
+    bx = px + vx * tau + ax * half_tau2 - lever * ax - cx
+    by = py + vy * tau + ay * half_tau2 - lever * ay - cy
+    jerk_u, jerk_v = cos * jx + sin * jy, -sin * jx + cos * jy
+    offset_u = cos * bx + sin * by + slope * jerk_u
+    offset_v = -sin * bx + cos * by + slope * jerk_v
+    target_u = min(max(offset_u, bounds[0][0]), bounds[0][1])
+    target_v = min(max(offset_v, bounds[1][0]), bounds[1][1])
+    if target_u == offset_u and target_v == offset_v:
         return out
-    jerk_box += (target - offset) / slope
-    out[:2] = world_to_box.T @ jerk_box
+    jerk_u += (target_u - offset_u) / slope
+    jerk_v += (target_v - offset_v) / slope
+    out[0], out[1] = cos * jerk_u - sin * jerk_v, sin * jerk_u + cos * jerk_v
     return out

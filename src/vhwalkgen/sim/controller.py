@@ -437,6 +437,8 @@ class WalkingController:
     def _feet_yaw_now(self, t: float, window: HorizonWindow) -> Array:
         """``(2,)`` yaw [rad] of both feet at ``t``: a swinging foot turns with the arc's blend."""
         yaw = window.foot_yaw[0].copy()
+        if not self._turns:
+            return yaw
         support = window.support[0]
         if support is Support.DOUBLE or self._phases < 2:
             return yaw

@@ -83,8 +83,16 @@ def _polar(rows: list[dict[str, float]], path: Path, title: str) -> None:
         worst = [min(r[key] for r in rows if r["direction_deg"] == d) for d in directions]
         angles = np.radians(directions + directions[:1])
         ax.plot(angles, worst + worst[:1], "o-", color=colour, label=f"{label} (worst over push times)")
+    limits = [
+        float(np.nanmin([r.get("lip_limit", np.nan) for r in rows if r["direction_deg"] == d] + [np.inf]))
+        for d in directions
+    ]
+    if all(np.isfinite(limits)):
+        angles = np.radians(directions + directions[:1])
+        label = "pendulum limit (worst over push times)"
+        ax.plot(angles, limits + limits[:1], "--", color="0.4", label=label)
     ax.set_title(title)
-    ax.legend(loc="lower left", fontsize=8, bbox_to_anchor=(0.0, -0.15))
+    ax.legend(loc="upper left", fontsize=8, bbox_to_anchor=(0.0, -0.06))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -263,3 +263,21 @@ def test_independent_checker_accepts_a_turning_run(tmp_path: Path) -> None:
     )
     assert result.returncode == 0, result.stdout + result.stderr
     assert "all checks hold" in result.stdout
+
+
+def test_push_map_command_writes_the_map(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """One cell, two bisection steps: the CSV has the documented columns and the polar plot is drawn."""
+    out = tmp_path / "push"
+    args = ["push-map", "flat", "--directions", "90", "--push-times", "2.5", "--iterations", "2"]
+    code, stdout, _ = run_cli([*args, "--jobs", "1", "--quiet", "--out", str(out)], capsys)
+    assert code == 0
+    with open(out / "push_map.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 1
+    row = rows[0]
+    assert list(row) == ["direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen", "lip_limit"]
+    assert float(row["direction_deg"]) == 90.0 and float(row["push_time_s"]) == 2.5
+    assert 0.0 < float(row["lip_limit"]) < 1.5
+    assert float(row["max_dv_reactive"]) >= float(row["max_dv_frozen"])
+    assert is_png(out / "push_map.png")
+    assert "pendulum limit" in stdout

@@ -17,8 +17,32 @@ import click
 @click.option(
     "--jobs", type=click.IntRange(min=1), default=None, help="Worker processes (default: CPU count)."
 )
+@click.option(
+    "--directions",
+    type=click.FloatRange(0.0, 360.0),
+    multiple=True,
+    help="Push direction [deg] (0 forward, 90 left); repeat for several. Overrides the default set.",
+)
+@click.option(
+    "--push-times",
+    type=click.FloatRange(0.0),
+    multiple=True,
+    help="Push time [s]; repeat for several. Overrides the default spread over one gait cycle.",
+)
+@click.option(
+    "--iterations", type=click.IntRange(1, 12), default=None, help="Bisection steps (default 6; 4 with --quick)."
+)
 @click.option("--quiet", is_flag=True)
-def push_map(scenario: str, out: Path, quick: bool, jobs: int | None, quiet: bool) -> None:
+def push_map(
+    scenario: str,
+    out: Path,
+    quick: bool,
+    jobs: int | None,
+    directions: tuple[float, ...],
+    push_times: tuple[float, ...],
+    iterations: int | None,
+    quiet: bool,
+) -> None:
     """Bisect the largest velocity change [m/s] SCENARIO recovers from, per direction and push time."""
     import numpy as np
     from tqdm import tqdm
@@ -36,18 +60,27 @@ def push_map(scenario: str, out: Path, quick: bool, jobs: int | None, quiet: boo
     cycle_start = singles[1].start
     cycle = 2.0 * (sc.walk.single_support + sc.walk.double_support)
     if quick:
-        directions = [0.0, 90.0, 180.0, 270.0]
+        chosen = [0.0, 90.0, 180.0, 270.0]
         times = [cycle_start + 0.25 * cycle, cycle_start + 0.75 * cycle]
-        iterations, duration = 4, min(sc.duration, cycle_start + cycle + 2.5)
+        steps, duration = 4, min(sc.duration, cycle_start + cycle + 2.5)
     else:
-        directions = [float(d) for d in range(0, 360, 45)]
+        chosen = [float(d) for d in range(0, 360, 45)]
         times = [cycle_start + f * cycle for f in np.linspace(0.0, 1.0, 8, endpoint=False)]
-        iterations, duration = 6, min(sc.duration, cycle_start + cycle + 3.0)
+        steps, duration = 6, min(sc.duration, cycle_start + cycle + 3.0)
+    chosen = [float(d) for d in directions] or chosen
+    times = [float(t) for t in push_times] or times
+    if max(times) + 2.5 > sc.duration:
+        raise click.UsageError(
+            f"--push-times: {max(times):g} s leaves less than the 2.5 s the recovery check needs "
+            f"before the scenario ends ({sc.duration:g} s)"
+        )
+    duration = max(duration, max(times) + 2.5)
     sc = sc.replace(duration=duration)
     jobs = jobs or os.cpu_count() or 1
-    total = len(directions) * len(times) * 2
+    total = len(chosen) * len(times) * 2
+    bisections = iterations or steps
     with tqdm(total=total, desc="push map", unit="bisection", disable=quiet, leave=False) as bar:
-        rows = compute(sc, directions, times, iterations=iterations, jobs=jobs, progress=bar.update)
+        rows = compute(sc, chosen, times, iterations=bisections, jobs=jobs, progress=bar.update)
     buffer = io.StringIO()
     writer = csv.DictWriter(
         buffer, fieldnames=["direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen", "lip_limit"]

@@ -30,7 +30,10 @@ import click
     help="Push time [s]; repeat for several. Overrides the default spread over one gait cycle.",
 )
 @click.option(
-    "--iterations", type=click.IntRange(1, 12), default=None, help="Bisection steps (default 6; 4 with --quick)."
+    "--iterations",
+    type=click.IntRange(1, 12),
+    default=None,
+    help="Bisection steps (default 6; 4 with --quick).",
 )
 @click.option("--quiet", is_flag=True)
 def push_map(

@@ -605,38 +605,68 @@ def test_problem_to_dict_checks_the_fit(example: dict[str, Any]) -> None:
         problem_to_dict(config, other)
 
 
-def test_problem_to_dict_refuses_what_the_format_cannot_say(example: dict[str, Any]) -> None:
-    """A generator option without a file key must not be dropped silently."""
+def test_every_option_round_trips(example: dict[str, Any]) -> None:
+    """Every generator, SQP and horizon option has a file key: written and read back, the same."""
     import dataclasses
 
     config, horizon = problem_from_dict(example)
-    extra = [
-        f.name
-        for f in dataclasses.fields(config)
-        if f.name
-        not in {
-            "steps",
-            "dt",
-            "phases",
-            "gravity",
-            "weights",
-            "bounds",
-            "terrain",
-            "constant_height",
-            "sqp",
-            "backend",
-        }
-    ]
-    if "capture_height" in extra:
-        with pytest.raises(ConfigError, match="config.capture_height"):
-            problem_to_dict(dataclasses.replace(config, capture_height=0.8), horizon)
-    if "zmp_sample_times" in extra:
-        with pytest.raises(ConfigError, match="config.zmp_sample_times"):
-            problem_to_dict(dataclasses.replace(config, zmp_sample_times=(0.005,)), horizon)
-    names = {f.name for f in dataclasses.fields(horizon)}
-    if "capture_point" in names:
-        with pytest.raises(ConfigError, match="horizon.capture_point"):
-            problem_to_dict(config, dataclasses.replace(horizon, capture_point=[0.1, 0.0]))
+    steps = config.steps
+    config = dataclasses.replace(
+        config,
+        zmp_sample_times=(0.005, 0.05),
+        capture_height=0.8,
+        sqp=dataclasses.replace(
+            config.sqp,
+            line_search=True,
+            max_backtracks=5,
+            extra_iterations=3,
+            sample_tolerance=2e-4,
+            deadline_ms=4.0,
+            diagnose_infeasibility=False,
+            soft_constraints=True,
+            soft_penalty=1e4,
+        ),
+    )
+    contact = np.array([s.contact for s in horizon.support])[np.r_[horizon.preview_phase, [0, 0]]]
+    weights = np.where(contact, 1.0, 0.0) / np.where(contact, 1.0, 0.0).sum(axis=1, keepdims=True)
+    horizon = dataclasses.replace(
+        horizon,
+        sample_phase=np.array([0, 0]),
+        centre_weights=weights,
+        capture_point=np.array([0.3, 0.01]),
+        zmp_yaw=np.linspace(0.0, 0.2, steps + 2),
+    )
+    data = json.loads(json.dumps(problem_to_dict(config, horizon)))
+    back = problem_from_dict(data)
+    assert back.config == config
+    for item in dataclasses.fields(horizon):
+        mine, theirs = getattr(horizon, item.name), getattr(back.horizon, item.name)
+        if isinstance(mine, np.ndarray):
+            np.testing.assert_array_equal(mine, theirs)
+        else:
+            assert mine == theirs, item.name
+
+
+def test_problem_to_dict_refuses_what_the_format_cannot_say(
+    example: dict[str, Any], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """An option the writer leaves out is refused by name, never dropped silently."""
+    import dataclasses
+
+    from vhwalkgen.io import problem_file
+
+    config, horizon = problem_from_dict(example)
+    config = dataclasses.replace(config, capture_height=0.8)
+    writer = problem_file._to_dict
+
+    def forgetful(c: Any, h: Any) -> dict[str, Any]:
+        out = writer(c, h)
+        out.pop("capture_height")
+        return out
+
+    monkeypatch.setattr(problem_file, "_to_dict", forgetful)
+    with pytest.raises(ConfigError, match="config.capture_height"):
+        problem_to_dict(config, horizon)
 
 
 # --------------------------------------------------------------------------------------------
@@ -692,6 +722,12 @@ def test_optional_per_tick_keys_reach_the_generator(example: dict[str, Any]) -> 
         (("com_height_bounds",), [1.0, 0.5], "com_height_bounds"),
         (("max_zdd_plus_g",), 0.1, "max_zdd_plus_g"),
         (("sqp", "line_search"), 1, "sqp.line_search"),
+        (("sqp", "deadline_ms"), -1.0, "sqp.deadline_ms"),
+        (("sqp", "extra_iterations"), 1.5, "sqp.extra_iterations"),
+        (("zmp_sample_times",), [0.005], "sample_phase"),
+        (("centre_weights",), [[0.5, 0.5]], "centre_weights"),
+        (("capture_height",), 0.0, "capture_height"),
+        (("capture_point",), [0.1], "capture_point"),
     ],
 )
 def test_bad_optional_per_tick_keys_name_the_field(

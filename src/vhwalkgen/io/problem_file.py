@@ -79,6 +79,11 @@ OPTIONAL_KEYS = (
     "max_zdd_plus_g",
     "com_height_bounds",
     "zmp_yaw",
+    "zmp_sample_times",
+    "sample_phase",
+    "centre_weights",
+    "capture_height",
+    "capture_point",
     "sqp",
     "backend",
     "constant_height",
@@ -297,10 +302,36 @@ def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
     height_band = top.get("com_height_bounds")
     if height_band is not None:
         height_band = _interval("com_height_bounds", height_band)
+    sample_times = _list("zmp_sample_times", top.get("zmp_sample_times", []), "a list of times [s]")
+    samples = len(sample_times)
+    sample_phase: list[int] = []
+    if samples or "sample_phase" in top:
+        what = f"{samples} phase indices, one per zmp_sample_times entry"
+        indices = _list("sample_phase", top.get("sample_phase"), what)
+        if len(indices) != samples:
+            raise ConfigError("sample_phase", f"{len(indices)} entries", what)
+        sample_phase = [
+            _whole(f"sample_phase[{k}]", i, minimum=0, maximum=phases - 1) for k, i in enumerate(indices)
+        ]
     zmp_yaw = None
     if "zmp_yaw" in top:
-        angles = _list("zmp_yaw", top["zmp_yaw"], f"a list of {steps} angles, one per preview step", steps)
+        count = steps + samples
+        what = f"a list of {count} angles, one per preview step then one per extra sample"
+        angles = _list("zmp_yaw", top["zmp_yaw"], what, count)
         zmp_yaw = np.array([_number(f"zmp_yaw[{j}]", a) for j, a in enumerate(angles)])
+    centre_weights = None
+    if "centre_weights" in top:
+        count = steps + samples
+        rows_w = _list("centre_weights", top["centre_weights"], f"{count} rows [left, right]", count)
+        centre_weights = np.array(
+            [_vector(f"centre_weights[{j}]", row, "left, right") for j, row in enumerate(rows_w)]
+        )
+    capture_height = top.get("capture_height")
+    if capture_height is not None:
+        capture_height = _number("capture_height", capture_height, minimum=0.0, exclusive=True)
+    capture_point = None
+    if "capture_point" in top:
+        capture_point = np.array(_vector("capture_point", top["capture_point"], "x, y"))
 
     terrain_spec = top["terrain"]
     if (
@@ -336,6 +367,8 @@ def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
         bounds=bounds,
         terrain=terrain,
         constant_height=constant_height,
+        zmp_sample_times=tuple(_number(f"zmp_sample_times[{k}]", t) for k, t in enumerate(sample_times)),
+        capture_height=capture_height,
         sqp=sqp,
         backend=backend,
     )
@@ -346,6 +379,9 @@ def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
         preview_phase=np.array(preview_phase, dtype=np.int64),
         foot_reference=np.array(foot_reference),
         feet_committed=np.array(feet_committed),
+        sample_phase=np.array(sample_phase, dtype=np.int64),
+        centre_weights=centre_weights,
+        capture_point=capture_point,
         feet_pinned=pins if np.isfinite(pins).any() else None,
         zmp_yaw=zmp_yaw,
         foot_yaw=foot_yaw if any("foot_yaw" in phase for phase in phase_list) else None,
@@ -353,36 +389,32 @@ def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
     return Problem(config, horizon_input)
 
 
+_SQP_FLAGS = ("hot_start", "line_search", "diagnose_infeasibility", "soft_constraints")
+_SQP_WHOLE = ("max_iterations", "max_backtracks", "extra_iterations")
+_SQP_NUMBERS = ("step_tolerance", "violation_tolerance", "sample_tolerance", "deadline_ms", "soft_penalty")
+
+
 def _sqp_settings(spec: Any) -> SQPSettings:
-    keys = (
-        "max_iterations",
-        "tolerance",
-        "step_tolerance",
-        "violation_tolerance",
-        "hot_start",
-        "line_search",
-        "soft_constraints",
-    )
+    keys = ("tolerance", *_SQP_WHOLE, *_SQP_NUMBERS, *_SQP_FLAGS)
     _table("sqp", spec, (), keys)
     if "tolerance" in spec:
         for key in ("step_tolerance", "violation_tolerance"):
             if key in spec:
                 raise ConfigError(f"sqp.{key}", spec[key], "to be left out when sqp.tolerance sets both")
+    values: dict[str, Any] = {}
+    for key in _SQP_FLAGS:
+        values[key] = _flag(f"sqp.{key}", spec.get(key, getattr(DEFAULT_SQP, key)))
+    for key in _SQP_WHOLE:
+        values[key] = _whole(f"sqp.{key}", spec.get(key, getattr(DEFAULT_SQP, key)), minimum=0)
     tolerance = spec.get("tolerance")
-    values: dict[str, Any] = {
-        "max_iterations": _whole(
-            "sqp.max_iterations", spec.get("max_iterations", DEFAULT_SQP.max_iterations), minimum=1
-        ),
-        "hot_start": _flag("sqp.hot_start", spec.get("hot_start", DEFAULT_SQP.hot_start)),
-        "line_search": _flag("sqp.line_search", spec.get("line_search", DEFAULT_SQP.line_search)),
-        "soft_constraints": _flag(
-            "sqp.soft_constraints", spec.get("soft_constraints", DEFAULT_SQP.soft_constraints)
-        ),
-    }
-    for key in ("step_tolerance", "violation_tolerance"):
-        field = "sqp.tolerance" if tolerance is not None else f"sqp.{key}"
-        given = tolerance if tolerance is not None else spec.get(key, getattr(DEFAULT_SQP, key))
-        values[key] = _number(field, given, minimum=0.0, exclusive=True)
+    for key in _SQP_NUMBERS:
+        shared = tolerance is not None and key in ("step_tolerance", "violation_tolerance")
+        field = "sqp.tolerance" if shared else f"sqp.{key}"
+        given = tolerance if shared else spec.get(key, getattr(DEFAULT_SQP, key))
+        if given is None and key == "deadline_ms":
+            values[key] = None
+            continue
+        values[key] = _number(field, given, minimum=0.0, exclusive=key != "sample_tolerance")
     return SQPSettings(**values)
 
 
@@ -462,6 +494,15 @@ def _to_dict(config: GeneratorConfig, horizon: HorizonInput) -> dict[str, Any]:
         optional["com_height_bounds"] = list(b.com_height)
     if horizon.zmp_yaw is not None:
         optional["zmp_yaw"] = horizon.zmp_yaw.tolist()
+    if config.zmp_sample_times:
+        optional["zmp_sample_times"] = list(config.zmp_sample_times)
+        optional["sample_phase"] = [int(k) for k in horizon.sample_phase]
+    if horizon.centre_weights is not None:
+        optional["centre_weights"] = horizon.centre_weights.tolist()
+    if config.capture_height is not None:
+        optional["capture_height"] = config.capture_height
+    if horizon.capture_point is not None:
+        optional["capture_point"] = horizon.capture_point.tolist()
     return {
         "horizon": {"steps": config.steps, "dt": config.dt},
         "gravity": config.gravity,
@@ -483,8 +524,9 @@ def _to_dict(config: GeneratorConfig, horizon: HorizonInput) -> dict[str, Any]:
             "hot_start": s.hot_start,
             **{
                 key: getattr(s, key)
-                for key in ("line_search", "soft_constraints")
-                if getattr(s, key) != getattr(DEFAULT_SQP, key)
+                for key in (*_SQP_FLAGS, *_SQP_WHOLE, *_SQP_NUMBERS)
+                if key not in ("max_iterations", "step_tolerance", "violation_tolerance", "hot_start")
+                and getattr(s, key) != getattr(DEFAULT_SQP, key)
             },
         },
         "backend": config.backend,

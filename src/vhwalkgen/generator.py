@@ -206,9 +206,12 @@ class WalkingGenerator:
 
     Args:
         config: Fixed parameters.
+        compiled: Evaluate and linearise the constraints with the Numba kernels (``True``) or
+            NumPy (``False``); ``None``: the kernels when Numba is installed (the ``fast`` extra;
+            see :mod:`vhwalkgen.mpc.kernels`). The plans agree to rounding either way.
     """
 
-    def __init__(self, config: GeneratorConfig | None = None) -> None:
+    def __init__(self, config: GeneratorConfig | None = None, *, compiled: bool | None = None) -> None:
         self.config = config or GeneratorConfig()
         c = self.config
         self.layout = DecisionLayout(c.steps, c.phases)
@@ -228,6 +231,7 @@ class WalkingGenerator:
             samples,
             None if c.capture_height is None else float(np.sqrt(c.gravity / c.capture_height)),
             factor,
+            compiled,
         )
         self.sqp = SQPSolver(self.goal, self.constraints, self.backend)
         self._last: Array | None = None

@@ -61,6 +61,7 @@ from numpy.typing import NDArray
 
 from vhwalkgen.footsteps.support import Support
 from vhwalkgen.model.integrator import PredictionMatrices
+from vhwalkgen.mpc import kernels as _kernels
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.factor import GoalFactor
 from vhwalkgen.mpc.horizon import HorizonInput
@@ -116,12 +117,17 @@ class HorizonConstraints:
             the next control tick); ``None`` for none.
         capture_omega: Natural frequency [1/s] of the capturability rows; ``None`` for none.
         factor: The goal's factor ``H = R^T R``; when given, :attr:`M` keeps ``A R^{-1}`` too.
+        compiled: Evaluate, linearise and check the nonlinear rows with the Numba kernels of
+            :mod:`vhwalkgen.mpc.kernels` (``True``) or with NumPy (``False``); ``None``: the
+            kernels when Numba is installed (:func:`vhwalkgen.mpc.kernels.default`). Both give the
+            same rows to rounding; without Numba ``True`` falls back to NumPy.
 
     Attributes:
         A: ``(m, n)`` constraint matrix; ``lower``, ``upper`` ``(m,)`` its bounds, ``equality``
             ``(m,)`` the rows with ``lower == upper``.
         M: ``(m, n)`` ``A R^{-1}``, the rows in the goal's factored coordinates ``y = R chi``, or
             ``None`` without a factor. Valid after :meth:`set_tick` and :meth:`linearize`, like ``A``.
+        compiled: Whether the Numba kernels are in use.
     """
 
     def __init__(
@@ -135,6 +141,7 @@ class HorizonConstraints:
         samples: PredictionMatrices | None = None,
         capture_omega: float | None = None,
         factor: GoalFactor | None = None,
+        compiled: bool | None = None,
     ) -> None:
         self.layout, self.prediction, self.bounds, self.terrain = layout, prediction, bounds, terrain
         self.gravity = gravity
@@ -208,7 +215,7 @@ class HorizonConstraints:
         self._linear_span = starts  # family -> (start, stop) within the linear rows
         # The linear families that have rows, and where each starts (for one reduceat per check).
         self._linear_present = [name for name in _LINEAR_BLOCKS if starts[name][1] > starts[name][0]]
-        self._linear_starts = np.array([starts[name][0] for name in self._linear_present], dtype=np.intp)
+        self._linear_starts = np.array([starts[name][0] for name in self._linear_present], dtype=np.int64)
         # Flat indices into A of the foot entries of the ZMP rows (axis, bound, entry, sample) in
         # phase 0; add the sample's phase. Entries: x of left, right; y of left, right; z of left,
         # right (a box turned by a yaw involves both horizontal coordinates).
@@ -217,9 +224,20 @@ class HorizonConstraints:
             [[base[0, 0], base[0, 1], base[1, 0], base[1, 1], base[2, 0], base[2, 1]]] * 2
         )
         self._zmp_flat_base = self._zmp_rows[:, :, None, :] * n + entry_columns[:, None, :, None]
+        # The tick's per-sample data, in one buffer (the kernels' ``tick`` layout): zero-jerk
+        # position and acceleration, the feet's weights in the support centre, the box rotation.
+        self._zmp_tick = np.zeros((12, S))
+        self._free_position, self._free_acceleration = self._zmp_tick[0:3], self._zmp_tick[3:6]
+        self._w_left, self._w_right = self._zmp_tick[6], self._zmp_tick[7]
         #: Rotation of each ZMP sample's box: rho[box axis, world axis, sample] (identity: no yaw).
+        self._rho = self._zmp_tick[8:12].reshape(2, 2, S)
+        assert np.shares_memory(self._rho, self._zmp_tick)
         self._rho_identity = np.broadcast_to(np.eye(2)[:, :, None], (2, 2, S)).copy()
-        self._rho = self._rho_identity
+        self._rho[:] = self._rho_identity
+        self._rho_turned = False
+        #: Column in chi of each foot coordinate at each sample (left x, y, z; right x, y, z), (6, S).
+        self._zmp_cols = np.zeros((6, S), dtype=np.int64)
+        self._col_left, self._col_right = self._zmp_cols[0:3], self._zmp_cols[3:6]
         self._zmp_foot_flat = np.zeros(0, dtype=np.int64)  # this tick's (filled by set_tick)
         self._zmp_foot_values = np.empty(self._zmp_flat_base.shape)
         rows = self.blocks["com_height"]
@@ -231,6 +249,16 @@ class HorizonConstraints:
         self.M: Array | None = None
         if factor is not None:
             self._setup_factored(factor)
+        self._kernels = None
+        if compiled or (compiled is None and _kernels.default()):
+            self._kernels = _kernels.load()
+        if self._kernels is not None:
+            self._setup_compiled()
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the Numba kernels evaluate, linearise and check the nonlinear rows."""
+        return self._kernels is not None
 
     # ----------------------------------------------------------------------------------- setup
     def _setup_factored(self, factor: GoalFactor) -> None:
@@ -243,6 +271,42 @@ class HorizonConstraints:
         self._zmp_xy_same = bool(np.array_equal(pos[0], pos[1]) and np.array_equal(acc[0], acc[1]))
         self._lin_jerk_source: Array | None = None  # the linear rows' jerk part M_lin was built from
         self._M_lin = np.zeros((len(self._linear_rows), self.A.shape[1]))
+
+    def _setup_compiled(self) -> None:
+        """The fixed arrays of the kernels, and the evaluation's attributes as views of their output."""
+        K, (S, N) = self._AM.shape[0], self._zp["pos_u"].shape
+        # rows[0 or 1, k, e]: jerks of axis e -> position or acceleration, for A (k = 0) and M (k = 1).
+        shape = (K, 3, S, N)
+        self._rows = np.ascontiguousarray(
+            np.stack([np.broadcast_to(self._zmp_pos_u, shape), np.broadcast_to(self._zmp_acc_u, shape)])
+        )
+        top = np.inf if self.bounds.max_zdd_plus_g is None else self.bounds.max_zdd_plus_g
+        self._const = np.array(
+            [self.gravity, *self._zmp_low, *self._zmp_high, self.bounds.min_zdd_plus_g, top], dtype=float
+        )
+        self._starts = np.array(
+            [self.blocks["zmp"].start, self.blocks["terrain"].start, self.layout.foot_offset], dtype=np.int64
+        )
+        self._foot_inverse = (
+            np.ones(self.A.shape[1] - self.layout.foot_offset)
+            if self.factor is None
+            else np.ascontiguousarray(self.factor.foot_inverse, dtype=float)
+        )
+        self._ev = np.zeros((_kernels.EV_ROWS, S))
+        ev = self._ev
+        self.position = ev[_kernels.EV_POSITION : _kernels.EV_POSITION + 3]
+        self.acceleration = ev[_kernels.EV_ACCELERATION : _kernels.EV_ACCELERATION + 3]
+        self.centre = ev[_kernels.EV_CENTRE : _kernels.EV_CENTRE + 3]
+        self._a = ev[_kernels.EV_A : _kernels.EV_A + 2]
+        self._b = ev[_kernels.EV_B]
+        self._c = ev[_kernels.EV_C]
+        self._d = ev[_kernels.EV_D : _kernels.EV_D + 2]
+        self.moment = ev[_kernels.EV_MOMENT : _kernels.EV_MOMENT + 2]
+        self.moment_box = ev[_kernels.EV_MOMENT_BOX : _kernels.EV_MOMENT_BOX + 2]
+        self._foot_values = np.zeros(self._foot_xyz.shape)
+        self._foot = (self._foot_values[0], self._foot_values[1], self._foot_values[2])
+        self._residual = np.zeros(len(self._linear_present) + 5)
+        self._residual_valid = False
 
     def _set_factored_linear_rows(self) -> None:
         """``M = A R^{-1}`` on the linear rows (once per tick; their jerk part is reused while unchanged)."""
@@ -317,8 +381,8 @@ class HorizonConstraints:
         L, P = self.layout, self.prediction
         self._state = horizon.com_state
         # The ZMP samples' position and acceleration with zero jerk (fixed for the tick).
-        self._free_position = self._state @ self._zp["pos_s"].T  # (3, S)
-        self._free_acceleration = self._state @ self._zp["acc_s"].T  # (3, S)
+        np.matmul(self._state, self._zp["pos_s"].T, out=self._free_position)  # (3, S)
+        np.matmul(self._state, self._zp["acc_s"].T, out=self._free_acceleration)  # (3, S)
         # Committed feet (eq. 28): left x, left y, right x, right y.
         rows = self.blocks["committed"].rows
         self.lower[rows] = self.upper[rows] = horizon.feet_committed.ravel()
@@ -353,14 +417,18 @@ class HorizonConstraints:
             weights = np.array([s.centre_weights for s in horizon.support])[phase_of]  # (S, 2)
         else:
             weights = horizon.centre_weights
-        self._w_left, self._w_right = weights[:, 0].copy(), weights[:, 1].copy()
+        self._w_left[:], self._w_right[:] = weights[:, 0], weights[:, 1]
         if horizon.zmp_yaw is None:
-            self._rho = self._rho_identity
+            if self._rho_turned:
+                self._rho[:] = self._rho_identity
+                self._rho_turned = False
         else:
             cos, sin = np.cos(horizon.zmp_yaw), np.sin(horizon.zmp_yaw)
-            self._rho = np.array([[cos, sin], [-sin, cos]])  # world offset -> box frame
-        self._col_left = self._foot_base[:, 0, None] + phase_of  # (3, S): column of each coordinate
-        self._col_right = self._foot_base[:, 1, None] + phase_of
+            rho = self._rho  # world offset -> box frame
+            rho[0, 0], rho[0, 1], rho[1, 0], rho[1, 1] = cos, sin, -sin, cos
+            self._rho_turned = True
+        np.add(self._foot_base[:, 0, None], phase_of, out=self._col_left)  # (3, S): each coordinate's column
+        np.add(self._foot_base[:, 1, None], phase_of, out=self._col_right)
         # The foot entries of the ZMP rows: clear last tick's, index this tick's.
         np.put(self.A, self._zmp_foot_flat, 0.0)
         self._zmp_foot_flat = (self._zmp_flat_base + phase_of).ravel()
@@ -385,6 +453,7 @@ class HorizonConstraints:
         self._lower_lin = self.lower[self._linear_rows]
         self._upper_lin = self.upper[self._linear_rows]
         self._lin_violation, self._l1 = None, None
+        self._residual_valid = False
         if self.factor is not None:
             self._set_factored_linear_rows()
 
@@ -422,10 +491,25 @@ class HorizonConstraints:
     # ------------------------------------------------------------------------------ evaluation
     def evaluate(self, chi: Array) -> None:
         """Evaluate the nonlinear quantities at ``chi`` (kept for :meth:`linearize`)."""
-        Z = self._zp
-        N = self.layout.steps
         self._chi[:] = chi
         self._lin_violation, self._l1 = None, None
+        if self._kernels is not None:
+            self._residual_valid = False
+            self._kernels.evaluate(
+                self._chi,
+                self._zmp_tick,
+                self._zmp_cols,
+                self._rows,
+                self._const,
+                self._foot_xyz,
+                self._ev,
+                self._foot_values,
+            )
+            fx, fy, _ = self._foot
+            self._height = np.ascontiguousarray(self.terrain.height(fx, fy), dtype=float)
+            return
+        Z = self._zp
+        N = self.layout.steps
         jerks = chi[: 3 * N].reshape(3, N)
         self.position = self._free_position + jerks @ Z["pos_u"].T  # (3, S)
         self.acceleration = self._free_acceleration + jerks @ Z["acc_u"].T  # (3, S)
@@ -498,6 +582,27 @@ class HorizonConstraints:
 
     def linearize(self) -> None:
         """Write the Jacobian rows and bounds of the nonlinear constraints at the evaluated iterate."""
+        if self._kernels is not None:
+            fx, fy, _ = self._foot
+            hx, hy = self.terrain.gradient(fx, fy)
+            self._kernels.linearize(
+                self._AM,
+                self.upper,
+                self.lower,
+                self._chi,
+                self._ev,
+                self._zmp_tick,
+                self._zmp_cols,
+                self._rows,
+                self._const,
+                self._starts,
+                self._foot_values,
+                np.ascontiguousarray(hx, dtype=float),
+                np.ascontiguousarray(hy, dtype=float),
+                self._height,
+                self._foot_inverse,
+            )
+            return
         A, chi = self.A, self._chi
         a, b, d = self._a, self._b, self._d
         low, high = self._zmp_low[:, None], self._zmp_high[:, None]
@@ -558,6 +663,15 @@ class HorizonConstraints:
     def violations(self) -> dict[str, float]:
         """Worst violation of each family at the evaluated iterate (units in ``CONSTRAINT_FAMILIES``)."""
         out = dict.fromkeys(_LINEAR_REPORTED, 0.0)
+        if self._kernels is not None:
+            r = self._compiled_residuals().tolist()
+            F = len(self._linear_present)
+            for name, value in zip(self._linear_present, r[:F], strict=True):
+                if name in out and value > 0.0:
+                    out[name] = value
+            out["terrain"], out["zmp"] = r[F], r[F + 1]
+            out["contact"] = max(0.0, r[F + 2], r[F + 3])
+            return out
         worst = np.maximum.reduceat(self._linear_violation(), self._linear_starts).tolist()
         for name, value in zip(self._linear_present, worst, strict=True):
             if name in out and value > 0.0:
@@ -574,6 +688,8 @@ class HorizonConstraints:
 
         This is the infeasibility term of the SQP's l1 merit function (computed once per evaluation).
         """
+        if self._kernels is not None:
+            return float(self._compiled_residuals()[-1])
         if self._l1 is None:
             total = float(np.maximum(self._linear_violation(), 0.0).sum())
             total += float(np.abs(self._foot[2] - self._height).sum())
@@ -582,6 +698,26 @@ class HorizonConstraints:
             total += float((np.maximum(w - high, 0.0) + np.maximum(low - w, 0.0)).sum())
             self._l1 = total
         return self._l1
+
+    def _compiled_residuals(self) -> Array:
+        """The kernel's violation checks at the evaluated iterate (computed once per evaluation)."""
+        if not self._residual_valid:
+            assert self._kernels is not None
+            self._kernels.residuals(
+                self._chi,
+                self._A_lin,
+                self._lower_lin,
+                self._upper_lin,
+                self._linear_starts,
+                self._foot_values,
+                self._height,
+                self._ev,
+                self._const,
+                self.layout.steps,
+                self._residual,
+            )
+            self._residual_valid = True
+        return self._residual
 
 
 #: Inequality families that elastic mode may relax (``SQPSettings.soft_constraints``).

@@ -1,0 +1,418 @@
+r"""Compiled kernels (Numba) for the constraint rows' per-iteration work: one fused loop each.
+
+:class:`~vhwalkgen.mpc.constraints.HorizonConstraints` evaluates, linearises and checks its
+nonlinear rows at every SQP iterate. In NumPy each of these is ten to thirty small array operations
+of 1 to 5 us; here each is one loop over the ZMP samples, compiled by Numba. The NumPy code in
+``constraints.py`` stays the reference (and the path without Numba); the kernels compute the
+same quantities with the same elementwise arithmetic (only sums run in another order, so results
+agree to rounding, about 1e-16 relative; ``tests/test_kernels.py``).
+
+Numba is optional (the ``fast`` extra). Nothing here imports it until :func:`load`, which the
+constraint set calls when it is built, so ``import vhwalkgen`` stays cheap. :func:`load` compiles
+the kernels once per machine (``cache=True``: the machine code is kept beside this file, or in the
+user's cache directory when that is not writable, and loaded in about 0.1 s afterwards); where no
+cache location is writable it compiles them per process, silently. Numba's own warnings about
+caching never reach the user.
+
+Which path a constraint set takes: its ``compiled`` argument, else :func:`default`: the kernels
+when Numba can be imported, unless the environment variable ``VHWALKGEN_NUMBA`` is ``0``.
+
+Shared array layouts (S = N + K ZMP samples, N preview steps, M phases, n = 3 N + 6 M):
+
+* ``tick`` ``(12, S)`` float, per tick: the samples' position (rows 0-2, x y z) and acceleration
+  (rows 3-5) with zero jerk [m, m/s^2], the left and right foot's weight in the support centre
+  (rows 6, 7), and the box rotation ``rho[box axis i, world axis j]`` at row ``8 + 2 i + j``.
+* ``cols`` ``(6, S)`` int64, per tick: the index in chi of the left foot's x, y, z (rows 0-2) and
+  the right foot's (rows 3-5) in each sample's phase.
+* ``rows`` ``(2, K_M, 3, S, N)`` float, fixed: ``rows[0, k, e]`` maps the N jerks of axis e to the
+  samples' position, ``rows[1, k, e]`` to their acceleration; ``k = 0`` the prediction rows (the
+  same for every e), ``k = 1`` (with a goal factor) those times ``R_e^{-1}``.
+* ``const`` ``(7,)`` float: gravity [m/s^2], ZMP box x min, y min, x max, y max [m], contact
+  margin and maximum of ``z'' + g`` [m/s^2] (``inf`` without a maximum).
+* ``ev`` ``(19, S)`` float, written by :func:`evaluate`: rows ``EV_*`` below.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import threading
+import warnings
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["available", "default", "load", "EV_ROWS"]
+
+#: Rows of the evaluation buffer ``ev``: position (3), acceleration (3), support centre (3),
+#: a = x - x_sup (2), b = z'' + g (1), c = z - z_sup (1), d = x'' (2), moment w = a b - c d (2),
+#: the moment in the box frame (2).
+EV_POSITION, EV_ACCELERATION, EV_CENTRE, EV_A, EV_B, EV_C, EV_D, EV_MOMENT, EV_MOMENT_BOX = (
+    0,
+    3,
+    6,
+    9,
+    11,
+    12,
+    13,
+    15,
+    17,
+)
+EV_ROWS = 19
+
+_ENV = "VHWALKGEN_NUMBA"
+_lock = threading.Lock()
+_loaded: SimpleNamespace | None = None
+_failed = False
+
+
+def available() -> bool:
+    """Whether Numba can be imported (without importing it)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def default() -> bool:
+    """The path a constraint set takes when not told: compiled if Numba is there and not switched off."""
+    return os.environ.get(_ENV, "1") != "0" and available()
+
+
+# ------------------------------------------------------------------------------------ kernels
+# Plain Python, written for Numba (nopython mode): jitted by load(), never called uncompiled on
+# the hot path. Each writes into arrays it is given and allocates at most one small vector.
+
+
+def evaluate(
+    chi: NDArray[np.float64],
+    tick: NDArray[np.float64],
+    cols: NDArray[np.int64],
+    rows: NDArray[np.float64],
+    const: NDArray[np.float64],
+    foot_xyz: NDArray[np.int64],
+    ev: NDArray[np.float64],
+    foot: NDArray[np.float64],
+) -> None:
+    """The ZMP rows' quantities at ``chi`` into ``ev`` ``(19, S)``, and the feet into ``foot``.
+
+    Args:
+        chi: ``(n,)`` iterate.
+        tick: ``(12, S)`` the tick's per-sample data (module's layouts).
+        cols: ``(6, S)`` the feet's columns in chi per sample (module's layouts).
+        rows: ``(2, K_M, 3, S, N)`` the jerks' position and acceleration rows (module's layouts).
+        const: ``(7,)`` gravity, ZMP box, contact limits (module's layouts).
+        foot_xyz: ``(3, 2 M)`` index in chi of each foot coordinate (axis; side, phase).
+        ev: ``(19, S)`` output, rows ``EV_*``.
+        foot: ``(3, 2 M)`` output, the foot coordinates [m].
+    """
+    S = tick.shape[1]
+    N = rows.shape[4]
+    g = const[0]
+    for s in range(S):
+        for e in range(3):
+            p = 0.0
+            a = 0.0
+            for t in range(N):
+                u = chi[e * N + t]
+                p += rows[0, 0, e, s, t] * u
+                a += rows[1, 0, e, s, t] * u
+            ev[EV_POSITION + e, s] = tick[e, s] + p
+            ev[EV_ACCELERATION + e, s] = tick[3 + e, s] + a
+            ev[EV_CENTRE + e, s] = tick[6, s] * chi[cols[e, s]] + tick[7, s] * chi[cols[3 + e, s]]
+        b = ev[EV_ACCELERATION + 2, s] + g
+        c = ev[EV_POSITION + 2, s] - ev[EV_CENTRE + 2, s]
+        ev[EV_B, s] = b
+        ev[EV_C, s] = c
+        for i in range(2):
+            ai = ev[EV_POSITION + i, s] - ev[EV_CENTRE + i, s]
+            di = ev[EV_ACCELERATION + i, s]
+            ev[EV_A + i, s] = ai
+            ev[EV_D + i, s] = di
+            ev[EV_MOMENT + i, s] = ai * b - c * di
+        w0 = ev[EV_MOMENT, s]
+        w1 = ev[EV_MOMENT + 1, s]
+        for i in range(2):
+            ev[EV_MOMENT_BOX + i, s] = tick[8 + 2 * i, s] * w0 + tick[9 + 2 * i, s] * w1
+    for r in range(foot_xyz.shape[0]):
+        for q in range(foot_xyz.shape[1]):
+            foot[r, q] = chi[foot_xyz[r, q]]
+
+
+def linearize(
+    AM: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    chi: NDArray[np.float64],
+    ev: NDArray[np.float64],
+    tick: NDArray[np.float64],
+    cols: NDArray[np.int64],
+    rows: NDArray[np.float64],
+    const: NDArray[np.float64],
+    starts: NDArray[np.int64],
+    foot: NDArray[np.float64],
+    hx: NDArray[np.float64],
+    hy: NDArray[np.float64],
+    height: NDArray[np.float64],
+    foot_inverse: NDArray[np.float64],
+) -> None:
+    r"""The ZMP and terrain rows' Jacobian and bounds at the evaluated iterate, in ``A`` (and ``M``).
+
+    ZMP row (box axis i, bound, sample s) at rows ``starts[0] + (2 i + bound) S + s``: the jerk
+    columns of every row of ``AM`` (``k = 0`` is ``A``, ``k = 1`` is ``M = A R^{-1}``), the six foot
+    entries of ``A`` (x, y, z of the left and right foot of the sample's phase; the other foot
+    columns of these rows are zero), and ``upper = J chi - g(chi)``. Terrain row q (foot q) at
+    ``starts[1] + q``: ``-hx``, ``-hy`` in its foot's x, y columns and the equality bound
+    ``height - hx x - hy y``. With ``M``, the foot columns of all these rows are then
+    ``A``'s times ``foot_inverse``.
+
+    Args:
+        AM: ``(K_M, m, n)`` ``A``, then ``M`` when ``K_M = 2``.
+        upper: ``(m,)`` upper row bounds (written: ZMP and terrain rows).
+        lower: ``(m,)`` lower row bounds (written: terrain rows).
+        chi: ``(n,)`` the evaluated iterate.
+        ev: ``(19, S)`` :func:`evaluate`'s output at ``chi``.
+        tick: ``(12, S)`` the tick's per-sample data (module's layouts).
+        cols: ``(6, S)`` the feet's columns in chi per sample (module's layouts).
+        rows: ``(2, K_M, 3, S, N)`` the jerks' position and acceleration rows (module's layouts).
+        const: ``(7,)`` gravity, ZMP box, contact limits (module's layouts).
+        starts: ``(3,)`` first ZMP row, first terrain row, index of the first foot coordinate.
+        foot: ``(3, 2 M)`` the feet at ``chi`` (:func:`evaluate`).
+        hx: ``(2 M,)`` terrain slope dz/dx [m/m] at each foot.
+        hy: ``(2 M,)`` terrain slope dz/dy [m/m] at each foot.
+        height: ``(2 M,)`` terrain height [m] at each foot.
+        foot_inverse: ``(6 M,)`` the diagonal of ``R^{-1}`` over the feet (unused when ``K_M = 1``).
+    """
+    K = AM.shape[0]
+    n = AM.shape[2]
+    S = tick.shape[1]
+    N = rows.shape[4]
+    zmp0, terrain0, offset = starts[0], starts[1], starts[2]
+    for s in range(S):
+        b = ev[EV_B, s]
+        c = ev[EV_C, s]
+        a0, a1 = ev[EV_A, s], ev[EV_A + 1, s]
+        d0, d1 = ev[EV_D, s], ev[EV_D + 1, s]
+        wl, wr = tick[6, s], tick[7, s]
+        bl, br = b * wl, b * wr
+        for i in range(2):
+            r0, r1 = tick[8 + 2 * i, s], tick[9 + 2 * i, s]
+            low, high = const[1 + i], const[3 + i]
+            a_box = r0 * a0 + r1 * a1
+            d_box = r0 * d0 + r1 * d1
+            up = zmp0 + 2 * i * S + s
+            lo = up + S
+            dot_up = 0.0
+            dot_lo = 0.0
+            for k in range(K):
+                for e in range(2):
+                    r = r0 if e == 0 else r1
+                    for t in range(N):
+                        v = r * (b * rows[0, k, e, s, t] - c * rows[1, k, e, s, t])
+                        AM[k, up, e * N + t] = v
+                        AM[k, lo, e * N + t] = -v
+                        if k == 0:
+                            dot_up += v * chi[e * N + t]
+                            dot_lo -= v * chi[e * N + t]
+                for t in range(N):
+                    dw_dz = -d_box * rows[0, k, 2, s, t]
+                    v_up = dw_dz + (a_box - high) * rows[1, k, 2, s, t]
+                    v_lo = -dw_dz - (a_box - low) * rows[1, k, 2, s, t]
+                    AM[k, up, 2 * N + t] = v_up
+                    AM[k, lo, 2 * N + t] = v_lo
+                    if k == 0:
+                        dot_up += v_up * chi[2 * N + t]
+                        dot_lo += v_lo * chi[2 * N + t]
+            # Foot entries (upper bound; the lower bound's are their negatives).
+            for entry in range(6):
+                side = entry % 2  # entries: x left, x right, y left, y right, z left, z right
+                axis = entry // 2
+                col = cols[3 * side + axis, s]
+                if axis == 0:
+                    v = -r0 * (bl if side == 0 else br)
+                elif axis == 1:
+                    v = -r1 * (bl if side == 0 else br)
+                else:
+                    v = d_box * (wl if side == 0 else wr)
+                AM[0, up, col] = v
+                AM[0, lo, col] = -v
+                dot_up += v * chi[col]
+                dot_lo -= v * chi[col]
+            w = ev[EV_MOMENT_BOX + i, s]
+            upper[up] = dot_up - (w - high * b)
+            upper[lo] = dot_lo - (low * b - w)
+    F = foot.shape[1]
+    for q in range(F):
+        row = terrain0 + q
+        AM[0, row, offset + q] = -hx[q]  # x of foot q (foot coordinates in chi: x block, y, z)
+        AM[0, row, offset + F + q] = -hy[q]
+        bound = height[q] - hx[q] * foot[0, q] - hy[q] * foot[1, q]
+        lower[row] = bound
+        upper[row] = bound
+    if K > 1:
+        for block in range(2):
+            first = zmp0 if block == 0 else terrain0
+            count = 4 * S if block == 0 else F
+            for row in range(first, first + count):
+                for j in range(offset, n):
+                    AM[1, row, j] = AM[0, row, j] * foot_inverse[j - offset]
+
+
+def residuals(
+    chi: NDArray[np.float64],
+    A_lin: NDArray[np.float64],
+    lower_lin: NDArray[np.float64],
+    upper_lin: NDArray[np.float64],
+    lin_starts: NDArray[np.int64],
+    foot: NDArray[np.float64],
+    height: NDArray[np.float64],
+    ev: NDArray[np.float64],
+    const: NDArray[np.float64],
+    steps: int,
+    out: NDArray[np.float64],
+) -> None:
+    """Every violation check at the evaluated iterate in one pass, into ``out`` ``(F + 5,)``.
+
+    ``out[f]``: worst ``max(lower - A chi, A chi - upper)`` over the linear rows of family f (its
+    rows start at ``lin_starts[f]`` and run to the next start; F families); then the worst
+    ``|z - height|`` of the feet [m], the worst ZMP excursion from its box [m], the worst
+    ``margin - (z'' + g)`` and ``(z'' + g) - maximum`` over the N grid steps [m/s^2] (not clipped
+    at 0), and the l1 residual: the sum of every row's violation in its own unit. NaN propagates
+    into the maxima and the sum as in NumPy.
+
+    Args:
+        chi: ``(n,)`` the evaluated iterate.
+        A_lin: ``(L, n)`` the tick's linear rows.
+        lower_lin: ``(L,)`` their lower bounds.
+        upper_lin: ``(L,)`` their upper bounds.
+        lin_starts: ``(F,)`` first row of each linear family with rows, increasing.
+        foot: ``(3, 2 M)`` the feet [m].
+        height: ``(2 M,)`` the terrain under them [m].
+        ev: ``(19, S)`` :func:`evaluate`'s output.
+        const: ``(7,)`` gravity, ZMP box, contact limits (module's layouts).
+        steps: N, the grid steps among the S samples (the first N).
+        out: ``(F + 5,)`` output.
+    """
+    r = A_lin @ chi
+    F = lin_starts.shape[0]
+    total = 0.0
+    # Maxima as np.maximum (NaN wins): ``if v != v or v > worst: worst = v`` keeps a NaN once taken.
+    for f in range(F):
+        stop = r.shape[0] if f + 1 == F else lin_starts[f + 1]
+        worst = -np.inf
+        for row in range(lin_starts[f], stop):
+            below, above = lower_lin[row] - r[row], r[row] - upper_lin[row]
+            v = below if (below != below or below > above) else above
+            if above != above:
+                v = above
+            if v != v or v > worst:
+                worst = v
+            if v != v or v > 0.0:
+                total += v
+        out[f] = worst
+    worst = -np.inf
+    for q in range(height.shape[0]):
+        v = abs(foot[2, q] - height[q])
+        if v != v or v > worst:
+            worst = v
+        total += v
+    out[F] = worst
+    S = ev.shape[1]
+    worst = -np.inf
+    for i in range(2):
+        low, high = const[1 + i], const[3 + i]
+        for s in range(S):
+            w = ev[EV_MOMENT_BOX + i, s]
+            b = ev[EV_B, s]
+            offset = w / (b if b > 1e-12 else 1e-12)
+            v = offset - high if offset - high > low - offset else low - offset
+            if v != v or v > worst:
+                worst = v
+            over, under = w - high * b, low * b - w
+            if over != over or over > 0.0:
+                total += over
+            if under != under or under > 0.0:
+                total += under
+    out[F + 1] = 0.0 if worst < 0.0 else worst
+    below_worst = -np.inf
+    above_worst = -np.inf
+    for s in range(steps):
+        b = ev[EV_B, s]
+        v = const[5] - b
+        if v != v or v > below_worst:
+            below_worst = v
+        v = b - const[6]
+        if v != v or v > above_worst:
+            above_worst = v
+    out[F + 2] = below_worst
+    out[F + 3] = above_worst
+    out[F + 4] = total
+
+
+# ------------------------------------------------------------------------------------ loading
+_KERNELS = ("evaluate", "linearize", "residuals")
+
+
+def load() -> SimpleNamespace | None:
+    """The compiled kernels (compiled or loaded from the cache on the first call), or ``None``.
+
+    ``None`` when Numba cannot be imported or compiling fails (then once a ``RuntimeWarning``
+    says so, and callers take the NumPy path).
+    """
+    global _loaded, _failed
+    if _loaded is not None or _failed:
+        return _loaded
+    with _lock:
+        if _loaded is None and not _failed:
+            try:
+                _loaded = _compile()
+            except Exception as error:  # noqa: BLE001 - any failure: the NumPy path, said once
+                _failed = True
+                warnings.warn(
+                    f"vhwalkgen: the Numba kernels are unavailable ({type(error).__name__}: {error}); "
+                    "using NumPy",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+    return _loaded
+
+
+def _compile() -> SimpleNamespace:
+    """Jit the kernels (cached where a cache location is writable) and run each once to compile it."""
+    import numba
+    from numba.core.errors import NumbaWarning
+
+    with warnings.catch_warnings():
+        # Numba warns when it cannot cache (a read-only install); then it compiles per process.
+        warnings.simplefilter("ignore", NumbaWarning)
+        try:
+            kernels = _jit_all(numba, cache=True)
+            _warm_up(kernels)
+        except Exception:  # noqa: BLE001 - no writable cache location, or saving it failed
+            kernels = _jit_all(numba, cache=False)
+            _warm_up(kernels)
+    return kernels
+
+
+def _jit_all(numba: Any, cache: bool) -> SimpleNamespace:
+    return SimpleNamespace(**{name: numba.njit(cache=cache)(globals()[name]) for name in _KERNELS})
+
+
+def _warm_up(k: SimpleNamespace) -> None:
+    """Call each kernel on small arrays of the hot path's types and layouts (compiles or loads it)."""
+    S, N, M, K = 2, 2, 1, 2
+    n = 3 * N + 6 * M
+    chi = np.zeros(n)
+    tick, cols = np.zeros((12, S)), np.zeros((6, S), dtype=np.int64)
+    rows = np.zeros((2, K, 3, S, N))
+    const = np.array([9.81, -0.1, -0.1, 0.1, 0.1, 1.0, np.inf])
+    foot_xyz = np.zeros((3, 2 * M), dtype=np.int64)
+    ev, foot = np.zeros((EV_ROWS, S)), np.zeros((3, 2 * M))
+    k.evaluate(chi, tick, cols, rows, const, foot_xyz, ev, foot)
+    m = 4 * S + 2 * M
+    AM, bound = np.zeros((K, m, n)), np.zeros(m)
+    starts = np.array([0, 4 * S, 3 * N], dtype=np.int64)
+    h, ones = np.zeros(2 * M), np.ones(6 * M)
+    k.linearize(AM, bound, bound.copy(), chi, ev, tick, cols, rows, const, starts, foot, h, h, h, ones)
+    A_lin = np.zeros((3, n))
+    out = np.zeros(6)
+    k.residuals(chi, A_lin, np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64), foot, h, ev, const, N, out)

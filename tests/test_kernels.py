@@ -1,0 +1,230 @@
+"""The Numba kernels (vhwalkgen.mpc.kernels) against the NumPy reference in HorizonConstraints.
+
+* The same rows (A, M, bounds, equality), evaluated quantities, violations and l1 residual, to
+  1e-13 relative, on horizons with every optional row family (turned ZMP boxes, next-tick samples,
+  COM-height band, capture rows, pins), on sine terrain and with constant height, at several
+  iterates, over consecutive ticks of one constraint set (foot entries moving with the support).
+* The same plans in closed loop (paper-sim1, turn-in-place), ticks interleaved in one process.
+* ``import vhwalkgen`` does not import Numba; a read-only install (no cache location) works and is
+  silent; the hot path compiles each kernel for one signature only.
+
+The comparisons skip when Numba is not installed; the NumPy path is then the only one, and
+everything else in the suite tests it.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+from dataclasses import replace
+from pathlib import Path
+from unittest import mock
+
+import numpy as np
+import pytest
+
+from cases import Case, make_case
+from test_least_distance import RICH, UNEVEN, _rich
+from vhwalkgen import WalkingGenerator
+from vhwalkgen.mpc import kernels
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+needs_numba = pytest.mark.skipif(not kernels.available(), reason="numba is not installed")
+
+CASES = RICH + [
+    _rich(make_case(47, steps=12, phases=4, terrain="sine", zmp=0.08, start="double"), weights=UNEVEN),
+    make_case(48, steps=16, phases=4, terrain="sine", zmp=0.1, start="single"),
+    make_case(49, steps=10, phases=4, terrain="flat", zmp=0.1, start="double", backend="quadprog"),
+]
+
+
+def _pair(case: Case) -> tuple[WalkingGenerator, WalkingGenerator]:
+    numpy_path = WalkingGenerator(case.config, compiled=False)
+    compiled = WalkingGenerator(case.config, compiled=True)
+    assert not numpy_path.constraints.compiled and compiled.constraints.compiled
+    return numpy_path, compiled
+
+
+def _state(cons) -> dict[str, object]:
+    """Everything the SQP and the tests read from a constraint set after evaluate and linearize."""
+    return {
+        "A": cons.A.copy(),
+        "M": None if cons.M is None else cons.M.copy(),
+        "lower": cons.lower.copy(),
+        "upper": cons.upper.copy(),
+        "equality": cons.equality.copy(),
+        "position": np.array(cons.position),
+        "acceleration": np.array(cons.acceleration),
+        "centre": np.array(cons.centre),
+        "moment": np.array(cons.moment),
+        "moment_box": np.array(cons.moment_box),
+        "zmp_excursion": cons.zmp_excursion(),
+        "sample_excursion": cons.sample_excursion(),
+        "l1": cons.l1_residual(),
+        "violations": cons.violations(),
+    }
+
+
+def _assert_same(reference: dict[str, object], compiled: dict[str, object], where: str) -> None:
+    assert reference["violations"].keys() == compiled["violations"].keys()
+    for key, expected in reference.items():
+        got = compiled[key]
+        if key == "violations":
+            for family, value in expected.items():
+                assert abs(got[family] - value) <= 1e-13 * (1.0 + abs(value)), f"{where}: {family}"
+            continue
+        if expected is None:
+            assert got is None, f"{where}: {key}"
+            continue
+        expected, got = np.asarray(expected), np.asarray(got)
+        assert got.shape == expected.shape, f"{where}: {key}"
+        if expected.dtype == bool:
+            assert np.array_equal(got, expected), f"{where}: {key}"
+            continue
+        infinite = ~np.isfinite(expected)
+        assert np.array_equal(got[infinite], expected[infinite]), f"{where}: {key} (infinite entries)"
+        scale = 1.0 + np.abs(expected[~infinite]).max(initial=0.0)
+        error = np.abs(got[~infinite] - expected[~infinite]).max(initial=0.0)
+        assert error <= 1e-13 * scale, f"{where}: {key} differs by {error:.2e} (scale {scale:.1e})"
+
+
+@needs_numba
+@pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
+def test_same_rows_values_and_violations(case: Case) -> None:
+    numpy_path, compiled = _pair(case)
+    rng = np.random.default_rng(11)
+    h = case.horizon
+    # Consecutive ticks on the same constraint sets: the support moves (foot entries are cleared and
+    # rewritten), the boxes turn and stop turning.
+    later = replace(h, preview_phase=np.minimum(h.preview_phase + 1, h.phases - 1), centre_weights=None)
+    if h.zmp_yaw is not None:
+        later = replace(later, zmp_yaw=None)
+    for tick, horizon in enumerate((h, later, h)):
+        chi0 = numpy_path.initial_guess(horizon)
+        for generator in (numpy_path, compiled):
+            generator.constraints.set_tick(horizon)
+        for scale in (0.0, 0.05, 0.5):
+            chi = chi0 + rng.normal(scale=scale, size=chi0.size)
+            states = []
+            for generator in (numpy_path, compiled):
+                cons = generator.constraints
+                cons.evaluate(chi)
+                before = cons.l1_residual(), cons.violations()  # before linearize, as the line search
+                cons.linearize()
+                states.append(_state(cons))
+                assert before[0] == states[-1]["l1"] and before[1] == states[-1]["violations"]
+            _assert_same(*states, where=f"tick {tick}, scale {scale}")
+
+
+@needs_numba
+@pytest.mark.parametrize("case", CASES[:3] + CASES[-2:], ids=[c.name for c in CASES[:3] + CASES[-2:]])
+def test_same_plans(case: Case) -> None:
+    numpy_path, compiled = _pair(case)
+    a, b = numpy_path.solve(case.horizon), compiled.solve(case.horizon)
+    assert a.status is b.status and a.iterations == b.iterations
+    scale = 1.0 + np.abs(a.decision).max()
+    assert np.abs(a.decision - b.decision).max() <= 1e-9 * scale
+    assert abs(a.objective - b.objective) <= 1e-10 * (1.0 + abs(a.objective))
+    assert abs(a.max_violation - b.max_violation) <= 1e-12
+
+
+@needs_numba
+@pytest.mark.parametrize(("name", "seconds"), [("paper-sim1", 1.5), ("turn-in-place", 1.0)])
+def test_same_walk_in_closed_loop(name: str, seconds: float) -> None:
+    """Both paths walk side by side, tick by tick: the same plans and states to 1e-9."""
+    import vhwalkgen.generator as generator_module
+    from vhwalkgen.scenario import load_scenario
+    from vhwalkgen.sim.run import closed_loop
+
+    scenario = load_scenario(name)
+    loops = []
+    build = generator_module.WalkingGenerator.__init__
+    for compiled in (False, True):
+
+        def init(self, config=None, *, compiled=compiled, **_):
+            build(self, config, compiled=compiled)
+
+        with mock.patch.object(generator_module.WalkingGenerator, "__init__", init):
+            controller, plant = closed_loop(scenario)
+        assert controller.generator.constraints.compiled is compiled
+        loops.append((controller, plant))
+    for i in range(int(round(seconds / scenario.tick))):
+        outcomes = []
+        for controller, plant in loops:
+            outcome = controller.tick(i * scenario.tick, plant.state)
+            plant.advance(outcome.jerk)
+            outcomes.append(outcome)
+        a, b = outcomes
+        assert a.plan.status is b.plan.status and a.plan.iterations == b.plan.iterations, f"tick {i}"
+        assert np.abs(a.jerk - b.jerk).max() <= 1e-6 * (1.0 + np.abs(a.jerk).max()), f"tick {i}"
+        assert np.abs(loops[0][1].state - loops[1][1].state).max() <= 1e-9, f"tick {i}"
+    if kernels.load() is not None:
+        # The hot path passed every kernel the same argument types throughout: one compilation each.
+        for name_ in ("evaluate", "linearize", "residuals"):
+            assert len(getattr(kernels.load(), name_).signatures) == 1, name_
+
+
+def test_numpy_path_when_switched_off_or_missing() -> None:
+    case = CASES[0]
+    reference = WalkingGenerator(case.config, compiled=False).solve(case.horizon)
+    with mock.patch.dict(os.environ, {"VHWALKGEN_NUMBA": "0"}):
+        assert not kernels.default()
+        assert not WalkingGenerator(case.config).constraints.compiled
+    with mock.patch.object(kernels, "load", return_value=None):  # Numba missing or broken
+        generator = WalkingGenerator(case.config, compiled=True)
+        assert not generator.constraints.compiled
+        plan = generator.solve(case.horizon)
+    assert np.array_equal(plan.decision, reference.decision)
+
+
+def _python(code: str, **env: str) -> subprocess.CompletedProcess[str]:
+    environment = {**os.environ, "PYTHONPATH": str(SRC), **env}
+    return subprocess.run(
+        [sys.executable, "-W", "error", "-c", textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        env=environment,
+        timeout=300,
+    )
+
+
+def test_import_does_not_load_numba() -> None:
+    done = _python(
+        """
+        import sys
+        import vhwalkgen, vhwalkgen.sim.run, vhwalkgen.mpc.constraints
+        assert "numba" not in sys.modules, "numba imported by import vhwalkgen"
+        """
+    )
+    assert done.returncode == 0, done.stderr
+
+
+@needs_numba
+def test_read_only_install_is_silent() -> None:
+    """No writable cache location (a read-only install, no writable home): compiled per process, quietly.
+
+    Simulated by making every cache directory unwritable to Numba (the tests may run as root, for whom
+    file modes do not hold). ``-W error`` turns any warning into a failure.
+    """
+    done = _python(
+        """
+        import numba.core.caching as caching
+
+        def unwritable(self):
+            raise PermissionError("read-only")
+
+        caching._CacheLocator.ensure_cache_path = unwritable
+        from vhwalkgen import GeneratorConfig, WalkingGenerator
+        from vhwalkgen.mpc import kernels
+
+        generator = WalkingGenerator(GeneratorConfig(steps=8, phases=3))
+        assert generator.constraints.compiled
+        assert kernels.load().evaluate._cache.__class__.__name__ == "NullCache"
+        print("ok")
+        """
+    )
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr
+    assert done.stderr == ""

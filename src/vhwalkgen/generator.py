@@ -234,6 +234,9 @@ class WalkingGenerator:
             compiled,
         )
         self.sqp = SQPSolver(self.goal, self.constraints, self.backend)
+        P = self.prediction  # the plan's states at steps 1..N: position, velocity, acceleration rows
+        self._plan_free = np.ascontiguousarray(np.vstack([P.pos_s, P.vel_s, P.acc_s]).T)  # (3, 3 N)
+        self._plan_forced = np.ascontiguousarray(np.vstack([P.pos_u, P.vel_u, P.acc_u]).T)  # (N, 3 N)
         self._last: Array | None = None
 
     def check(self, horizon: HorizonInput) -> None:
@@ -281,7 +284,13 @@ class WalkingGenerator:
         self.check(horizon)
         settings = settings or self.config.sqp
         if start is not None:
-            chi0 = v.array("start", start, (self.layout.size,))
+            n = self.layout.size
+            if type(start) is np.ndarray and start.dtype == np.float64 and start.shape == (n,):
+                chi0 = start  # the control loop's hot start: only checked (the SQP copies it)
+                if not np.isfinite(chi0).all():
+                    chi0 = v.array("start", start, (n,))  # raises, naming the field
+            else:
+                chi0 = v.array("start", start, (n,))
         elif settings.hot_start and self._last is not None:
             chi0 = self._last
         else:
@@ -300,12 +309,13 @@ class WalkingGenerator:
     def _plan(
         self, horizon: HorizonInput, result: Any, build_ms: float, families: tuple[str, ...] = ()
     ) -> Plan:
-        P, L, chi = self.prediction, self.layout, result.chi
+        L, chi = self.layout, result.chi
         jerks = L.jerks_of(chi)
         state = horizon.com_state
-        position = (state @ P.pos_s.T + jerks.T @ P.pos_u.T).T
-        velocity = (state @ P.vel_s.T + jerks.T @ P.vel_u.T).T
-        acceleration = (state @ P.acc_s.T + jerks.T @ P.acc_u.T).T
+        N = L.steps
+        # Positions, velocities, accelerations at steps 1..N in two products: (3 N, 3) after .T.
+        trajectory = (state @ self._plan_free + jerks.T @ self._plan_forced).T
+        position, velocity, acceleration = trajectory[:N], trajectory[N : 2 * N], trajectory[2 * N :]
         feet = L.feet_of(chi)
         if horizon.centre_weights is None:
             weights = np.array([s.centre_weights for s in horizon.support])[horizon.preview_phase]

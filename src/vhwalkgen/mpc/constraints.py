@@ -269,7 +269,7 @@ class HorizonConstraints:
         self._zmp_pos_u = np.stack([self._zmp_pos_u[0], pos])
         self._zmp_acc_u = np.stack([self._zmp_acc_u[0], acc])
         self._zmp_xy_same = bool(np.array_equal(pos[0], pos[1]) and np.array_equal(acc[0], acc[1]))
-        self._lin_jerk_source: Array | None = None  # the linear rows' jerk part M_lin was built from
+        self._lin_jerk_done = False  # M_lin's jerk part is built (once: see _set_factored_linear_rows)
         self._M_lin = np.zeros((len(self._linear_rows), self.A.shape[1]))
 
     def _setup_compiled(self) -> None:
@@ -313,9 +313,11 @@ class HorizonConstraints:
         factor, offset = self.factor, self.layout.foot_offset
         assert factor is not None and self.M is not None
         A_lin = self._A_lin
-        if self._lin_jerk_source is None or not np.array_equal(A_lin[:, :offset], self._lin_jerk_source):
-            self._lin_jerk_source = A_lin[:, :offset].copy()
+        # The linear rows' jerk columns are structure (written by the constructor, never per tick),
+        # so their part of M is built once; only the foot columns follow the tick.
+        if not self._lin_jerk_done:
             factor.transform_rows(A_lin, out=self._M_lin)
+            self._lin_jerk_done = True
         else:
             np.multiply(A_lin[:, offset:], factor.foot_inverse, out=self._M_lin[:, offset:])
         self.M[self._linear_rows] = self._M_lin
@@ -350,12 +352,18 @@ class HorizonConstraints:
         A[rows, L.jerk(2)] = np.eye(N)[: rows.stop - rows.start]
         self.lower[rows] = self.upper[rows] = 0.0
         A[self.blocks["contact"].rows, L.jerk(2)] = P.acc_u
+        if self.capture_omega is not None:  # the DCM at step N: jerk part here, feet per tick
+            dcm = P.pos_u[-1] + P.vel_u[-1] / self.capture_omega
+            for axis in range(2):
+                A[self.blocks["capture"].start + axis, L.jerk(axis)] = dcm
         block = self.blocks["foot_distance"]
         for axis in range(2):
             axis_rows = slice(block.start + axis * M, block.start + (axis + 1) * M)
             self.lower[axis_rows], self.upper[axis_rows] = self.bounds.foot_distance[axis]
         self._foot_distance_turned = False
         self._write_foot_distance(np.zeros(M))
+        self._no_slide_support: tuple[Support, ...] | None = None
+        self._no_slide_bounds = (np.zeros(0), np.zeros(0))
 
     def _write_foot_distance(self, frame_yaw: Array) -> None:
         """Foot-distance rows (row axis, phase) in the frames turned by ``frame_yaw`` ``(M,)`` [rad].
@@ -388,10 +396,12 @@ class HorizonConstraints:
         self.lower[rows] = self.upper[rows] = horizon.feet_committed.ravel()
         # No sliding (eq. 25-27): active for the feet in contact during phase k (rows: phase, side, axis).
         rows = self.blocks["no_slide"].rows
-        contact = np.array([s.contact for s in horizon.support[: L.phases - 1]], dtype=bool)
-        held = np.repeat(contact.ravel(), 2)
-        self.lower[rows] = np.where(held, 0.0, -np.inf)
-        self.upper[rows] = np.where(held, 0.0, np.inf)
+        if horizon.support != self._no_slide_support:  # (the same support sequence for many ticks)
+            contact = np.array([s.contact for s in horizon.support[: L.phases - 1]], dtype=bool)
+            held = np.repeat(contact.ravel(), 2)
+            self._no_slide_bounds = np.where(held, 0.0, -np.inf), np.where(held, 0.0, np.inf)
+            self._no_slide_support = horizon.support
+        self.lower[rows], self.upper[rows] = self._no_slide_bounds
         # Pinned feet: equality where a value is given, the row switched off elsewhere.
         rows = self.blocks["pinned"].rows
         if horizon.feet_pinned is None:
@@ -476,8 +486,7 @@ class HorizonConstraints:
         self.A[start : start + 2, L.foot_offset :] = 0.0
         phase = int(horizon.preview_phase[-1])
         for axis in range(2):
-            row = start + axis
-            self.A[row, L.jerk(axis)] = P.pos_u[-1] + P.vel_u[-1] / omega
+            row = start + axis  # its jerk columns are structure (_write_linear_structure)
             free = (P.pos_s[-1] + P.vel_s[-1] / omega) @ horizon.com_state[axis]
             low, high = self.bounds.zmp[axis]
             if horizon.capture_point is None:

@@ -306,6 +306,9 @@ class HorizonConstraints:
         self._foot_values = np.zeros(self._foot_xyz.shape)
         self._foot = (self._foot_values[0], self._foot_values[1], self._foot_values[2])
         self._residual = np.zeros(len(self._linear_present) + 5)
+        #: (family, index into the residuals) of the linear families that violations() reports.
+        present = self._linear_present
+        self._reported = [(name, i) for i, name in enumerate(present) if name in _LINEAR_REPORTED]
         self._residual_valid = False
 
     def _set_factored_linear_rows(self) -> None:
@@ -675,9 +678,9 @@ class HorizonConstraints:
         if self._kernels is not None:
             r = self._compiled_residuals().tolist()
             F = len(self._linear_present)
-            for name, value in zip(self._linear_present, r[:F], strict=True):
-                if name in out and value > 0.0:
-                    out[name] = value
+            for name, index in self._reported:
+                if r[index] > 0.0:
+                    out[name] = r[index]
             out["terrain"], out["zmp"] = r[F], r[F + 1]
             out["contact"] = max(0.0, r[F + 2], r[F + 3])
             return out

@@ -63,6 +63,14 @@ class QuadraticGoal:
         for axis in range(3):
             _, velocity, com, _ = weights.axis(axis)
             self._tick_terms.append((velocity, com, velocity * P.vel_u.T, com * P.pos_u.T))
+        # The same matrices stacked over the axes, (3, N, N), for one batched product per tick.
+        self._velocity_terms = np.stack([term[2] for term in self._tick_terms])
+        self._position_terms = np.stack([term[3] for term in self._tick_terms])
+        # 1/2 the velocity and COM weights, per axis and step: the constant term is two dot products.
+        N = layout.steps
+        self._half_velocity = np.repeat([0.5 * term[0] for term in self._tick_terms], N).reshape(3, N)
+        self._half_com = np.repeat([0.5 * term[1] for term in self._tick_terms], N).reshape(3, N)
+        self._negative_foot_weight = -self._foot_weight
         self.linear = np.zeros(n)
         self.constant = 0.0
 
@@ -75,17 +83,19 @@ class QuadraticGoal:
             foot_reference: ``(M, 2, 3)`` foot references [m].
         """
         P = self.prediction
-        layout = self.layout
+        offset = self.layout.foot_offset
         free_position = com_state @ P.pos_s.T - com_reference.T  # (3, N): p - ref with zero jerk
         free_velocity = com_state @ P.vel_s.T  # (3, N)
-        constant = 0.0
-        for axis, (velocity, com, vel_term, pos_term) in enumerate(self._tick_terms):
-            self.linear[layout.jerk(axis)] = vel_term @ free_velocity[axis] + pos_term @ free_position[axis]
-            constant += 0.5 * velocity * free_velocity[axis] @ free_velocity[axis]
-            constant += 0.5 * com * free_position[axis] @ free_position[axis]
+        # Per axis e: q_e = alpha_e P_vu^T v_free + beta_e P_pu^T (p_free - ref), in one batched product.
+        jerk_part = self._velocity_terms @ free_velocity[:, :, None]
+        jerk_part += self._position_terms @ free_position[:, :, None]
+        self.linear[:offset] = jerk_part.ravel()
         feet_ref = foot_reference.transpose(2, 1, 0).ravel()
-        self.linear[layout.foot_offset :] = -self._foot_weight * feet_ref
-        self.constant = constant + 0.5 * float(self._foot_weight @ (feet_ref * feet_ref))
+        np.multiply(self._negative_foot_weight, feet_ref, out=self.linear[offset:])
+        velocity_cost = np.vdot(self._half_velocity, free_velocity * free_velocity)
+        com_cost = np.vdot(self._half_com, free_position * free_position)
+        foot_cost = 0.5 * float(self._foot_weight @ (feet_ref * feet_ref))
+        self.constant = float(velocity_cost + com_cost) + foot_cost
 
     def value(self, chi: Array) -> float:
         """Goal value at ``chi``, constant terms included."""

@@ -243,6 +243,7 @@ class HorizonConstraints:
         rows = self.blocks["com_height"]
         self._com_height_flat_base = np.arange(rows.start, rows.stop)[None, :] * n + base[2][:, None]
         self._com_height_flat = np.zeros(0, dtype=np.int64)
+        self._phase_key = b""  # the phase of each ZMP sample at the last set_tick, as bytes
         self._lin_violation: Array | None = None
         self._l1: float | None = None
         self.factor = factor
@@ -440,13 +441,16 @@ class HorizonConstraints:
             rho = self._rho  # world offset -> box frame
             rho[0, 0], rho[0, 1], rho[1, 0], rho[1, 1] = cos, sin, -sin, cos
             self._rho_turned = True
-        np.add(self._foot_base[:, 0, None], phase_of, out=self._col_left)  # (3, S): each coordinate's column
-        np.add(self._foot_base[:, 1, None], phase_of, out=self._col_right)
-        # The foot entries of the ZMP rows: clear last tick's, index this tick's.
-        np.put(self.A, self._zmp_foot_flat, 0.0)
-        self._zmp_foot_flat = (self._zmp_flat_base + phase_of).ravel()
+        phases_moved = phase_of.tobytes() != self._phase_key  # (the same phases for several ticks)
+        if phases_moved:
+            self._phase_key = phase_of.tobytes()
+            np.add(self._foot_base[:, 0, None], phase_of, out=self._col_left)  # (3, S): columns
+            np.add(self._foot_base[:, 1, None], phase_of, out=self._col_right)
+            # The foot entries of the ZMP rows: clear last tick's, index this tick's.
+            np.put(self.A, self._zmp_foot_flat, 0.0)
+            self._zmp_foot_flat = (self._zmp_flat_base + phase_of).ravel()
         if self.bounds.com_height is not None:
-            self._set_com_height(horizon, weights[: L.steps])
+            self._set_com_height(horizon, weights[: L.steps], phases_moved)
         if self.capture_omega is not None:
             self._set_capture(horizon, weights[L.steps - 1])
         if horizon.foot_yaw is not None:
@@ -470,13 +474,14 @@ class HorizonConstraints:
         if self.factor is not None:
             self._set_factored_linear_rows()
 
-    def _set_com_height(self, horizon: HorizonInput, weights: Array) -> None:
+    def _set_com_height(self, horizon: HorizonInput, weights: Array, phases_moved: bool) -> None:
         P = self.prediction
         assert self.bounds.com_height is not None
         rows = self.blocks["com_height"].rows
         # z jerk columns: P_pu, written once (_write_linear_structure); foot z columns: -weights.
-        np.put(self.A, self._com_height_flat, 0.0)
-        self._com_height_flat = (self._com_height_flat_base + horizon.preview_phase).ravel()
+        if phases_moved:
+            np.put(self.A, self._com_height_flat, 0.0)
+            self._com_height_flat = (self._com_height_flat_base + horizon.preview_phase).ravel()
         np.put(self.A, self._com_height_flat, -weights.T)
         free = P.pos_s @ horizon.com_state[2]
         low, high = self.bounds.com_height

@@ -33,13 +33,9 @@ def zmp_from_state(
     """
     p = np.asarray(com_position, dtype=float)
     a = np.asarray(com_acceleration, dtype=float)
-    height, load = p[..., 2] - np.asarray(support_height, dtype=float), a[..., 2] + gravity
-    if np.all(load > 0.0):  # the usual case: nothing to silence (np.errstate costs microseconds)
-        lever = height / load
-    else:
-        with np.errstate(divide="ignore", invalid="ignore"):  # z'' + g = 0: no ZMP (inf or nan), a fall
-            lever = height / load
-    return p[..., :2] - lever[..., None] * a[..., :2]
+    with np.errstate(divide="ignore", invalid="ignore"):  # z'' + g = 0: no ZMP (inf or nan), a fall
+        lever = (p[..., 2] - np.asarray(support_height, dtype=float)) / (a[..., 2] + gravity)
+        return p[..., :2] - lever[..., None] * a[..., :2]
 
 
 def clamp_next_zmp(

@@ -193,53 +193,66 @@ def linearize(
         a0, a1 = ev[EV_A, s], ev[EV_A + 1, s]
         d0, d1 = ev[EV_D, s], ev[EV_D + 1, s]
         wl, wr = tick[6, s], tick[7, s]
-        bl, br = b * wl, b * wr
-        for i in range(2):
-            r0, r1 = tick[8 + 2 * i, s], tick[9 + 2 * i, s]
-            low, high = const[1 + i], const[3 + i]
-            a_box = r0 * a0 + r1 * a1
-            d_box = r0 * d0 + r1 * d1
-            up = zmp0 + 2 * i * S + s
-            lo = up + S
-            dot_up = 0.0
-            dot_lo = 0.0
-            for k in range(K):
-                for e in range(2):
-                    r = r0 if e == 0 else r1
-                    for t in range(N):
-                        v = r * (b * rows[0, k, e, s, t] - c * rows[1, k, e, s, t])
-                        AM[k, up, e * N + t] = v
-                        AM[k, lo, e * N + t] = -v
-                        if k == 0:
-                            dot_up += v * chi[e * N + t]
-                            dot_lo -= v * chi[e * N + t]
+        r00, r01, r10, r11 = tick[8, s], tick[9, s], tick[10, s], tick[11, s]  # rho[box axis, world axis]
+        a_box0, a_box1 = r00 * a0 + r01 * a1, r10 * a0 + r11 * a1
+        d_box0, d_box1 = r00 * d0 + r01 * d1, r10 * d0 + r11 * d1
+        up0 = zmp0 + s  # rows: box axis 0 upper, lower, box axis 1 upper, lower
+        lo0, up1, lo1 = up0 + S, up0 + 2 * S, up0 + 3 * S
+        for k in range(K):
+            # x and y jerks: d w_e / d jerk_e, turned into the box axes by rho.
+            for e in range(2):
+                q0 = r00 if e == 0 else r01
+                q1 = r10 if e == 0 else r11
                 for t in range(N):
-                    dw_dz = -d_box * rows[0, k, 2, s, t]
-                    v_up = dw_dz + (a_box - high) * rows[1, k, 2, s, t]
-                    v_lo = -dw_dz - (a_box - low) * rows[1, k, 2, s, t]
-                    AM[k, up, 2 * N + t] = v_up
-                    AM[k, lo, 2 * N + t] = v_lo
-                    if k == 0:
-                        dot_up += v_up * chi[2 * N + t]
-                        dot_lo += v_lo * chi[2 * N + t]
-            # Foot entries (upper bound; the lower bound's are their negatives).
-            for entry in range(6):
-                side = entry % 2  # entries: x left, x right, y left, y right, z left, z right
-                axis = entry // 2
-                col = cols[3 * side + axis, s]
-                if axis == 0:
-                    v = -r0 * (bl if side == 0 else br)
-                elif axis == 1:
-                    v = -r1 * (bl if side == 0 else br)
-                else:
-                    v = d_box * (wl if side == 0 else wr)
-                AM[0, up, col] = v
-                AM[0, lo, col] = -v
-                dot_up += v * chi[col]
-                dot_lo -= v * chi[col]
-            w = ev[EV_MOMENT_BOX + i, s]
-            upper[up] = dot_up - (w - high * b)
-            upper[lo] = dot_lo - (low * b - w)
+                    dw = b * rows[0, k, e, s, t] - c * rows[1, k, e, s, t]
+                    v0, v1 = q0 * dw, q1 * dw
+                    j = e * N + t
+                    AM[k, up0, j] = v0
+                    AM[k, lo0, j] = -v0
+                    AM[k, up1, j] = v1
+                    AM[k, lo1, j] = -v1
+            # z jerks: -d_box db/du + (a_box - bound) dc/du.
+            for t in range(N):
+                p, q = rows[0, k, 2, s, t], rows[1, k, 2, s, t]
+                dz0, dz1 = -d_box0 * p, -d_box1 * p
+                j = 2 * N + t
+                AM[k, up0, j] = dz0 + (a_box0 - const[3]) * q
+                AM[k, lo0, j] = -dz0 - (a_box0 - const[1]) * q
+                AM[k, up1, j] = dz1 + (a_box1 - const[4]) * q
+                AM[k, lo1, j] = -dz1 - (a_box1 - const[2]) * q
+        # J chi over the jerk columns of A, then the six foot entries of each row (x left, x right,
+        # y left, y right, z left, z right; the lower bound's are the upper's negatives).
+        u0 = l0 = u1 = l1 = 0.0
+        for j in range(3 * N):
+            x = chi[j]
+            u0 += AM[0, up0, j] * x
+            l0 += AM[0, lo0, j] * x
+            u1 += AM[0, up1, j] * x
+            l1 += AM[0, lo1, j] * x
+        for entry in range(6):
+            side, axis = entry % 2, entry // 2
+            col = cols[3 * side + axis, s]
+            weight = wl if side == 0 else wr
+            if axis == 2:
+                v0, v1 = d_box0 * weight, d_box1 * weight
+            else:
+                bw = b * weight
+                v0 = -(r00 if axis == 0 else r01) * bw
+                v1 = -(r10 if axis == 0 else r11) * bw
+            AM[0, up0, col] = v0
+            AM[0, lo0, col] = -v0
+            AM[0, up1, col] = v1
+            AM[0, lo1, col] = -v1
+            x = chi[col]
+            u0 += v0 * x
+            l0 -= v0 * x
+            u1 += v1 * x
+            l1 -= v1 * x
+        w0, w1 = ev[EV_MOMENT_BOX, s], ev[EV_MOMENT_BOX + 1, s]
+        upper[up0] = u0 - (w0 - const[3] * b)
+        upper[lo0] = l0 - (const[1] * b - w0)
+        upper[up1] = u1 - (w1 - const[4] * b)
+        upper[lo1] = l1 - (const[2] * b - w1)
     F = foot.shape[1]
     for q in range(F):
         row = terrain0 + q

@@ -135,19 +135,13 @@ def test_same_plans(case: Case) -> None:
 @pytest.mark.parametrize(("name", "seconds"), [("paper-sim1", 1.5), ("turn-in-place", 1.0)])
 def test_same_walk_in_closed_loop(name: str, seconds: float) -> None:
     """Both paths walk side by side, tick by tick: the same plans and states to 1e-9."""
-    import vhwalkgen.generator as generator_module
     from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.run import closed_loop
 
     scenario = load_scenario(name)
     loops = []
-    build = generator_module.WalkingGenerator.__init__
     for compiled in (False, True):
-
-        def init(self, config=None, *, compiled=compiled, **_):
-            build(self, config, compiled=compiled)
-
-        with mock.patch.object(generator_module.WalkingGenerator, "__init__", init):
+        with mock.patch.dict(os.environ, {"VHWALKGEN_NUMBA": "1" if compiled else "0"}):
             controller, plant = closed_loop(scenario)
         assert controller.generator.constraints.compiled is compiled
         loops.append((controller, plant))

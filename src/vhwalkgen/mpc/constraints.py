@@ -244,6 +244,8 @@ class HorizonConstraints:
         self._com_height_flat_base = np.arange(rows.start, rows.stop)[None, :] * n + base[2][:, None]
         self._com_height_flat = np.zeros(0, dtype=np.int64)
         self._phase_key = b""  # the phase of each ZMP sample at the last set_tick, as bytes
+        self._no_slide_support: tuple[Support, ...] | None = None  # and its support sequence
+        self._no_slide_bounds = (np.zeros(0), np.zeros(0))
         self._lin_violation: Array | None = None
         self._l1: float | None = None
         self.factor = factor
@@ -313,7 +315,7 @@ class HorizonConstraints:
         self._residual_valid = False
 
     def _set_factored_linear_rows(self) -> None:
-        """``M = A R^{-1}`` on the linear rows (once per tick; their jerk part is reused while unchanged)."""
+        """``M = A R^{-1}`` on the linear rows (once per tick; their jerk part once and for all)."""
         factor, offset = self.factor, self.layout.foot_offset
         assert factor is not None and self.M is not None
         A_lin = self._A_lin
@@ -366,8 +368,6 @@ class HorizonConstraints:
             self.lower[axis_rows], self.upper[axis_rows] = self.bounds.foot_distance[axis]
         self._foot_distance_turned = False
         self._write_foot_distance(np.zeros(M))
-        self._no_slide_support: tuple[Support, ...] | None = None
-        self._no_slide_bounds = (np.zeros(0), np.zeros(0))
 
     def _write_foot_distance(self, frame_yaw: Array) -> None:
         """Foot-distance rows (row axis, phase) in the frames turned by ``frame_yaw`` ``(M,)`` [rad].

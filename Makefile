@@ -16,7 +16,7 @@ help:
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,plot,proxsuite]'
+	$(BIN)/python -m pip install --quiet -e '.[test,plot,proxsuite,fast]'
 	touch $@
 
 venv: $(BIN)/.installed

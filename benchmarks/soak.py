@@ -4,7 +4,10 @@ Checks that nothing grows or drifts over a long run: the process's resident memo
 heap (tracemalloc), and the tick time (median per 10 s window). Writes ``soak.csv`` (one row per
 window) and ``soak.md`` (the verdict) into the output folder.
 
-    python benchmarks/soak.py --out benchmarks/results/soak [--minutes 10]
+    python benchmarks/soak.py --out benchmarks/results/soak [--minutes 10] [--scenario flat]
+
+With an online velocity scenario (``--scenario joystick``) its commands repeat every
+``REPEAT`` seconds for the whole run, through the online planner (replanning, forgetting old steps).
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ import numpy as np
 from vhwalkgen.scenario import load_scenario
 from vhwalkgen.sim.run import simulate
 
+REPEAT = 22.0  # [s] period of an online scenario's repeated commands
+
 
 def main() -> int:
     parser = argparse.ArgumentParser(
@@ -35,7 +40,17 @@ def main() -> int:
     duration = 60.0 * args.minutes
     cycle = base.walk.single_support + base.walk.double_support
     steps = int((duration - base.walk.initial_double_support) / cycle) - 2
-    scenario = base.replace(duration=duration, walk=dataclasses.replace(base.walk, steps=steps))
+    if base.velocity is not None and base.velocity.online:
+        segments = [
+            (k * REPEAT + t, *rest)
+            for k in range(int(duration // REPEAT) + 1)
+            for (t, *rest) in base.velocity.segments
+            if k * REPEAT + t < duration
+        ]
+        velocity = dataclasses.replace(base.velocity, segments=tuple(segments), duration=duration)
+        scenario = base.replace(duration=duration, velocity=velocity)
+    else:
+        scenario = base.replace(duration=duration, walk=dataclasses.replace(base.walk, steps=steps))
     window_ticks = int(round(10.0 / scenario.tick))
     rows: list[dict[str, float]] = []
     tracemalloc.start()

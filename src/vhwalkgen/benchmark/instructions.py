@@ -4,6 +4,10 @@ Two runs of ``simulate`` (logging included) with different numbers of ticks; the
 their instruction counts over the difference of ticks is the cost per tick, start-up excluded.
 The worker uses only ``load_scenario`` and ``simulate``, so it also measures other source trees
 (``pythonpath``), for before/after comparisons.
+
+The count is of the NumPy constraint path (``VHWALKGEN_NUMBA=0``): Numba compiles its kernels in
+the first run under valgrind and loads them from its cache in the second, which would make the
+difference meaningless (even negative). The compiled path's cost is measured in time instead.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ def valgrind_available() -> bool:
 
 def _count(scenario: str, mode: str, ticks: int, pythonpath: str | None) -> int:
     env = dict(os.environ)
+    env["VHWALKGEN_NUMBA"] = "0"  # see the module docstring
     if pythonpath:
         env["PYTHONPATH"] = pythonpath
     cmd = [

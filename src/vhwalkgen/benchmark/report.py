@@ -383,8 +383,8 @@ def markdown(result: BenchResult, command: str) -> str:
         w("\n## 7. Instructions per tick (valgrind callgrind)\n\n")
         w(
             "Noise-free cost: the difference of two `simulate` runs (20 and 420 ticks, logging "
-            "included) over "
-            "400 ticks.\n\n"
+            "included) over 400 ticks, on the NumPy constraint path (Numba's compile-then-cache "
+            "between the two runs would spoil the difference).\n\n"
         )
         w(
             _table(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -242,3 +243,61 @@ def test_a_turn_commanded_while_standing_is_taken_at_most_45_degrees_a_step():
     assert last.yaw.max() == pytest.approx(0.7 * (last.start + 0.5), abs=1e-9)
     lag = [0.7 * (p.start + 0.5) - p.yaw.max() for p in plan.phases[2::2]]
     assert all(b <= a + 1e-12 for a, b in zip(lag, lag[1:], strict=False))
+
+
+def test_halt_lands_the_foot_in_the_air_beside_the_other_and_stands():
+    planner = OnlineFootstepPlanner(FlatTerrain(0.0))
+    planner.command(0.0, 0.3)
+    planner.plan(0.0)
+    planner.halt(2.4)  # the right foot is in the air (lift-off 2.0 s, landing 2.8 s)
+    plan = planner.plan(2.4)
+    assert planner.halted and math.isinf(plan.phases[-1].end)
+    final = plan.phases[-1]
+    assert final.start == pytest.approx(2.8)  # it lands on time, and that is the last step
+    left, right = final.feet[0, :2], final.feet[1, :2]
+    assert right == pytest.approx(left - np.array([0.0, 0.2]))  # beside the left foot, step width apart
+    assert planner.plan(50.0) is plan  # nothing more is planned while halted
+
+
+def test_a_halted_walk_resumes_at_the_next_command():
+    planner = OnlineFootstepPlanner(FlatTerrain(0.0))
+    planner.command(0.0, 0.3)
+    planner.plan(0.0)
+    planner.halt(3.9)  # in the double support 3.8-4.0 s: nothing in the air
+    stopped = planner.plan(3.9)
+    assert math.isinf(stopped.phases[-1].end) and stopped.phases[-1].start == pytest.approx(3.8)
+    planner.command(7.25, 0.2)
+    walking = planner.plan(7.25)
+    index = int(walking.phase_at(7.0))
+    standing = walking.phases[index]
+    assert standing.start == pytest.approx(3.8) and standing.end == pytest.approx(7.45)  # +0.2 s to shift
+    nxt = walking.phases[index + 1]
+    assert nxt.support.value != "double" and nxt.end - nxt.start == pytest.approx(0.8)
+    assert walking.phases[-1].start >= 7.25 + planner.lookahead - 1e-9  # stepping on, as far ahead as usual
+
+
+def test_joystick_walk_halts_and_resumes_in_closed_loop():
+    scenario = load_scenario("flat").replace(
+        velocity=VelocityCommand(segments=((0.0, 0.25, 0.0, 0.0),), online=True), duration=12.0
+    )
+    controller, plant = closed_loop(scenario)
+    planner = controller.planner
+    assert planner is not None
+    planner.command(0.0, 0.25)
+    xs, statuses = [], set()
+    for i in range(scenario.ticks):
+        t = i * scenario.tick
+        if abs(t - 4.5) < 1e-9:
+            planner.halt(t)
+        if abs(t - 8.0) < 1e-9:
+            planner.command(t, 0.25)
+        outcome = controller.tick(t, plant.state)
+        statuses.add(outcome.plan.status.value)
+        plant.advance(outcome.jerk)
+        xs.append((t, plant.state[0, 0], plant.state[0, 1]))
+    log = np.array(xs)
+    assert statuses <= {"converged", "iteration_limit"}
+    standing = (log[:, 0] > 6.8) & (log[:, 0] < 8.0)
+    assert np.ptp(log[standing, 1]) < 0.01 and np.max(np.abs(log[standing, 2])) < 0.3  # it stood
+    moving = log[:, 0] > 10.0
+    assert np.mean(np.diff(log[moving, 1])) / scenario.tick == pytest.approx(0.25, abs=0.08)  # walks on

@@ -24,6 +24,7 @@ its plan every tick)::
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -121,6 +122,7 @@ class OnlineFootstepPlanner:
         self._base_start, self._base_double = 0.0, self.gait.initial_double_support
         self._plan: FootstepPlan | None = None
         self._forgotten = 0  # steps dropped from the front so far
+        self._halted = False
         self.replans = 0  #: Plans built so far (each command change or extension builds one).
 
     @property
@@ -146,12 +148,61 @@ class OnlineFootstepPlanner:
         )
         check_yaw_rate("command.yaw_rate", float(velocity[2]), self.gait.period)
         t = v.real("command.t", t, minimum=self._anchor_time)
-        if np.array_equal(velocity, self._velocity):
+        if self._halted:
+            self._resume(t)
+        elif np.array_equal(velocity, self._velocity):
             return
         self._anchor = advance_pose(self._anchor, self._velocity, t - self._anchor_time)
         self._anchor_time, self._velocity = t, velocity
         self._steps = [s for s in self._steps if s.landing <= t]
         self._plan = None
+
+    @property
+    def halted(self) -> bool:
+        """Whether the walk has been told to stop (:meth:`halt`) and not resumed since."""
+        return self._halted
+
+    def halt(self, t: float) -> None:
+        """Stop walking at time ``t`` [s]: the feet come together and stand.
+
+        A foot in the air lands beside the standing one, then both feet stand (the plan ends in
+        an endless double support).
+
+        A later :meth:`command` resumes walking: the first foot lifts off one double support
+        (``gait.double_support``) after the command, time for the weight to shift.
+        """
+        t = v.real("halt.t", t, minimum=self._anchor_time)
+        if self._halted:
+            return
+        self._anchor = advance_pose(self._anchor, self._velocity, t - self._anchor_time)
+        self._anchor_time, self._velocity = t, np.zeros(3)
+        lift_off = self.gait.single_support
+        keep = [s for s in self._steps if s.landing - lift_off <= t + 1e-9]  # landed or in the air
+        self._steps = keep
+        if keep and keep[-1].landing > t + 1e-9:  # in the air: land beside the standing foot
+            planned = keep[-1]
+            side = FOOT_NAMES.index(planned.step.side)
+            del self._steps[-1]
+            sx, sy, yaw = self._foot(1 - side)
+            toward = self.gait.step_width if side == LEFT else -self.gait.step_width
+            x, y = sx - math.sin(yaw) * toward, sy + math.cos(yaw) * toward  # beside, same heading
+            moved = dataclasses.replace(planned.step, x=x, y=y, yaw=yaw)
+            self._steps.append(_PlannedStep(moved, planned.landing))
+        self._halted = True
+        self._plan = None
+
+    def _resume(self, t: float) -> None:
+        """Leave the halt: the standing double support ends one double support after ``t``."""
+        gait = self.gait
+        if self._steps:
+            last = self._steps[-1]
+            lift_off = max(t, last.landing) + gait.double_support
+            longer = dataclasses.replace(last.step, double_support=lift_off - last.landing)
+            self._steps[-1] = _PlannedStep(longer, last.landing)
+        else:
+            lift_off = max(t + gait.double_support, self._base_start + self._base_double)
+            self._base_double = lift_off - self._base_start
+        self._halted = False
 
     def landed(self, t: float, side: int, position: Sequence[float]) -> None:
         """Foot ``side`` (0 left, 1 right) has landed at ``position`` ``(x, y)`` [m] by time ``t`` [s].
@@ -182,15 +233,18 @@ class OnlineFootstepPlanner:
         """The plan to follow at ``t`` [s]; the same object until a command or the lookahead changes it."""
         gait = self.gait
         horizon_end = t + self.lookahead
-        if self._plan is not None and self._last_landing() >= horizon_end:
+        if self._plan is not None and (self._halted or self._last_landing() >= horizon_end):
             return self._plan
         # Plan further: landings every period, from the body pose under the current command.
         period = gait.period
-        first_landing = gait.initial_double_support + gait.single_support
         count = len(self._steps) + self._forgotten
         side = FOOT_NAMES.index(gait.first_swing) ^ (count % 2)
-        landing = first_landing + count * period
-        while landing < horizon_end + period:
+        if self._steps:
+            last = self._steps[-1]
+            landing = last.landing + last.step.double_support + gait.single_support
+        else:
+            landing = self._base_start + self._base_double + gait.single_support
+        while not self._halted and landing < horizon_end + period:
             pose = advance_pose(self._anchor, self._velocity, landing - self._anchor_time)
             standing = self._foot(1 - side)
             x, y, yaw = place_footstep(side, pose, self._velocity, period, gait.step_width, standing)

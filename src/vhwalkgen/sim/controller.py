@@ -211,7 +211,9 @@ class WalkingController:
         """Follow ``plan`` from time ``t`` [s] on (a replanned walk).
 
         The phase under way at ``t`` must be the same in both plans (same support, start and end
-        within 1 ns): a step in progress keeps its timing. Its feet, the committed feet and the hot
+        within 1 ns): a step in progress keeps its timing. Only a double support may change its end,
+        and only to or from standing for good (an endless double support: a halt, or walking on
+        after one), as long as both ends are still ahead. The feet, the committed feet and the hot
         start carry over; later phases may differ in every respect.
 
         Raises:
@@ -220,7 +222,13 @@ class WalkingController:
         old, new = self.footsteps.phases, plan.phases
         a, b = old[int(self.footsteps.phase_at(t))], new[int(plan.phase_at(t))]
         same_times = np.allclose([a.start, a.end], [b.start, b.end], rtol=0.0, atol=1e-9)  # inf == inf
-        if a.support is not b.support or not same_times:
+        standing = (
+            a.support is Support.DOUBLE
+            and abs(a.start - b.start) <= 1e-9
+            and (np.isinf(a.end) or np.isinf(b.end))
+            and min(a.end, b.end) > t
+        )
+        if a.support is not b.support or not (same_times or standing):
             raise ConfigError(
                 "plan",
                 f"{b.support.value} phase {b.start:g}-{b.end:g} s at t={t:g} s",

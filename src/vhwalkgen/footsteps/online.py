@@ -226,7 +226,6 @@ class OnlineFootstepPlanner:
         moved = dataclasses.replace(planned.step, x=float(position[0]), y=float(position[1]))
         self._steps[k] = _PlannedStep(moved, planned.landing)
         del self._steps[k + 1 :]  # later landings: replanned from the moved body
-        self._steps = [s for s in self._steps if s.landing <= t + 1e-9]
         self._plan = None
 
     def plan(self, t: float) -> FootstepPlan:

@@ -35,6 +35,7 @@ __all__ = [
     "FINAL_TRANSITION",
     "MAX_FOOT_YAW_DIFFERENCE",
     "wrap_angle",
+    "mean_yaw",
 ]
 
 #: Duration [s] over which the moving support centre returns to the midpoint after the last step.
@@ -49,6 +50,14 @@ Array = NDArray[np.float64]
 def wrap_angle(angle: Any) -> Any:
     """``angle`` [rad] wrapped into ``[-pi, pi)`` (arrays elementwise)."""
     return np.mod(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+
+
+def mean_yaw(left: Any, right: Any) -> Any:
+    """Mean heading [rad] of a left and a right foot yaw, the short way round (arrays elementwise).
+
+    The frame of the foot-distance limits and of the plans' crossed-feet check.
+    """
+    return right + 0.5 * wrap_angle(np.asarray(left) - right)
 
 
 @dataclass(frozen=True)
@@ -404,7 +413,7 @@ def _check_stance(field_name: str, value: Any, feet: Array, yaws: Array) -> None
             value,
             f"feet turned at most {MAX_FOOT_YAW_DIFFERENCE:.4g} rad apart (here {difference:.4g} rad)",
         )
-    mean = yaws[RIGHT] + 0.5 * difference
+    mean = float(mean_yaw(yaws[LEFT], yaws[RIGHT]))
     offset = feet[LEFT, :2] - feet[RIGHT, :2]
     sideways = -math.sin(mean) * offset[0] + math.cos(mean) * offset[1]
     if sideways <= 0.0:

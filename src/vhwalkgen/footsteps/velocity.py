@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.footsteps.plan import Footstep, check_gait
+from vhwalkgen.footsteps.plan import Footstep, check_gait, mean_yaw
 from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT
 
 __all__ = ["VelocityCommand", "advance_pose", "place_footstep", "initial_feet", "MAX_TURN_PER_STEP"]
@@ -85,24 +85,21 @@ def place_footstep(
     cos, sin = math.cos(theta), math.sin(theta)
     ahead = 0.5 * period
     yaw = theta + wz * ahead
-    lateral = width / 2 if side == LEFT else -width / 2
-    x = px + ahead * (cos * vx - sin * vy) - math.sin(yaw) * lateral
-    y = py + ahead * (sin * vx + cos * vy) + math.cos(yaw) * lateral
     if stance is not None:
         sx, sy, syaw = np.asarray(stance, dtype=float).tolist()
         turn = math.remainder(yaw - syaw, 2.0 * math.pi)
         if abs(turn) > MAX_TURN_PER_STEP:
-            turn = math.copysign(MAX_TURN_PER_STEP, turn)
-            yaw = syaw + turn
-            x = px + ahead * (cos * vx - sin * vy) - math.sin(yaw) * lateral
-            y = py + ahead * (sin * vx + cos * vy) + math.cos(yaw) * lateral
-        mean = syaw + 0.5 * turn
+            yaw = syaw + math.copysign(MAX_TURN_PER_STEP, turn)
+    lateral = width / 2 if side == LEFT else -width / 2
+    x = px + ahead * (cos * vx - sin * vy) - math.sin(yaw) * lateral
+    y = py + ahead * (sin * vx + cos * vy) + math.cos(yaw) * lateral
+    if stance is not None:
+        mean = mean_yaw(yaw, syaw) if side == LEFT else mean_yaw(syaw, yaw)
         across = (-math.sin(mean), math.cos(mean))  # the feet's left
         sideways = across[0] * (x - sx) + across[1] * (y - sy)
-        least = width / 2 if side == LEFT else -width / 2
-        if (side == LEFT and sideways < least) or (side != LEFT and sideways > least):
-            x += (least - sideways) * across[0]
-            y += (least - sideways) * across[1]
+        if (side == LEFT and sideways < lateral) or (side != LEFT and sideways > lateral):
+            x += (lateral - sideways) * across[0]
+            y += (lateral - sideways) * across[1]
     return float(x), float(y), float(yaw)
 
 

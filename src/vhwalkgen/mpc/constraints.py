@@ -59,6 +59,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from vhwalkgen.footsteps.plan import mean_yaw
 from vhwalkgen.footsteps.support import Support
 from vhwalkgen.model.integrator import PredictionMatrices
 from vhwalkgen.mpc import kernels as _kernels
@@ -454,9 +455,7 @@ class HorizonConstraints:
         if self.capture_omega is not None:
             self._set_capture(horizon, weights[L.steps - 1])
         if horizon.foot_yaw is not None:
-            left, right = horizon.foot_yaw[:, 0], horizon.foot_yaw[:, 1]
-            difference = np.mod(left - right + np.pi, 2.0 * np.pi) - np.pi
-            self._write_foot_distance(right + 0.5 * difference)
+            self._write_foot_distance(mean_yaw(horizon.foot_yaw[:, 0], horizon.foot_yaw[:, 1]))
             self._foot_distance_turned = True
         elif self._foot_distance_turned:
             self._write_foot_distance(np.zeros(L.phases))

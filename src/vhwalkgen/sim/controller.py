@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.online import OnlineFootstepPlanner
-from vhwalkgen.footsteps.plan import FootstepPlan, HorizonWindow
+from vhwalkgen.footsteps.plan import FootstepPlan, HorizonWindow, wrap_angle
 from vhwalkgen.footsteps.reference import PendulumComReference
 from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
 from vhwalkgen.generator import GeneratorConfig, Plan, WalkingGenerator
@@ -424,38 +424,43 @@ class WalkingController:
         out[layout.foot_offset :] = layout.pack(np.zeros((self._steps, 3)), feet[index])[layout.foot_offset :]
         return out
 
+    def _swing(self, t: float, window: HorizonWindow) -> tuple[int, float] | None:
+        """The swinging foot at ``t`` and its progress in [0, 1]; ``None`` in double support."""
+        support = window.support[0]
+        if support is Support.DOUBLE:
+            return None
+        phase = self.footsteps.phases[int(window.phase_index[0])]
+        s = min(max((t - phase.start) / (phase.end - phase.start), 0.0), 1.0)
+        return (RIGHT if support is Support.LEFT else LEFT), s
+
     def _feet_now(self, t: float, window: HorizonWindow, planned: Array) -> Array:
         """Both feet at ``t``: stance feet at their committed place, a swing foot on an arc."""
-        support = window.support[0]
         feet = np.zeros((2, 3))
         feet[:, :2] = self._committed
         feet[:, 2] = self._terrain.height(feet[:, 0], feet[:, 1])
-        if support is Support.DOUBLE:
+        swinging = self._swing(t, window)
+        if swinging is None:
             return feet
-        swing = RIGHT if support is Support.LEFT else LEFT
-        phase = self.footsteps.phases[int(window.phase_index[0])]
-        s = min(max((t - phase.start) / (phase.end - phase.start), 0.0), 1.0)
-        blend = s * s * (3.0 - 2.0 * s)
+        swing, s = swinging
+        blend = _smoothstep(s)
         landing = planned[1, swing] if self._phases > 1 else feet[swing]
         feet[swing] = (1.0 - blend) * feet[swing] + blend * landing
         feet[swing, 2] += self.swing_height * np.sin(np.pi * s)
         return feet
 
-
     def _feet_yaw_now(self, t: float, window: HorizonWindow) -> Array:
         """``(2,)`` yaw [rad] of both feet at ``t``: a swinging foot turns with the arc's blend."""
         yaw = window.foot_yaw[0].copy()
-        if not self._turns:
-            return yaw
-        support = window.support[0]
-        if support is Support.DOUBLE or self._phases < 2:
-            return yaw
-        swing = RIGHT if support is Support.LEFT else LEFT
-        phase = self.footsteps.phases[int(window.phase_index[0])]
-        s = min(max((t - phase.start) / (phase.end - phase.start), 0.0), 1.0)
-        turn = float(np.mod(window.foot_yaw[1, swing] - yaw[swing] + np.pi, 2 * np.pi) - np.pi)
-        yaw[swing] += s * s * (3.0 - 2.0 * s) * turn
+        swinging = self._swing(t, window) if self._turns and self._phases > 1 else None
+        if swinging is not None:
+            swing, s = swinging
+            yaw[swing] += _smoothstep(s) * float(wrap_angle(window.foot_yaw[1, swing] - yaw[swing]))
         return yaw
+
+
+def _smoothstep(s: float) -> float:
+    """The swing's blend from lift-off (0) to landing (1): zero speed at both ends."""
+    return s * s * (3.0 - 2.0 * s)
 
 
 def _weighted_feet(weights: Array, feet: Array) -> Array:

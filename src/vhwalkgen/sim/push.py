@@ -60,9 +60,8 @@ class RecoveryVerdict:
     reason: str = ""
 
 
-def _early_failure(push_tick: int, scenario: Any):
+def _early_failure(push_tick: int):
     """A ``stop`` callback for :func:`simulate` that ends a run at the first tick criteria 1-4 fail."""
-    bounds = scenario.generator.bounds
 
     def stop(i: int, log: TrajectoryLog) -> bool:
         if i < push_tick:
@@ -72,11 +71,7 @@ def _early_failure(push_tick: int, scenario: Any):
         height = log["com_z"][i] - log["support_z"][i]
         if not HEIGHT_BAND[0] <= height <= HEIGHT_BAND[1]:
             return True
-        for axis, (low, high) in zip("xy", bounds.zmp, strict=True):
-            offset = log[f"zmp_{axis}"][i] - log[f"support_{axis}"][i]
-            if offset > high + ZMP_TOLERANCE or offset < low - ZMP_TOLERANCE:
-                return True
-        return False
+        return bool(zmp_excursion(log, i)[0] > ZMP_TOLERANCE)
 
     return stop
 
@@ -159,7 +154,7 @@ def pushed_run(scenario: Any, velocity_change: tuple[float, float, float], push_
         disturbances=tuple(scenario.disturbances) + (Impulse(push_time, velocity_change),)
     )
     push_tick = int(round(push_time / scenario.tick))
-    return simulate(pushed, stop=_early_failure(push_tick, scenario)).log
+    return simulate(pushed, stop=_early_failure(push_tick)).log
 
 
 def max_recoverable_push(

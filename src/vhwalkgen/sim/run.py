@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from vhwalkgen.footsteps.online import Gait, OnlineFootstepPlanner
-from vhwalkgen.footsteps.plan import FootstepPlan
+from vhwalkgen.footsteps.plan import FootstepPlan, mean_yaw
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
@@ -37,16 +37,24 @@ class SimulationResult:
     summary: dict[str, Any]
 
 
-def zmp_excursion(log: TrajectoryLog) -> np.ndarray:
+def zmp_excursion(log: TrajectoryLog, tick: int | None = None) -> np.ndarray:
     """``(ticks,)`` distance [m] by which the logged ZMP leaves its logged box (0 inside).
 
     The offset from the support centre is measured in the box's frame (turned by ``support_yaw``).
+    With ``tick``, only that row (a ``(1,)`` array).
     """
-    out = np.zeros(log.size)
-    dx, dy = log["zmp_x"] - log["support_x"], log["zmp_y"] - log["support_y"]
-    cos, sin = np.cos(log["support_yaw"]), np.sin(log["support_yaw"])
-    for axis, offset in zip("xy", (cos * dx + sin * dy, -sin * dx + cos * dy), strict=True):
-        out = np.maximum(out, np.maximum(offset - log[f"zmp_{axis}_max"], log[f"zmp_{axis}_min"] - offset))
+    rows = slice(None) if tick is None else slice(tick, tick + 1)
+
+    def column(name: str) -> np.ndarray:
+        return np.asarray(log[name][rows])
+
+    offset = _turned(
+        column("support_yaw"), column("zmp_x") - column("support_x"), column("zmp_y") - column("support_y")
+    )
+    out = np.zeros(offset.shape[1])
+    for axis, along in zip("xy", offset, strict=True):
+        high, low = column(f"zmp_{axis}_max"), column(f"zmp_{axis}_min")
+        out = np.maximum(out, np.maximum(along - high, low - along))
     return np.maximum(out, 0.0)
 
 
@@ -55,10 +63,13 @@ def foot_distance(log: TrajectoryLog) -> np.ndarray:
 
     The frame of the generator's foot-distance limits (the world frame when the feet do not turn).
     """
-    right = log["right_yaw"]
-    mean = right + 0.5 * (np.mod(log["left_yaw"] - right + np.pi, 2 * np.pi) - np.pi)
-    dx, dy = log["left_x"] - log["right_x"], log["left_y"] - log["right_y"]
-    cos, sin = np.cos(mean), np.sin(mean)
+    mean = mean_yaw(log["left_yaw"], log["right_yaw"])
+    return _turned(mean, log["left_x"] - log["right_x"], log["left_y"] - log["right_y"])
+
+
+def _turned(yaw: np.ndarray, dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
+    """``(2, ticks)`` world offsets ``dx``, ``dy`` [m] seen in frames turned by ``yaw`` [rad]."""
+    cos, sin = np.cos(yaw), np.sin(yaw)
     return np.stack([cos * dx + sin * dy, -sin * dx + cos * dy])
 
 

@@ -367,15 +367,20 @@ class HorizonConstraints:
         for axis in range(2):
             axis_rows = slice(block.start + axis * M, block.start + (axis + 1) * M)
             self.lower[axis_rows], self.upper[axis_rows] = self.bounds.foot_distance[axis]
-        self._foot_distance_turned = False
+        self._foot_distance_frame = np.full(M, np.nan)  # the frames the rows are written in [rad]
+        self._no_turn = np.zeros(M)
         self._write_foot_distance(np.zeros(M))
 
     def _write_foot_distance(self, frame_yaw: Array) -> None:
         """Foot-distance rows (row axis, phase) in the frames turned by ``frame_yaw`` ``(M,)`` [rad].
 
         Row e of phase k bounds ``R(frame_yaw[k])^T (left - right)`` along axis e: linear in the
-        feet, with coefficients (cos, sin) for e = x and (-sin, cos) for e = y.
+        feet, with coefficients (cos, sin) for e = x and (-sin, cos) for e = y. Nothing is written
+        when the frames are those already in place (within a phase they do not change).
         """
+        if np.array_equal(frame_yaw, self._foot_distance_frame):
+            return
+        self._foot_distance_frame = np.array(frame_yaw, dtype=float)
         L, A = self.layout, self.A
         M = L.phases
         cos, sin = np.cos(frame_yaw), np.sin(frame_yaw)
@@ -456,10 +461,8 @@ class HorizonConstraints:
             self._set_capture(horizon, weights[L.steps - 1])
         if horizon.foot_yaw is not None:
             self._write_foot_distance(mean_yaw(horizon.foot_yaw[:, 0], horizon.foot_yaw[:, 1]))
-            self._foot_distance_turned = True
-        elif self._foot_distance_turned:
-            self._write_foot_distance(np.zeros(L.phases))
-            self._foot_distance_turned = False
+        else:
+            self._write_foot_distance(self._no_turn)
         self.support: tuple[Support, ...] = horizon.support
         self.preview_phase = horizon.preview_phase
         self.equality[:] = self.lower == self.upper

@@ -129,6 +129,8 @@ class HorizonConstraints:
         M: ``(m, n)`` ``A R^{-1}``, the rows in the goal's factored coordinates ``y = R chi``, or
             ``None`` without a factor. Valid after :meth:`set_tick` and :meth:`linearize`, like ``A``.
         compiled: Whether the Numba kernels are in use.
+        tick_count: Number of :meth:`set_tick` calls so far (what users of the rows' per-tick
+            pattern, such as :class:`~vhwalkgen.mpc.elimination.FootElimination`, cache on).
     """
 
     def __init__(
@@ -181,6 +183,7 @@ class HorizonConstraints:
         self.lower = np.full(m, -np.inf)
         self.upper = np.full(m, np.inf)
         self.equality = np.zeros(m, dtype=bool)
+        self.tick_count = 0
         self._write_linear_structure()
         # Foot coordinates in the order of the foot block of chi: axis, side, phase.
         sides, phases = np.meshgrid(np.arange(2), np.arange(M), indexing="ij")
@@ -397,6 +400,7 @@ class HorizonConstraints:
     def set_tick(self, horizon: HorizonInput) -> None:
         """Write the rows and bounds that depend on this tick's support sequence and state."""
         L, P = self.layout, self.prediction
+        self.tick_count += 1
         self._state = horizon.com_state
         # The ZMP samples' position and acceleration with zero jerk (fixed for the tick).
         np.matmul(self._state, self._zp["pos_s"].T, out=self._free_position)  # (3, S)

@@ -15,6 +15,10 @@ goal's factored coordinates (``constraints.M = A R^{-1}``, built from the rows' 
 QP is passed in that form, ``min 1/2 |y|^2 + (R^{-T} q)^T y`` s.t. ``l <= M y <= u``, and its
 solution mapped back by ``chi = R^{-1} y``: the same QP, without the backend's own O(m n^2)
 product. ``SQPSolver.least_distance = False`` passes the general form instead.
+
+In that form the foot coordinates that equality rows tie (committed, no-slide, pinned, terrain)
+are first solved for (:mod:`vhwalkgen.mpc.elimination`): the backend gets a smaller QP with the
+same solution and multipliers. ``SQPSolver.eliminate_feet = False`` passes the whole QP.
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen.mpc.constraints import HorizonConstraints
+from vhwalkgen.mpc.elimination import FootElimination
 from vhwalkgen.mpc.goal import QuadraticGoal
 from vhwalkgen.qp.base import QPBackend, QPResult, QPStatus
 from vhwalkgen.sqp.settings import SQPSettings
@@ -79,11 +84,15 @@ class SQPSolver:
         least_distance: Pass the QPs in the goal's factored coordinates when the backend solves
             least-distance problems and the constraints keep ``M`` (default); ``False`` always
             passes the general form ``(q, A)``.
+        eliminate_feet: In the factored form, solve for the equality-tied foot coordinates before
+            the QP (default, when the Numba kernels are available); ``False`` passes the whole QP.
     """
 
     def __init__(self, goal: QuadraticGoal, constraints: HorizonConstraints, backend: QPBackend) -> None:
         self.goal, self.constraints, self.backend = goal, constraints, backend
         self.least_distance = True
+        self.eliminate_feet = True
+        self._elimination: FootElimination | None = None
         self._elastic_backend: QPBackend | None = None
         self._elastic_penalty = 0.0
         backend.setup(goal.hessian)
@@ -213,9 +222,18 @@ class SQPSolver:
         goal, cons = self.goal, self.constraints
         if factored_linear is not None and backend.solves_least_distance:
             assert cons.factor is not None and cons.M is not None
-            result = backend.solve_least_distance(
-                factored_linear, cons.M, cons.lower, cons.upper, cons.equality
-            )
+            elimination, reduced = None, None
+            if self.eliminate_feet and backend is self.backend:
+                if self._elimination is None:
+                    self._elimination = FootElimination(cons)
+                elimination = self._elimination
+                reduced = elimination.reduce(factored_linear)
+            if elimination is None or reduced is None:
+                result = backend.solve_least_distance(
+                    factored_linear, cons.M, cons.lower, cons.upper, cons.equality
+                )
+            else:
+                result = elimination.expand(backend.solve_least_distance(*reduced))
             x, status, iterations, multipliers = result
             return QPResult(cons.factor.from_factored(x), status, iterations, multipliers)
         return backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)

@@ -148,8 +148,16 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
         "other tools",
         "Converged against 2 iterations",
         "Scaling",
+        "speed-ups, side by side",
     ):
         assert heading in text
+    structure = result.sections["structure"]
+    assert [r["variant"].split(":")[0] for r in structure[:2]] == ["default", "feet not eliminated"]
+    assert len(structure) == 6 and structure[0]["ratio_to_default"] == 1.0
+    for row in structure[1:4]:  # the same plans with each speed-up off
+        assert row["ok"] == row["horizons"] == 3
+        assert row["decision_diff_max"] <= 1e-6
+    assert all(r["call_median"] > 0 for r in structure)
     assert "commit" in result.environment and "numpy" in result.environment
     assert paths[1].read_text().startswith("section,case,metric,value")
     assert len(paths[2].read_text().splitlines()) == 1 + 5 * 30  # five walks of 0.15 s

@@ -71,6 +71,7 @@ def time_closed_loop(
     record: bool = False,
     ticks: int | None = None,
     progress: Callable[[int], None] | None = None,
+    prepare: Callable[[Any], None] | None = None,
 ) -> LoopTiming:
     """Walk ``scenario`` in closed loop and time every tick.
 
@@ -79,9 +80,13 @@ def time_closed_loop(
         record: Keep every generator call's horizon and start.
         ticks: Stop after this many ticks (default: the scenario's duration).
         progress: Called with the number of ticks done, every 100 ticks.
+        prepare: Called with the walk's :class:`~vhwalkgen.generator.WalkingGenerator` before the
+            first tick (to switch parts of it off).
     """
     controller, plant = closed_loop(scenario)
     generator = controller.generator
+    if prepare is not None:
+        prepare(generator)
     recorded: list[RecordedTick] = []
     if record:
         solve = generator.solve

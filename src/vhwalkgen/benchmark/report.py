@@ -18,6 +18,7 @@ _KEYS = {
     "ticks": ("scenario", "mode"),
     "backends": ("backend",),
     "gradients": ("variant",),
+    "structure": ("variant",),
     "peers": ("solver",),
     "convergence": (),
     "scaling": ("label", "value"),
@@ -252,6 +253,29 @@ def markdown(result: BenchResult, command: str) -> str:
             ],
         )
     )
+    if sec.get("structure"):
+        w("\n### 3b. The structure's speed-ups, side by side\n\n")
+        w(
+            "The same ticks again with one speed-up switched off per row (see docs/benchmarks.md), then "
+            "paper-sim1 in closed loop at N = 64 with and without the foot elimination. Ratio: median "
+            "time over the default's, measured in this run.\n\n"
+        )
+        w(
+            _table(
+                ("variant", "horizons", "call", "QP", "x default", "decision diff (max)"),
+                [
+                    (
+                        r["variant"],
+                        str(r["horizons"]),
+                        _msp(r, "call"),
+                        _msp(r, "qp"),
+                        _f(r.get("ratio_to_default"), 2),
+                        _f(r.get("decision_diff_max")),
+                    )
+                    for r in sec["structure"]
+                ],
+            )
+        )
     w("\n## 4. The same horizons, other tools\n\n")
     w(
         "Horizons spread over the paper-sim1 walk, each solver from the walk's start. Objective: relative "

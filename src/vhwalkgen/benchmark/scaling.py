@@ -68,9 +68,16 @@ def phases_needed(scenario: Any) -> int:
     return int(np.max(plan.phase_at(ahead) - plan.phase_at(t))) + 1
 
 
-def _measure(label: str, value: int, scenario: Any, ticks: int, warmup: int) -> ScalingPoint:
+def _measure(
+    label: str,
+    value: int,
+    scenario: Any,
+    ticks: int,
+    warmup: int,
+    prepare: Callable[[WalkingGenerator], None] | None = None,
+) -> ScalingPoint:
     scenario = scenario.replace(phases=phases_needed(scenario))
-    timing = time_closed_loop(scenario, ticks=warmup + ticks)
+    timing = time_closed_loop(scenario, ticks=warmup + ticks, prepare=prepare)
     rows = WalkingGenerator(run_config(scenario)).constraints.A.shape[0]
     g = scenario.generator
     tick = summarise(timing.tick[warmup:])
@@ -100,13 +107,17 @@ def preview_scaling(
     ticks: Callable[[int], int],
     warmup: Callable[[int], int],
     progress: Callable[[str], None] | None = None,
+    prepare: Callable[[WalkingGenerator], None] | None = None,
 ) -> list[ScalingPoint]:
-    """Tick cost for each preview length in ``sizes`` (``ticks(N)`` timed after ``warmup(N)``)."""
+    """Tick cost for each preview length in ``sizes`` (``ticks(N)`` timed after ``warmup(N)``).
+
+    ``prepare`` is called with each walk's generator before its first tick (to switch parts off).
+    """
     out = []
     for N in sizes:
         if progress is not None:
             progress(f"N = {N}")
-        out.append(_measure("N", N, _walking(scenario).replace(steps=N), ticks(N), warmup(N)))
+        out.append(_measure("N", N, _walking(scenario).replace(steps=N), ticks(N), warmup(N), prepare))
     return out
 
 

@@ -7,6 +7,9 @@ Markdown and CSV from it):
    mode) and on flat ground (default mode);
 2. ``backends``: paper-sim1's recorded ticks (default mode) solved by every QP backend;
 3. ``gradients``: the same ticks with finite-difference constraint Jacobians;
+   ``structure``: the same ticks with each structural speed-up switched off in turn (the foot
+   elimination, the factored QP form, the Numba kernels), and N = 64 closed loop with and
+   without the foot elimination: the speed-ups as ratios measured in one run;
 4. ``peers``: a subset of those horizons solved by our converged SQP, by CasADi + IPOPT and by
    SciPy SLSQP, next to our 2-iteration solve of each;
 5. ``convergence``: converged (KKT 1e-6) against 2 iterations on a subset of the horizons;
@@ -161,6 +164,51 @@ def _replay_row(label: str, r: ReplayTiming, reference: ReplayTiming | None) -> 
     return row
 
 
+#: (label, change to the generator, compiled) of the structure section; the first is the default.
+_STRUCTURE_VARIANTS: tuple[tuple[str, Callable[[WalkingGenerator], None] | None, bool | None], ...] = (
+    ("default: factored QP, feet eliminated, Numba kernels", None, None),
+    ("feet not eliminated", lambda g: setattr(g.sqp, "eliminate_feet", False), None),
+    ("general QP form (DAQP forms A R^-1 itself)", lambda g: setattr(g.sqp, "least_distance", False), None),
+    ("NumPy constraint rows (no Numba kernels)", None, False),
+)
+
+
+def _structure_rows(
+    config: Any, ticks: list[RecordedTick], default: ReplayTiming, s: BenchSettings
+) -> list[dict[str, Any]]:
+    """The ``structure`` section: one row per variant (``default`` replays the first), then N = 64."""
+    rows = []
+    for label, prepare, compiled in _STRUCTURE_VARIANTS:
+        if prepare is None and compiled is None:
+            timing = default
+        else:
+            generator = WalkingGenerator(config, compiled=compiled)
+            timing = replay(config, ticks, prepare=prepare, keep_decisions=True, generator=generator)
+        row = _replay_row(label, timing, None if timing is default else default)
+        row["ratio_to_default"] = float(np.median(timing.call) / np.median(default.call))
+        rows.append(row)
+    scenario = load_scenario("paper-sim1")
+    ticks_64, warmup_64 = s.preview_ticks(64)
+    points = []
+    for label, prepare in (
+        ("N = 64 closed loop, feet eliminated (default)", None),
+        ("N = 64 closed loop, feet not eliminated", _STRUCTURE_VARIANTS[1][1]),
+    ):
+        point = preview_scaling(scenario, [64], lambda _N: ticks_64, lambda _N: warmup_64, prepare=prepare)[0]
+        points.append(point)
+        rows.append(
+            {
+                "variant": label,
+                "horizons": point.ticks,
+                "call_median": point.tick_ms,
+                "call_p99": point.tick_p99_ms,
+                "qp_median": point.qp_ms,
+                "ratio_to_default": point.tick_ms / points[0].tick_ms,
+            }
+        )
+    return rows
+
+
 def _spread(count: int, total: int, skip: int = 0) -> np.ndarray:
     """``count`` indices evenly over ``skip..total-1``."""
     count = max(1, min(count, total - skip))
@@ -227,6 +275,10 @@ def run_benchmarks(
         _replay_row("analytic", analytic, None),
         _replay_row("finite differences", numeric, analytic),
     ]
+
+    # 3b. The structural speed-ups, each switched off in turn on the same ticks.
+    say(f"structure: {len(fd_ticks)} ticks with each speed-up off; N = 64 with and without elimination")
+    sections["structure"] = _structure_rows(config, fd_ticks, analytic, s)
 
     # 5 (first: the peers reuse its solutions). Converged against 2 iterations.
     realtime = replays.get("daqp") or replay(config, recorded, keep_decisions=True)

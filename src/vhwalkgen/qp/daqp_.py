@@ -64,18 +64,21 @@ class _Workspace:
         self._equality = b""  # the equality mask of the last solve, as bytes (cheap to compare)
         self._free = b""  # the rows left out (both bounds infinite), as bytes
         self._rows: NDArray[np.intp] = np.zeros(0, dtype=np.intp)  # rows passed to DAQP
+        self._all_rows = False  # whether that is every row
 
     def solve(self, g: Array, A: Array, lower: Array, upper: Array, equality: NDArray[np.bool_]) -> QPResult:
         """Solve, warm-started from the previous working set."""
-        free = ((lower == -np.inf) & (upper == np.inf)).tobytes()
+        free = (np.isneginf(lower) & np.isposinf(upper)).tobytes()
         rebuild = self._model is None or self._shape != A.shape or free != self._free
         if rebuild:
             self._rows = np.flatnonzero(np.frombuffer(free, dtype=bool) == 0)
+            self._all_rows = len(self._rows) == A.shape[0]
             self._free = free
         rows = self._rows
-        up = np.minimum(upper[rows], _INF)
-        lo = np.maximum(lower[rows], -_INF)
-        rows_A = A[rows]
+        if self._all_rows:  # nothing to leave out: the caller's arrays as they are (DAQP copies them)
+            up, lo, rows_A = np.minimum(upper, _INF), np.maximum(lower, -_INF), A
+        else:
+            up, lo, rows_A = np.minimum(upper[rows], _INF), np.maximum(lower[rows], -_INF), A[rows]
         same_equality = equality.tobytes() == self._equality
         if rebuild:
             if self._model is None:

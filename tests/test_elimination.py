@@ -186,3 +186,53 @@ def test_rows_on_fixed_feet_are_checked_not_passed() -> None:
     assert elimination.reduce(v) is None
     full = make_backend("daqp").solve_least_distance(v, cons.M, cons.lower, cons.upper, cons.equality)
     assert full.status is QPStatus.INFEASIBLE
+
+
+def test_a_row_that_turns_is_no_longer_taken_for_a_constant() -> None:
+    """Both feet's x pinned in phases 3-4: their foot-distance x rows have no free coordinate while
+    the feet are not turned (constants), but turned, the rows take the free y in (cos, sin): the
+    cached pattern is the same, yet the reduction must see the change and still give the full QP."""
+    h = SINE.horizon
+    pins = np.full((h.phases, 2, 2), np.nan)
+    pins[3, :, 0] = h.foot_reference[3, :, 0]  # left run 1-4 and right run 3-4: x fixed, y free
+    case = replace(SINE, horizon=replace(h, feet_pinned=pins))
+    generator, v = _linearised(case, 0)
+    cons = generator.constraints
+    elimination = FootElimination(cons)
+    assert elimination.reduce(v) is not None
+    block = cons.blocks["foot_distance"]
+    x_rows = {block.start + 3, block.start + 4}  # phases 3 and 4
+    assert x_rows <= set(elimination._structure.constant.tolist())
+    turned = replace(case.horizon, foot_yaw=np.full((h.phases, 2), 0.2))
+    generator.goal.set_tick(turned.com_state, turned.com_reference, turned.foot_reference)
+    cons.set_tick(turned)
+    cons.evaluate(generator.initial_guess(turned))
+    cons.linearize()
+    v = cons.factor.linear(generator.goal.linear)
+    reduced = elimination.reduce(v)
+    assert reduced is not None
+    assert not x_rows & set(elimination._structure.constant.tolist())
+    full = make_backend("daqp").solve_least_distance(v, cons.M, cons.lower, cons.upper, cons.equality)
+    back = elimination.expand(make_backend("daqp").solve_least_distance(*reduced))
+    assert full.status is back.status is QPStatus.SOLVED
+    assert np.max(np.abs(back.x - full.x)) <= 1e-9 * (1.0 + np.abs(full.x).max())
+
+
+def test_patterns_seen_before_come_from_the_cache() -> None:
+    """A walk cycles through a few row patterns: each is analysed once."""
+    from vhwalkgen.scenario import load_scenario
+    from vhwalkgen.sim.run import closed_loop
+
+    scenario = load_scenario("paper-sim1")
+    controller, plant = closed_loop(scenario)
+    analysed = []
+    controller.generator.sqp.eliminate_feet = True
+    for i in range(1400):  # 7 s: several steps
+        outcome = controller.tick(i * scenario.tick, plant.state)
+        plant.advance(outcome.jerk)
+        elimination = controller.generator.sqp._elimination
+        if elimination is not None and (not analysed or analysed[-1] is not elimination._structure):
+            analysed.append(elimination._structure)
+    distinct = {id(s) for s in analysed}
+    assert len(analysed) >= 10  # the pattern changed at every phase
+    assert len(distinct) <= 6 < len(analysed)  # but only a few were ever built

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import threading
 import warnings
+from collections import OrderedDict
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -64,6 +65,7 @@ Ints = NDArray[np.int64]
 _AXIS, _FIRST, _LENGTH, _FIX_ROW, _FIX_AT, _COLUMN, _PARTNER = range(7)
 _RUN_FIELDS = 7
 _INFINITY = 1e30  # a bound beyond this is no bound (DAQP's own infinity)
+_CACHED_PATTERNS = 32  # structures kept (a walk's patterns repeat every two steps)
 _CONSTANT_ROW_TOLERANCE = 1e-9  # [m] a constant row further out than this: leave the QP whole
 
 
@@ -109,7 +111,10 @@ class FootElimination:
         )
         self._foot_inverse = np.ascontiguousarray(constraints.factor.foot_inverse, dtype=float)
         self._key = b""
+        self._free = np.zeros(0, dtype=bool)
         self._tick = -1
+        #: Structures of the patterns seen, most recent last (a walk cycles through a few).
+        self._cache: OrderedDict[bytes, _Structure | None] = OrderedDict()
         self._structure: _Structure | None = None
         self._kernels = _load()
 
@@ -132,34 +137,48 @@ class FootElimination:
             free = np.isneginf(lower) & np.isposinf(upper)
             key = cons.equality.tobytes() + free.tobytes()
             if key != self._key:
-                self._key = key
-                self._structure = self._analyse(cons.equality, free)
+                self._key, self._free = key, free
+                self._structure = self._lookup(key, cons.equality, free)
         s = self._structure
         if s is None:
             return None
         assert cons.M is not None
-        worst = self._kernels.reduce(
-            cons.M,
-            cons.A,
-            lower,
-            upper,
-            v,
-            self._foot_inverse,
-            self._starts,
-            s.kept,
-            s.runs,
-            s.y0,
-            s.Q,
-            s.M,
-            s.v,
-            s.lower,
-            s.upper,
-            s.constant,
-        )
+        worst = self._run_reduce(s, v)
+        if worst == np.inf:  # a row taken for a constant has changed (a foot-distance row turned)
+            s = self._structure = self._cache[self._key] = self._analyse(cons.equality, self._free)
+            if s is None:
+                return None
+            worst = self._run_reduce(s, v)
         if worst > _CONSTANT_ROW_TOLERANCE:
             return None  # the fixed feet alone break a row: the full QP reports it infeasible
         self._v = v
         return ReducedQP(s.v, s.M, s.lower, s.upper, s.equality)
+
+    def _run_reduce(self, s: _Structure, v: Array) -> float:
+        """The reduction kernel on structure ``s``: the constant rows' worst violation, or inf (stale)."""
+        cons = self._cons
+        assert cons.M is not None and self._kernels is not None
+        return float(
+            self._kernels.reduce(
+                cons.M,
+                cons.A,
+                cons.lower,
+                cons.upper,
+                v,
+                self._foot_inverse,
+                self._starts,
+                s.kept,
+                s.runs,
+                s.y0,
+                s.Q,
+                s.M,
+                s.v,
+                s.lower,
+                s.upper,
+                s.constant,
+                s.variable,
+            )
+        )
 
     def expand(self, result: QPResult) -> QPResult:
         """The full QP's solution ``y`` ``(n,)`` and multipliers ``(m,)`` from the reduced one's.
@@ -191,6 +210,17 @@ class FootElimination:
         return QPResult(y, result.status, result.iterations, multipliers)
 
     # ----------------------------------------------------------------------------- structure
+    def _lookup(self, key: bytes, equality: NDArray[np.bool_], free: NDArray[np.bool_]) -> _Structure | None:
+        """The structure of a pattern: from the cache when seen before (its buffers are reused)."""
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            return self._cache[key]
+        structure = self._analyse(equality, free)
+        self._cache[key] = structure
+        if len(self._cache) > _CACHED_PATTERNS:
+            self._cache.popitem(last=False)
+        return structure
+
     def _analyse(self, equality: NDArray[np.bool_], free: NDArray[np.bool_]) -> _Structure | None:
         """Runs, kept rows and buffers for one pattern of equality and free rows."""
         M, F = self._M, self._F
@@ -256,6 +286,7 @@ class FootElimination:
         n_reduced = self._N3 + column
         return _Structure(
             constant=rows[constant].astype(np.int64),
+            variable=variable,
             kept=kept.astype(np.int64),
             runs=np.array(runs, dtype=np.int64).reshape(-1, _RUN_FIELDS),
             equality=np.ascontiguousarray(equality[kept]),
@@ -272,6 +303,7 @@ class _Structure(NamedTuple):
     """One pattern's reduction: rows kept, runs, and the buffers the loops write."""
 
     constant: NDArray[np.int64]  # rows on fixed coordinates only, checked rather than passed
+    variable: NDArray[np.bool_]  # (n,) the columns that are not fixed (jerks, free foot coordinates)
     kept: NDArray[np.int64]  # (m_r,) rows of the full QP kept, in order
     runs: NDArray[np.int64]  # (runs, 7): axis, first q, length, fixing row (-1), its place, column, partner
     equality: NDArray[np.bool_]  # (m_r,)
@@ -304,11 +336,13 @@ def _reduce(
     out_lo: Array,
     out_up: Array,
     constant: Ints,
+    variable: NDArray[np.bool_],
 ) -> float:
     """Write the reduced QP (see the module docstring) into ``out_*``, and ``y0``, ``Q``.
 
     Returns how far the ``constant`` rows (those on fixed coordinates only) are outside their
-    bounds at the fixed values (<= 0: inside).
+    bounds at the fixed values (<= 0: inside), or inf when one of them has an entry in a
+    ``variable`` column after all (a row's coefficients changed: the structure is stale).
 
     ``M``, ``A`` ``(m, n)`` the full rows, ``lower``, ``upper`` ``(m,)``, ``v`` ``(n,)``, ``f``
     ``(6 M,)`` the foot part of ``R^{-1}``, ``starts`` the first committed, no-slide, pinned and
@@ -400,6 +434,9 @@ def _reduce(
     worst = -np.inf
     for k in range(constant.shape[0]):
         row = constant[k]
+        for j in range(n):
+            if variable[j] and M[row, j] != 0.0:
+                return np.inf
         value = 0.0
         for j in range(3 * F):
             value += M[row, offset + j] * y0[j]

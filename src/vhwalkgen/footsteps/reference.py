@@ -61,17 +61,17 @@ class PendulumComReference:
         kernel /= kernel.sum()
         smooth = fftconvolve(centre, kernel[:, None], mode="same", axes=0)
         smooth[:, 2] += com_height
-        self._table = smooth
         self._times = times
-        self._valid = (times[pad], times[-pad - 1])
+        # One row per table interval: start time, (3,) value there, (3,) slope to the next row
+        # (np.interp's arithmetic), so that a lookup is a single fancy index.
+        slope = np.diff(smooth, axis=0) / np.diff(times)[:, None]
+        self._rows = np.column_stack([times[:-1], smooth[:-1], slope])
+        self._valid = (float(times[pad]), float(times[-pad - 1]))
 
     def __call__(self, t: Array) -> Array:
         """``(K, 3)`` COM reference [m] at times ``t`` ``(K,)`` [s]."""
-        t = np.clip(np.asarray(t, dtype=float), self._valid[0], self._valid[1])
-        # Linear interpolation of all three axes at once, with np.interp's exact arithmetic.
-        times, table = self._times, self._table
-        j = np.minimum(np.searchsorted(times, t, side="right") - 1, len(times) - 2)
-        x0 = times[j]
-        y0 = table[j]
-        slope = (table[j + 1] - y0) / (times[j + 1] - x0)[..., None]
-        return slope * (t - x0)[..., None] + y0
+        # Clamped to the table (minimum of maximum: np.clip's result for finite times, cheaper).
+        t = np.minimum(np.maximum(np.asarray(t, dtype=float), self._valid[0]), self._valid[1])
+        # Linear interpolation of all three axes at once.
+        row = self._rows[np.minimum(np.searchsorted(self._times, t, side="right") - 1, len(self._rows) - 1)]
+        return row[..., 4:] * (t - row[..., 0])[..., None] + row[..., 1:4]

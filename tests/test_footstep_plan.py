@@ -4,6 +4,7 @@ and the capture point (checked against an independent quadrature)."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -272,6 +273,31 @@ def test_window_covers_the_preview_grid(plan_name: str, request: pytest.FixtureR
         assert w.foot_reference.shape == (phases, 2, 3)
         for m, i in enumerate(w.phase_index):
             np.testing.assert_array_equal(w.foot_reference[m], plan.phases[i].feet)
+
+
+@pytest.mark.parametrize("moving", [False, True])
+@pytest.mark.parametrize("turning", [False, True])
+def test_window_samples_its_extra_times_as_the_plan_does(moving: bool, turning: bool) -> None:
+    steps = [replace(s, yaw=0.1 * k if turning else 0.0) for k, s in enumerate(explicit_steps())]
+    plan = FootstepPlan.from_footsteps(steps, SINE, left=(0.05, 0.1), right=(0.0, -0.1))
+    extra = (0.005, 0.0, 0.5, 2.0)
+    for t in np.arange(0.0, plan.duration + 2.0, 0.005):
+        w = plan.window(float(t), 16, 0.1, 5, extra=extra, moving=moving)
+        plain = plan.window(float(t), 16, 0.1, 5)
+        np.testing.assert_array_equal(w.step_time, plain.step_time)
+        np.testing.assert_array_equal(w.preview_phase, plain.preview_phase)
+        np.testing.assert_array_equal(w.times, np.concatenate([w.step_time, t + np.array(extra)]))
+        np.testing.assert_array_equal(w.sample_time, w.times[16:])
+        first = plan.phase_at(float(t))
+        np.testing.assert_array_equal(w.sample_phase, np.minimum(plan.phase_at(w.sample_time) - first, 4))
+        np.testing.assert_array_equal(w.centre_weights, plan.centre_weights(w.times, moving=moving))
+        if turning:
+            np.testing.assert_array_equal(w.zmp_yaw, plan.zmp_yaw(w.times, moving=moving))
+        else:
+            assert w.zmp_yaw is None
+        # the arrays of the window's phases are the plan's, shared and read-only
+        assert w.foot_reference is plain.foot_reference and w.phase_index is plain.phase_index
+        assert not (w.foot_reference.flags.writeable or w.foot_yaw.flags.writeable)
 
 
 def test_window_grid_point_within_a_nanosecond_of_a_switch_is_in_the_new_phase(

@@ -15,6 +15,7 @@ from vhwalkgen.footsteps.online import Gait, OnlineFootstepPlanner
 from vhwalkgen.footsteps.plan import FootstepPlan
 from vhwalkgen.footsteps.velocity import VelocityCommand
 from vhwalkgen.scenario import load_scenario
+from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.run import closed_loop, simulate
 from vhwalkgen.terrain import FlatTerrain, SineTerrain
 
@@ -109,6 +110,68 @@ def test_set_plan_refuses_a_plan_that_changes_the_step_under_way():
     other = FootstepPlan.from_footsteps([], scenario.generator.terrain, initial_double_support=0.5)
     with pytest.raises(ConfigError, match="phase under way"):
         controller.set_plan(other, 1.5)
+
+
+def _run(controller, plant, scenario, ticks, replace_at=None, replacement=None):
+    outcomes = []
+    for i in range(ticks):
+        t = i * scenario.tick
+        if i == replace_at:
+            controller.set_plan(replacement, t)
+        outcome = controller.tick(t, plant.state)
+        plant.advance(outcome.jerk)
+        outcomes.append(outcome)
+    return outcomes
+
+
+@pytest.mark.parametrize("moving", [False, True])
+def test_a_replaced_plan_with_other_phase_indices_ticks_on_unchanged(moving):
+    # The same walk without its first phase: every phase index differs by one, so whatever the
+    # controller keeps per phase index (window phases, the previous window's first phase) must
+    # follow the plan, not the index. (No pendulum reference: its filter would see the missing
+    # first phase.)
+    scenario = load_scenario("flat").replace(duration=3.0)
+    ticks, at = 500, 300  # replaced at 1.5 s, in the first single support; two switches follow
+
+    def loop():
+        controller, plant = closed_loop(scenario.replace(paper_faithful=not moving))
+        controller = WalkingController(
+            controller.generator, controller.footsteps, moving_centre=moving, clamp_next_zmp=moving
+        )
+        return controller, plant
+
+    controller, plant = loop()
+    same = _run(controller, plant, scenario, ticks)
+    controller, plant = loop()
+    shorter = FootstepPlan(controller.footsteps.phases[1:])
+    replaced = _run(controller, plant, scenario, ticks, at, shorter)
+    assert controller.footsteps is shorter
+    for a, b in zip(same, replaced, strict=True):
+        assert np.array_equal(a.jerk, b.jerk) and np.array_equal(a.feet, b.feet)
+        assert np.array_equal(a.com_reference, b.com_reference)
+
+
+def test_a_replaced_plan_gives_its_own_footholds_from_the_next_tick():
+    scenario = load_scenario("flat").replace(duration=3.0)
+    controller, plant = closed_loop(scenario)
+    horizons = []
+    solve = controller.generator.solve
+
+    def recording(horizon, **kwargs):
+        horizons.append(horizon)
+        return solve(horizon, **kwargs)
+
+    controller.generator.solve = recording
+    plan = controller.footsteps
+    k = int(plan.phase_at(1.5))
+    moved = [replace(p, feet=p.feet + [0.05, 0.0, 0.0]) if i > k else p for i, p in enumerate(plan.phases)]
+    other = FootstepPlan(tuple(moved))
+    _run(controller, plant, scenario, 302, 300, other)
+    before, after = horizons[299], horizons[300]
+    window = [min(k + m, len(plan.phases) - 1) for m in range(controller.generator.config.phases)]
+    np.testing.assert_array_equal(before.foot_reference, [plan.phases[i].feet for i in window])
+    np.testing.assert_array_equal(after.foot_reference, [other.phases[i].feet for i in window])
+    assert not np.array_equal(before.foot_reference, after.foot_reference)
 
 
 def test_joystick_walk_follows_each_command_when_it_arrives():

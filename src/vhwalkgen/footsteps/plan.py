@@ -13,6 +13,7 @@ double support the yaw of the support centre's blend of the two feet (:meth:`Foo
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -168,6 +169,11 @@ class WalkCommand:
 class HorizonWindow:
     """The plan seen from one tick: M phases from the current one, sampled on the preview grid.
 
+    Besides the N preview steps, a window samples the plan at K further times of the caller's
+    (the generator's extra ZMP samples, the next control tick); with ``extra=()``, K = 0.
+    The arrays that depend only on the first phase (``phase_index``, ``foot_reference``,
+    ``foot_yaw``) are shared by every window of the plan with that first phase, and read-only.
+
     Attributes:
         phase_index: ``(M,)`` index in the plan of each window phase (the last ones may repeat
             the final phase of the plan).
@@ -176,6 +182,14 @@ class HorizonWindow:
         foot_reference: ``(M, 2, 3)`` reference footholds [m].
         step_time: ``(N,)`` time of each preview step [s].
         foot_yaw: ``(M, 2)`` yaw of the left and right foot in each window phase [rad].
+        times: ``(N + K,)`` the preview step times, then the further sample times [s]
+            (``step_time`` and ``sample_time`` are its two parts).
+        sample_time: ``(K,)`` the further sample times [s].
+        sample_phase: ``(K,)`` window phase of each further sample time (``M - 1`` for a time
+            beyond the window's last phase).
+        centre_weights: ``(N + K, 2)`` :meth:`FootstepPlan.centre_weights` at ``times``.
+        zmp_yaw: ``(N + K,)`` :meth:`FootstepPlan.zmp_yaw` at ``times`` [rad]; ``None`` when
+            the plan does not turn.
     """
 
     phase_index: NDArray[np.int64]
@@ -183,6 +197,21 @@ class HorizonWindow:
     preview_phase: NDArray[np.int64]
     foot_reference: Array
     step_time: Array
+    foot_yaw: Array
+    times: Array
+    sample_time: Array
+    sample_phase: NDArray[np.int64]
+    centre_weights: Array
+    zmp_yaw: Array | None
+
+
+@dataclass(frozen=True)
+class _WindowPhases:
+    """What a window takes from the plan's phases alone, given its first phase (read-only arrays)."""
+
+    index: NDArray[np.int64]
+    support: tuple[Support, ...]
+    foot_reference: Array
     foot_yaw: Array
 
 
@@ -202,8 +231,11 @@ class FootstepPlan:
     _feet: Array = field(init=False, repr=False, compare=False)
     _yaw: Array = field(init=False, repr=False, compare=False)
     _w_fixed: Array = field(init=False, repr=False, compare=False)
-    _w_from: Array = field(init=False, repr=False, compare=False)
-    _w_to: Array = field(init=False, repr=False, compare=False)
+    _moving_rows: Array = field(init=False, repr=False, compare=False)
+    _yaw_right: Array = field(init=False, repr=False, compare=False)
+    _yaw_turn: Array = field(init=False, repr=False, compare=False)
+    _turns: bool = field(init=False, repr=False, compare=False)
+    _windows: dict[tuple[int, int], _WindowPhases] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not self.phases or not math.isinf(self.phases[-1].end):
@@ -220,8 +252,15 @@ class FootstepPlan:
         after = np.vstack([fixed[1:], [0.5, 0.5]])
         double = np.array([p.support is Support.DOUBLE for p in self.phases])[:, None]
         object.__setattr__(self, "_w_fixed", fixed)
-        object.__setattr__(self, "_w_from", np.where(double, before, fixed))
-        object.__setattr__(self, "_w_to", np.where(double, after, fixed))
+        # Per phase: start [s], duration [s], (2,) weights at its start, (2,) weights at its end
+        # (the moving centre), so that sampling it takes one fancy index.
+        weights = (np.where(double, before, fixed), np.where(double, after, fixed))
+        object.__setattr__(self, "_moving_rows", np.column_stack([self._starts, self._durations, *weights]))
+        # zmp_yaw = right foot's yaw + left weight * the right-to-left turn, per phase [rad].
+        object.__setattr__(self, "_yaw_right", self._yaw[:, RIGHT].copy())
+        object.__setattr__(self, "_yaw_turn", wrap_angle(self._yaw[:, LEFT] - self._yaw[:, RIGHT]))
+        object.__setattr__(self, "_turns", bool(np.any(self._yaw != 0.0)))
+        object.__setattr__(self, "_windows", {})
 
     @classmethod
     def from_footsteps(
@@ -309,11 +348,16 @@ class FootstepPlan:
         takes ``FINAL_TRANSITION`` seconds). The moving centre is continuous in time.
         """
         times = np.asarray(t, dtype=float)
-        index = np.asarray(self.phase_at(times))
+        return self._centre_weights_at(times, np.asarray(self.phase_at(times)), moving)
+
+    def _centre_weights_at(self, times: Array, index: NDArray[np.intp], moving: bool) -> Array:
+        """:meth:`centre_weights` at ``times`` [s], whose phases ``index`` are known (same shape)."""
         if not moving:
             return self._w_fixed[index]
-        s = np.clip((times - self._starts[index]) / self._durations[index], 0.0, 1.0)[..., None]
-        return (1.0 - s) * self._w_from[index] + s * self._w_to[index]
+        row = self._moving_rows[index]
+        # minimum(maximum()): np.clip's result (durations are > 0 and finite), cheaper
+        s = np.minimum(np.maximum((times - row[..., 0]) / row[..., 1], 0.0), 1.0)[..., None]
+        return (1.0 - s) * row[..., 2:4] + s * row[..., 4:6]
 
     def centre(self, t: float | Array, *, moving: bool = False) -> Array:
         """``(..., 3)`` support centre [m] at ``t`` [s] from the plan's reference footholds."""
@@ -328,15 +372,18 @@ class FootstepPlan:
         ``MAX_FOOT_YAW_DIFFERENCE``, so the blend is unambiguous). Same ``moving`` as
         :meth:`centre_weights`.
         """
-        index = np.asarray(self.phase_at(t))
-        weights = self.centre_weights(t, moving=moving)
-        yaw = self._yaw[index]
-        return yaw[..., RIGHT] + weights[..., LEFT] * wrap_angle(yaw[..., LEFT] - yaw[..., RIGHT])
+        times = np.asarray(t, dtype=float)
+        index = np.asarray(self.phase_at(times))
+        return self._zmp_yaw_at(index, self._centre_weights_at(times, index, moving))
+
+    def _zmp_yaw_at(self, index: NDArray[np.intp], weights: Array) -> Array:
+        """:meth:`zmp_yaw` at times whose phases ``index`` and centre ``weights`` are known."""
+        return self._yaw_right[index] + weights[..., LEFT] * self._yaw_turn[index]
 
     @property
     def turns(self) -> bool:
         """Whether any foot of the plan has a yaw other than 0."""
-        return bool(np.any(self._yaw != 0.0))
+        return self._turns
 
     def capture_point(
         self, t: float, omega: float, *, moving: bool = True, span: float = 3.0, resolution: float = 0.01
@@ -357,31 +404,64 @@ class FootstepPlan:
         # (the bare trapezoid rule overweights by ~(omega h)^2 / 12: 0.3 mm at x = 3 m).
         return (integral + tail * centre[-1]) / (np.trapezoid(kernel, s) + tail)
 
-    def window(self, t: float, steps: int, dt: float, phases: int) -> HorizonWindow:
-        """The next ``phases`` phases from time ``t`` and the phase of each preview step.
+    def window(
+        self,
+        t: float,
+        steps: int,
+        dt: float,
+        phases: int,
+        *,
+        extra: Sequence[float] = (),
+        moving: bool = False,
+    ) -> HorizonWindow:
+        """The next ``phases`` phases from time ``t`` [s] and the phase of each preview step.
+
+        The preview steps are at ``t + k dt`` [s], k = 1..``steps``; the window also samples the
+        plan at ``t + extra`` [s] (offsets, any order), with the support centre's weights of
+        :meth:`centre_weights` (``moving`` as there). One phase search serves every time.
 
         Raises:
             ConfigError: The preview reaches more phases than ``phases``.
         """
-        first = self.phase_at(t)
-        last_plan = len(self.phases) - 1
-        index = np.minimum(first + np.arange(phases), last_plan)
-        step_time: Array = t + dt * np.arange(1, steps + 1, dtype=np.float64)
-        preview = self.phase_at(step_time) - first
-        if preview.max() >= phases:
+        # times[0] = t (the first phase), then the preview steps, then the extra samples
+        times = t + _window_offsets(steps, float(dt), tuple(extra))
+        index = self.phase_at(times)
+        first = int(index[0])
+        relative = index - first
+        preview = relative[1 : steps + 1]
+        if preview[-1] >= phases:  # (non-decreasing)
             raise ConfigError(
-                "phases", phases, f">= {int(preview.max()) + 1} phases to cover this horizon at t={t:.3f} s"
+                "phases", phases, f">= {int(preview[-1]) + 1} phases to cover this horizon at t={t:.3f} s"
             )
-        reference = self._feet[index]
-        phases_ = self.phases
+        own = self._window_phases(first, phases)
+        sampled, sampled_index = times[1:], index[1:]
+        weights = self._centre_weights_at(sampled, sampled_index, moving)
         return HorizonWindow(
-            phase_index=index,
-            support=tuple(phases_[i].support for i in index.tolist()),
-            preview_phase=preview.astype(np.int64),
-            foot_reference=reference,
-            step_time=step_time,
-            foot_yaw=self._yaw[index],
+            phase_index=own.index,
+            support=own.support,
+            preview_phase=preview,
+            foot_reference=own.foot_reference,
+            step_time=sampled[:steps],
+            foot_yaw=own.foot_yaw,
+            times=sampled,
+            sample_time=sampled[steps:],
+            sample_phase=np.minimum(relative[steps + 1 :], phases - 1),
+            centre_weights=weights,
+            zmp_yaw=self._zmp_yaw_at(sampled_index, weights) if self._turns else None,
         )
+
+    def _window_phases(self, first: int, phases: int) -> _WindowPhases:
+        """The window's phases from phase ``first`` on (computed once per first phase)."""
+        key = (first, phases)
+        own = self._windows.get(key)
+        if own is None:
+            index = np.minimum(first + np.arange(phases), len(self.phases) - 1)
+            reference, yaw = self._feet[index], self._yaw[index]
+            for a in (index, reference, yaw):
+                a.setflags(write=False)
+            support = tuple(self.phases[i].support for i in index.tolist())
+            own = self._windows[key] = _WindowPhases(index, support, reference, yaw)
+        return own
 
     @property
     def duration(self) -> float:
@@ -402,6 +482,15 @@ class FootstepPlan:
             }
             for p in self.phases
         ]
+
+
+@functools.lru_cache(maxsize=32)
+def _window_offsets(steps: int, dt: float, extra: tuple[float, ...]) -> Array:
+    """``(1 + steps + K,)`` offsets [s] from a window's time: 0, the preview steps, then ``extra``."""
+    grid = dt * np.arange(1, steps + 1, dtype=np.float64)
+    out = np.concatenate([[0.0], grid, np.asarray(extra, dtype=float).reshape(-1)])
+    out.setflags(write=False)
+    return out
 
 
 def _check_stance(field_name: str, value: Any, feet: Array, yaws: Array) -> None:

@@ -142,11 +142,18 @@ class WalkingController:
             plan = self.planner.plan(0.0)
         assert isinstance(plan, FootstepPlan)
         self._use_plan(plan)
-        self._sample_times = np.array(generator.config.zmp_sample_times)
         self.swing_height = swing_height
         config = generator.config
         self._steps, self._dt, self._phases = config.steps, config.dt, config.phases
         self._terrain = config.terrain
+        self._zmp_bounds, self._gravity = config.bounds.zmp, config.gravity
+        self._capture_omega = (
+            None if config.capture_height is None else float(np.sqrt(config.gravity / config.capture_height))
+        )
+        # Each tick's window samples the plan at these offsets [s] from now, after the preview
+        # steps: the generator's extra ZMP samples (moving centre only), now, and the next tick.
+        self._samples = len(config.zmp_sample_times) if moving_centre else 0
+        self._extra = (*config.zmp_sample_times[: self._samples], 0.0, tick)
         self._window: HorizonWindow | None = None
         self._plan: Plan | None = None
         self._plan_time = 0.0
@@ -236,6 +243,12 @@ class WalkingController:
             )
         self._use_plan(plan)
 
+    def _window_at(self, t: float) -> HorizonWindow:
+        """The plan's window at ``t`` [s], sampled at the preview steps and at ``_extra``."""
+        return self.footsteps.window(
+            t, self._steps, self._dt, self._phases, extra=self._extra, moving=self.moving_centre
+        )
+
     def _shift(self, window: HorizonWindow) -> tuple[int, Array | None]:
         """Phases elapsed since the previous window, and the previous feet re-indexed to this one."""
         if self._window is None or self._plan is None:
@@ -249,7 +262,7 @@ class WalkingController:
         """Plan at time ``t`` [s] from COM ``state`` ``(3, 3)`` and return the jerk to apply."""
         t0 = time.perf_counter()
         gen = self.generator
-        window = self.footsteps.window(t, self._steps, self._dt, self._phases)
+        window = self._window_at(t)
         shift, previous_feet = self._shift(window)
         if previous_feet is not None and shift > 0:
             self._committed = previous_feet[0, :, :2].copy()
@@ -262,44 +275,33 @@ class WalkingController:
             replanned = self.planner.plan(t)
             if replanned is not self.footsteps:
                 self.set_plan(replanned, t)
-                window = self.footsteps.window(t, self._steps, self._dt, self._phases)
+                window = self._window_at(t)
                 shift, previous_feet = self._shift(window)
         feet_for_reference = previous_feet if previous_feet is not None else window.foot_reference
         first = int(window.phase_index[0])
-        sample_phase = np.zeros(0, dtype=np.int64)
-        centre_weights = None
-        # Now and at the next tick (for the logged centre and the ZMP clamp), in the same call.
-        now_and_next = np.array([t, t + self.tick_period])
-        if self.moving_centre:
-            sample_t = t + self._sample_times
-            sample_phase = np.minimum(self.footsteps.phase_at(sample_t) - first, self._phases - 1)
-            times = np.concatenate([window.step_time, sample_t, now_and_next])
-            weights = self.footsteps.centre_weights(times, moving=True)
-            centre_weights, (weights_now, weights_next) = weights[:-2], weights[-2:]
-            grid_weights = centre_weights[: self._steps]
-        else:
-            grid_weights = np.array([s.centre_weights for s in window.support])[window.preview_phase]
-            weights_now, weights_next = self.footsteps.centre_weights(now_and_next, moving=False)
+        # The window's samples: the preview steps, the extra ZMP samples (K of them), now, next tick.
+        steps, now = self._steps, self._steps + self._samples
+        sample_phase = window.sample_phase[: self._samples]
+        weights = window.centre_weights
+        centre_weights = weights[:now] if self.moving_centre else None
+        grid_weights, weights_now, weights_next = weights[:steps], weights[now], weights[now + 1]
         centre = _weighted_feet(grid_weights, feet_for_reference[window.preview_phase])
         zmp_yaw = foot_yaw = None
         yaw_now = yaw_next = 0.0
-        if self._turns:
-            sample_times = t + self._sample_times if self.moving_centre else np.zeros(0)
-            times = np.concatenate([window.step_time, sample_times, now_and_next])
-            yaws = self.footsteps.zmp_yaw(times, moving=self.moving_centre)
-            zmp_yaw, yaw_now, yaw_next = yaws[:-2], float(yaws[-2]), float(yaws[-1])
+        if window.zmp_yaw is not None:
+            yaws = window.zmp_yaw
+            zmp_yaw, yaw_now, yaw_next = yaws[:now], float(yaws[now]), float(yaws[now + 1])
             foot_yaw = window.foot_yaw
         capture_point = None
-        if self.generator.config.capture_height is not None:
-            omega = float(np.sqrt(self.generator.config.gravity / self.generator.config.capture_height))
+        if self._capture_omega is not None:
             capture_point = self.footsteps.capture_point(
-                float(window.step_time[-1]), omega, moving=self.moving_centre
+                float(window.step_time[-1]), self._capture_omega, moving=self.moving_centre
             )
         if self._pendulum is not None:
             # The pendulum reference of the plan, moved by how far the adapted feet are from it.
             planned = _weighted_feet(grid_weights, window.foot_reference[window.preview_phase])
-            pendulum = self._pendulum(np.append(window.step_time, t))  # the preview, then now
-            com_reference = pendulum[:-1] + (centre - planned)
+            pendulum = self._pendulum(window.times)
+            com_reference = pendulum[:steps] + (centre - planned)
         else:
             com_reference = centre.copy()
             com_reference[:, 2] += self.com_height
@@ -341,25 +343,25 @@ class WalkingController:
             jerk = plan.jerk[0]
             if plan.status.ok:
                 self._plan, self._plan_time, self._window = plan, t, window
-                self._window_start = self.footsteps.phases[int(window.phase_index[0])].start
+                self._window_start = self.footsteps.phases[first].start
         support = window.support[0]
         feet = self._feet_now(t, window, plan.feet)
         centre_now = weights_now @ feet
         planned_jerk = jerk.copy()
         if self.clamp_next_zmp:
-            next_centre = self._next_centre(t, window, plan.feet, weights_next)
+            next_centre = self._next_centre(window, plan.feet, weights_next)
             jerk = clamp_next_zmp(
                 state,
                 jerk,
                 self.tick_period,
                 next_centre,
-                self.generator.config.bounds.zmp,
-                self.generator.config.gravity,
+                self._zmp_bounds,
+                self._gravity,
                 yaw=yaw_next,
             )
         if self._pendulum is not None:
-            feet_ref = self.footsteps.phases[int(window.phase_index[0])].feet
-            reference_now = pendulum[-1] + centre_now - weights_now @ feet_ref
+            feet_ref = self.footsteps.phases[first].feet
+            reference_now = pendulum[now] + centre_now - weights_now @ feet_ref
         else:
             reference_now = centre_now + np.array([0.0, 0.0, self.com_height])
         return TickOutcome(
@@ -379,13 +381,12 @@ class WalkingController:
             self._feet_yaw_now(t, window),
         )
 
-    def _next_centre(self, t: float, window: HorizonWindow, planned: Array, weights: Array) -> Array:
+    def _next_centre(self, window: HorizonWindow, planned: Array, weights: Array) -> Array:
         """Support centre at the next tick, from that time's centre ``weights``.
 
         The feet are those of the next tick (a landing foot where the plan puts it).
         """
-        t_next = t + self.tick_period
-        phase = min(int(self.footsteps.phase_at(t_next)) - int(window.phase_index[0]), self._phases - 1)
+        phase = int(window.sample_phase[-1])  # the window's last sample: the next tick
         feet = (
             planned[phase]
             if phase > 0

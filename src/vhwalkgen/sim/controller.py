@@ -157,9 +157,10 @@ class WalkingController:
         self._window: HorizonWindow | None = None
         self._plan: Plan | None = None
         self._plan_time = 0.0
-        first = plan.phases[0].feet
-        self._committed = first[:, :2].copy()
+        self._commit(plan.phases[0].feet[:, :2])
         self._window_start = -np.inf  # start time of the previous tick's first window phase
+        # (plan, its phase at _window_start), kept until either changes
+        self._window_first: tuple[FootstepPlan, int] | None = None
 
     @classmethod
     def create(
@@ -249,12 +250,26 @@ class WalkingController:
             t, self._steps, self._dt, self._phases, extra=self._extra, moving=self.moving_centre
         )
 
+    def _commit(self, xy: Array) -> None:
+        """Hold the feet at ``xy`` ``(2, 2)`` [m] during the current phase (and keep their height)."""
+        self._committed = np.array(xy, dtype=float)
+        height = self._terrain.height(self._committed[:, 0], self._committed[:, 1])
+        self._committed_feet = np.column_stack([self._committed, height])  # (2, 3) [m]
+
     def _shift(self, window: HorizonWindow) -> tuple[int, Array | None]:
-        """Phases elapsed since the previous window, and the previous feet re-indexed to this one."""
+        """Phases elapsed since the previous window, and the previous feet re-indexed to this one.
+
+        The feet are the previous plan's own ``(M, 2, 3)`` array when no phase has elapsed (not to
+        be written to).
+        """
         if self._window is None or self._plan is None:
             return 0, None
         # Matched by time, so that a replaced plan (other phase indices) shifts correctly.
-        shift = int(window.phase_index[0] - self.footsteps.phase_at(self._window_start))
+        if self._window_first is None or self._window_first[0] is not self.footsteps:
+            self._window_first = (self.footsteps, int(self.footsteps.phase_at(self._window_start)))
+        shift = int(window.phase_index[0]) - self._window_first[1]
+        if shift == 0:
+            return 0, self._plan.feet
         index = np.minimum(np.arange(self._phases) + shift, self._phases - 1)
         return shift, self._plan.feet[index]
 
@@ -265,7 +280,7 @@ class WalkingController:
         window = self._window_at(t)
         shift, previous_feet = self._shift(window)
         if previous_feet is not None and shift > 0:
-            self._committed = previous_feet[0, :, :2].copy()
+            self._commit(previous_feet[0, :, :2])
         if self.planner is not None:
             if shift > 0 and self._window is not None and window.support[0] is Support.DOUBLE:
                 stance = self._window.support[0]  # the phase that just ended: a single support
@@ -343,7 +358,9 @@ class WalkingController:
             jerk = plan.jerk[0]
             if plan.status.ok:
                 self._plan, self._plan_time, self._window = plan, t, window
-                self._window_start = self.footsteps.phases[first].start
+                window_start = self.footsteps.phases[first].start
+                if window_start != self._window_start:
+                    self._window_start, self._window_first = window_start, None
         support = window.support[0]
         feet = self._feet_now(t, window, plan.feet)
         centre_now = weights_now @ feet
@@ -387,14 +404,7 @@ class WalkingController:
         The feet are those of the next tick (a landing foot where the plan puts it).
         """
         phase = int(window.sample_phase[-1])  # the window's last sample: the next tick
-        feet = (
-            planned[phase]
-            if phase > 0
-            else np.column_stack(
-                [self._committed, self._terrain.height(self._committed[:, 0], self._committed[:, 1])]
-            )
-        )
-        return weights @ feet
+        return weights @ (planned[phase] if phase > 0 else self._committed_feet)
 
     def _pins(self, t: float, window: HorizonWindow, previous_feet: Array | None) -> Array | None:
         """x, y to hold fixed per window phase and foot (NaN where free), or ``None``.
@@ -436,9 +446,7 @@ class WalkingController:
 
     def _feet_now(self, t: float, window: HorizonWindow, planned: Array) -> Array:
         """Both feet at ``t``: stance feet at their committed place, a swing foot on an arc."""
-        feet = np.zeros((2, 3))
-        feet[:, :2] = self._committed
-        feet[:, 2] = self._terrain.height(feet[:, 0], feet[:, 1])
+        feet = self._committed_feet.copy()
         swinging = self._swing(t, window)
         if swinging is None:
             return feet

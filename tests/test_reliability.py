@@ -168,6 +168,34 @@ def test_determinism_of_a_closed_loop_run():
         assert np.array_equal(a[column], b[column])
 
 
+def test_trusted_horizon_copies_the_state_and_keeps_the_rest_read_only():
+    h = make_case(1).horizon
+    state = np.array(h.com_state)  # writeable, the robot's: copied
+    reference = np.array(h.com_reference)  # built for this horizon: handed over
+    feet = [list(map(float, row)) for row in h.feet_committed]  # not an array: converted
+    trusted = HorizonInput.trusted(
+        state, reference, h.support, np.array(h.preview_phase), h.foot_reference, feet
+    )
+    state[0, 0] += 1.0
+    assert trusted.com_state[0, 0] == h.com_state[0, 0]
+    assert trusted.com_reference is reference and not reference.flags.writeable
+    np.testing.assert_array_equal(trusted.feet_committed, h.feet_committed)
+    for name in ("com_state", "com_reference", "preview_phase", "foot_reference", "feet_committed"):
+        assert not getattr(trusted, name).flags.writeable, name
+    # not finite: the checking constructor, which names the field
+    from vhwalkgen.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="com_reference"):
+        HorizonInput.trusted(
+            h.com_state,
+            np.full_like(reference, np.nan),
+            h.support,
+            h.preview_phase,
+            h.foot_reference,
+            h.feet_committed,
+        )
+
+
 def test_bad_horizon_inputs_name_the_field():
     case = make_case(1)
     h = case.horizon

@@ -172,11 +172,13 @@ class HorizonInput:
         """The same horizon, built without the shape and consistency checks (the control loop's path).
 
         For data this package computed itself, every tick (:class:`WalkingController`): ``support``
-        holds :class:`Support` members and every array has its documented shape. Arrays are still
-        copied and made read-only. Data that is not finite goes through the checking constructor,
-        which names the field.
+        holds :class:`Support` members and every array has its documented shape. The arrays are
+        handed over, not copied: each one that already is an array of its dtype is made read-only
+        in place and kept, so the caller must build them for this horizon and not write to them
+        afterwards. ``com_state``, the robot's state, is still copied. Data that is not finite goes
+        through the checking constructor, which names the field.
         """
-        arrays = (
+        floats = (
             com_state,
             com_reference,
             foot_reference,
@@ -186,7 +188,7 @@ class HorizonInput:
             zmp_yaw,
             foot_yaw,
         )
-        if not all(a is None or np.isfinite(a).all() for a in arrays):
+        if not np.isfinite(np.concatenate([np.ravel(a) for a in floats if a is not None])).all():
             return cls(
                 com_state,
                 com_reference,
@@ -204,17 +206,20 @@ class HorizonInput:
         out = object.__new__(cls)
         put = object.__setattr__
         put(out, "com_state", _read_only(com_state, float))
-        put(out, "com_reference", _read_only(com_reference, float))
+        put(out, "com_reference", _handed_over(com_reference, np.float64))
         put(out, "support", tuple(support))
-        put(out, "preview_phase", _read_only(preview_phase, np.int64))
-        put(out, "foot_reference", _read_only(foot_reference, float))
-        put(out, "feet_committed", _read_only(feet_committed, float))
-        put(out, "sample_phase", _read_only(sample_phase, np.int64))
-        put(out, "centre_weights", None if centre_weights is None else _read_only(centre_weights, float))
-        put(out, "capture_point", None if capture_point is None else _read_only(capture_point, float))
-        put(out, "feet_pinned", None if feet_pinned is None else _read_only(feet_pinned, float))
-        put(out, "zmp_yaw", None if zmp_yaw is None else _read_only(zmp_yaw, float))
-        put(out, "foot_yaw", None if foot_yaw is None else _read_only(foot_yaw, float))
+        put(out, "preview_phase", _handed_over(preview_phase, np.int64))
+        put(out, "foot_reference", _handed_over(foot_reference, np.float64))
+        put(out, "feet_committed", _handed_over(feet_committed, np.float64))
+        put(out, "sample_phase", _handed_over(sample_phase, np.int64))
+        for name, value in (
+            ("centre_weights", centre_weights),
+            ("capture_point", capture_point),
+            ("feet_pinned", feet_pinned),
+            ("zmp_yaw", zmp_yaw),
+            ("foot_yaw", foot_yaw),
+        ):
+            put(out, name, None if value is None else _handed_over(value, np.float64))
         return out
 
     @property
@@ -232,6 +237,14 @@ def _read_only(value: Any, dtype: Any) -> Any:
     out = np.array(value, dtype=dtype)
     out.setflags(write=False)
     return out
+
+
+def _handed_over(value: Any, dtype: Any) -> Any:
+    """``value`` itself, made read-only, when it is an array of ``dtype``; else a read-only copy."""
+    if type(value) is not np.ndarray or value.dtype != dtype:
+        return _read_only(value, dtype)
+    value.setflags(write=False)
+    return value
 
 
 def _phase_indices(

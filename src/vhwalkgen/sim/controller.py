@@ -19,6 +19,7 @@ the feet stay where they are; the status says so.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -364,7 +365,7 @@ class WalkingController:
         support = window.support[0]
         feet = self._feet_now(t, window, plan.feet)
         centre_now = weights_now @ feet
-        planned_jerk = jerk.copy()
+        planned_jerk = jerk  # (clamp_next_zmp returns a new array)
         if self.clamp_next_zmp:
             next_centre = self._next_centre(window, plan.feet, weights_next)
             jerk = clamp_next_zmp(
@@ -389,7 +390,7 @@ class WalkingController:
             feet,
             fallback,
             build_ms + plan.build_ms,
-            float(np.max(np.abs(jerk - planned_jerk))),
+            float(np.abs(jerk - planned_jerk).max()),
             reference_now,
             self.consecutive_failures,
             exhausted,
@@ -452,9 +453,10 @@ class WalkingController:
             return feet
         swing, s = swinging
         blend = _smoothstep(s)
-        landing = planned[1, swing] if self._phases > 1 else feet[swing]
-        feet[swing] = (1.0 - blend) * feet[swing] + blend * landing
-        feet[swing, 2] += self.swing_height * np.sin(np.pi * s)
+        lift_off = feet[swing].tolist()
+        landing = planned[1, swing].tolist() if self._phases > 1 else lift_off
+        x, y, z = ((1.0 - blend) * a + blend * b for a, b in zip(lift_off, landing, strict=True))
+        feet[swing] = (x, y, z + self.swing_height * math.sin(math.pi * s))  # (scalars: 3 numbers)
         return feet
 
     def _feet_yaw_now(self, t: float, window: HorizonWindow) -> Array:

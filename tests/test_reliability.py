@@ -172,14 +172,15 @@ def test_trusted_horizon_copies_the_state_and_keeps_the_rest_read_only():
     h = make_case(1).horizon
     state = np.array(h.com_state)  # writeable, the robot's: copied
     reference = np.array(h.com_reference)  # built for this horizon: handed over
-    feet = [list(map(float, row)) for row in h.feet_committed]  # not an array: converted
+    feet = np.round(1e3 * h.feet_committed).astype(int)  # [mm], not floats: converted
     trusted = HorizonInput.trusted(
         state, reference, h.support, np.array(h.preview_phase), h.foot_reference, feet
     )
     state[0, 0] += 1.0
     assert trusted.com_state[0, 0] == h.com_state[0, 0]
     assert trusted.com_reference is reference and not reference.flags.writeable
-    np.testing.assert_array_equal(trusted.feet_committed, h.feet_committed)
+    np.testing.assert_array_equal(trusted.feet_committed, feet)
+    assert trusted.feet_committed.dtype == np.float64 and feet.flags.writeable
     for name in ("com_state", "com_reference", "preview_phase", "foot_reference", "feet_committed"):
         assert not getattr(trusted, name).flags.writeable, name
     # not finite: the checking constructor, which names the field

@@ -336,7 +336,7 @@ class FootstepPlan:
 
         ``start <= t < end``; a time within 1 ns of a switch belongs to the phase that starts there.
         """
-        index = np.searchsorted(self._starts, np.asarray(t) + _SWITCH_TOLERANCE, side="right") - 1
+        index = self._starts.searchsorted(np.asarray(t) + _SWITCH_TOLERANCE, side="right") - 1
         return np.maximum(index, 0) if np.ndim(index) else max(int(index), 0)
 
     def centre_weights(self, t: float | Array, *, moving: bool = False) -> Array:

@@ -73,5 +73,5 @@ class PendulumComReference:
         # Clamped to the table (minimum of maximum: np.clip's result for finite times, cheaper).
         t = np.minimum(np.maximum(np.asarray(t, dtype=float), self._valid[0]), self._valid[1])
         # Linear interpolation of all three axes at once.
-        row = self._rows[np.minimum(np.searchsorted(self._times, t, side="right") - 1, len(self._rows) - 1)]
+        row = self._rows[np.minimum(self._times.searchsorted(t, side="right") - 1, len(self._rows) - 1)]
         return row[..., 4:] * (t - row[..., 0])[..., None] + row[..., 1:4]

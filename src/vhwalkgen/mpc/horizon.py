@@ -172,11 +172,12 @@ class HorizonInput:
         """The same horizon, built without the shape and consistency checks (the control loop's path).
 
         For data this package computed itself, every tick (:class:`WalkingController`): ``support``
-        holds :class:`Support` members and every array has its documented shape. The arrays are
-        handed over, not copied: each one that already is an array of its dtype is made read-only
-        in place and kept, so the caller must build them for this horizon and not write to them
-        afterwards. ``com_state``, the robot's state, is still copied. Data that is not finite goes
-        through the checking constructor, which names the field.
+        holds :class:`Support` members and every array is a NumPy array of its documented shape.
+        The arrays are handed over, not copied: each one that already has its dtype is made
+        read-only in place and kept (others are converted), so the caller must build them for this
+        horizon and not write to them afterwards. ``com_state``, the robot's state, is still
+        copied. Data that is not finite goes through the checking constructor, which names the
+        field.
         """
         floats = (
             com_state,
@@ -188,7 +189,7 @@ class HorizonInput:
             zmp_yaw,
             foot_yaw,
         )
-        if not np.isfinite(np.concatenate([np.ravel(a) for a in floats if a is not None])).all():
+        if not np.isfinite(np.concatenate([a.ravel() for a in floats if a is not None])).all():
             return cls(
                 com_state,
                 com_reference,

@@ -133,9 +133,9 @@ class WalkingController:
         self.freeze_landing = freeze_landing
         self.frozen_footholds = frozen_footholds
         self.generator = generator
-        self.tick_period = tick
+        self._tick_period = tick
         self.clamp_next_zmp = clamp_next_zmp
-        self.moving_centre = moving_centre
+        self._moving_centre = moving_centre
         self.com_height = com_height
         self._pendulum_reference = pendulum_reference
         self.planner = plan if isinstance(plan, OnlineFootstepPlanner) else None
@@ -162,6 +162,16 @@ class WalkingController:
         self._window_start = -np.inf  # start time of the previous tick's first window phase
         # (plan, its phase at _window_start), kept until either changes
         self._window_first: tuple[FootstepPlan, int] | None = None
+
+    @property
+    def tick_period(self) -> float:
+        """Control period [s] (fixed at construction: each window samples the next tick)."""
+        return self._tick_period
+
+    @property
+    def moving_centre(self) -> bool:
+        """Whether the double-support centre moves (fixed at construction, like the references)."""
+        return self._moving_centre
 
     @classmethod
     def create(

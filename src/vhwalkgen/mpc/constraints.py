@@ -175,6 +175,7 @@ class HorizonConstraints:
             self.blocks[name] = RowBlock(start, start + sizes[name])
             start += sizes[name]
         m, n = start, layout.size
+        self._slices = {name: block.rows for name, block in self.blocks.items()}
         # A, and M = A R^{-1} with a factor, in one buffer: the ZMP Jacobian is written into both at once.
         self._AM = np.zeros((1 if factor is None else 2, m, n))
         self.A = self._AM[0]
@@ -206,7 +207,7 @@ class HorizonConstraints:
         self._zmp_high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
         #: Column of coordinate a of foot side in phase 0 (add the phase index for later phases).
         self._foot_base = np.array([[layout.foot(a, side, 0) for side in range(2)] for a in range(3)])
-        # Rows linear in chi: the same in A for a whole tick, copied once per tick in set_tick.
+        # Rows linear in chi: the same in A for a whole tick, kept apart for the violation checks.
         linear = [self.blocks[name] for name in _LINEAR_BLOCKS]
         self._linear_rows = np.concatenate([np.arange(b.start, b.stop) for b in linear])
         starts, offset = {}, 0
@@ -214,6 +215,14 @@ class HorizonConstraints:
             starts[name] = (offset, offset + b.stop - b.start)
             offset += b.stop - b.start
         self._linear_span = starts  # family -> (start, stop) within the linear rows
+        #: The linear rows whose entries follow the tick (_TICK_BLOCKS): rows of A, and of A_lin.
+        first = _TICK_BLOCKS[0]
+        self._tick_rows = slice(self.blocks[first].start, m)
+        self._tick_lin_rows = slice(starts[first][0], len(self._linear_rows))
+        assert np.array_equal(self._linear_rows[self._tick_lin_rows], np.arange(m)[self._tick_rows])
+        #: The linear rows of A (their tick rows refreshed by set_tick), and their bounds.
+        self._A_lin = self.A[self._linear_rows]
+        self._lower_lin, self._upper_lin = self.lower[self._linear_rows], self.upper[self._linear_rows]
         # The linear families that have rows, and where each starts (for one reduceat per check).
         self._linear_present = [name for name in _LINEAR_BLOCKS if starts[name][1] > starts[name][0]]
         self._linear_starts = np.array([starts[name][0] for name in self._linear_present], dtype=np.int64)
@@ -228,7 +237,11 @@ class HorizonConstraints:
         # The tick's per-sample data, in one buffer (the kernels' ``tick`` layout): zero-jerk
         # position and acceleration, the feet's weights in the support centre, the box rotation.
         self._zmp_tick = np.zeros((12, S))
-        self._free_position, self._free_acceleration = self._zmp_tick[0:3], self._zmp_tick[3:6]
+        self._free_state = self._zmp_tick[0:6].reshape(2, 3, S)  # position, acceleration; axis; sample
+        assert np.shares_memory(self._free_state, self._zmp_tick)
+        self._free_position, self._free_acceleration = self._free_state
+        #: (2, 3, S): the state's weights in the samples' position and acceleration (state @ rows).
+        self._free_rows = np.stack([self._zp["pos_s"].T, self._zp["acc_s"].T])
         self._w_left, self._w_right = self._zmp_tick[6], self._zmp_tick[7]
         #: Rotation of each ZMP sample's box: rho[box axis, world axis, sample] (identity: no yaw).
         self._rho = self._zmp_tick[8:12].reshape(2, 2, S)
@@ -273,8 +286,8 @@ class HorizonConstraints:
         self._zmp_pos_u = np.stack([self._zmp_pos_u[0], pos])
         self._zmp_acc_u = np.stack([self._zmp_acc_u[0], acc])
         self._zmp_xy_same = bool(np.array_equal(pos[0], pos[1]) and np.array_equal(acc[0], acc[1]))
-        self._lin_jerk_done = False  # M_lin's jerk part is built (once: see _set_factored_linear_rows)
-        self._M_lin = np.zeros((len(self._linear_rows), self.A.shape[1]))
+        # The linear rows, once and for all: set_tick then rescales the tick rows' foot columns.
+        self.M[self._linear_rows] = factor.transform_rows(self._A_lin)
 
     def _setup_compiled(self) -> None:
         """The fixed arrays of the kernels, and the evaluation's attributes as views of their output."""
@@ -316,18 +329,15 @@ class HorizonConstraints:
         self._residual_valid = False
 
     def _set_factored_linear_rows(self) -> None:
-        """``M = A R^{-1}`` on the linear rows (once per tick; their jerk part once and for all)."""
-        factor, offset = self.factor, self.layout.foot_offset
+        """``M = A R^{-1}`` on the linear rows that follow the tick.
+
+        Their jerk columns are structure, transformed once (:meth:`_setup_factored`); so are all
+        entries of the other linear rows. Only the tick rows' foot columns change, and the foot
+        block of ``R^{-1}`` is diagonal.
+        """
+        factor, offset, rows = self.factor, self.layout.foot_offset, self._tick_rows
         assert factor is not None and self.M is not None
-        A_lin = self._A_lin
-        # The linear rows' jerk columns are structure (written by the constructor, never per tick),
-        # so their part of M is built once; only the foot columns follow the tick.
-        if not self._lin_jerk_done:
-            factor.transform_rows(A_lin, out=self._M_lin)
-            self._lin_jerk_done = True
-        else:
-            np.multiply(A_lin[:, offset:], factor.foot_inverse, out=self._M_lin[:, offset:])
-        self.M[self._linear_rows] = self._M_lin
+        np.multiply(self.A[rows, offset:], factor.foot_inverse, out=self.M[rows, offset:])
 
     def _write_linear_structure(self) -> None:
         L, P, A = self.layout, self.prediction, self.A
@@ -378,7 +388,7 @@ class HorizonConstraints:
         feet, with coefficients (cos, sin) for e = x and (-sin, cos) for e = y. Nothing is written
         when the frames are those already in place (within a phase they do not change).
         """
-        if np.array_equal(frame_yaw, self._foot_distance_frame):
+        if (frame_yaw == self._foot_distance_frame).all():
             return
         self._foot_distance_frame = np.array(frame_yaw, dtype=float)
         L, A = self.layout, self.A
@@ -396,16 +406,16 @@ class HorizonConstraints:
 
     def set_tick(self, horizon: HorizonInput) -> None:
         """Write the rows and bounds that depend on this tick's support sequence and state."""
-        L, P = self.layout, self.prediction
+        L, slices = self.layout, self._slices
+        N = L.steps
         self._state = horizon.com_state
-        # The ZMP samples' position and acceleration with zero jerk (fixed for the tick).
-        np.matmul(self._state, self._zp["pos_s"].T, out=self._free_position)  # (3, S)
-        np.matmul(self._state, self._zp["acc_s"].T, out=self._free_acceleration)  # (3, S)
+        # The ZMP samples' position and acceleration with zero jerk (fixed for the tick), (2, 3, S).
+        np.matmul(self._state, self._free_rows, out=self._free_state)
         # Committed feet (eq. 28): left x, left y, right x, right y.
-        rows = self.blocks["committed"].rows
+        rows = slices["committed"]
         self.lower[rows] = self.upper[rows] = horizon.feet_committed.ravel()
         # No sliding (eq. 25-27): active for the feet in contact during phase k (rows: phase, side, axis).
-        rows = self.blocks["no_slide"].rows
+        rows = slices["no_slide"]
         if horizon.support != self._no_slide_support:  # (the same support sequence for many ticks)
             contact = np.array([s.contact for s in horizon.support[: L.phases - 1]], dtype=bool)
             held = np.repeat(contact.ravel(), 2)
@@ -413,7 +423,7 @@ class HorizonConstraints:
             self._no_slide_support = horizon.support
         self.lower[rows], self.upper[rows] = self._no_slide_bounds
         # Pinned feet: equality where a value is given, the row switched off elsewhere.
-        rows = self.blocks["pinned"].rows
+        rows = slices["pinned"]
         if horizon.feet_pinned is None:
             self.lower[rows], self.upper[rows] = -np.inf, np.inf
         else:
@@ -421,9 +431,9 @@ class HorizonConstraints:
             given = np.isfinite(pins)
             self.lower[rows] = np.where(given, pins, -np.inf)
             self.upper[rows] = np.where(given, pins, np.inf)
-        # Unilateral contact: P_as z0 + P_au u_z + g >= margin.
-        rows = self.blocks["contact"].rows
-        free_acc = self.gravity + P.acc_s @ horizon.com_state[2]
+        # Unilateral contact: P_as z0 + P_au u_z + g >= margin (the grid steps are the first N samples).
+        rows = slices["contact"]
+        free_acc = self.gravity + self._free_acceleration[2, :N]
         self.lower[rows] = self.bounds.min_zdd_plus_g - free_acc
         if self.bounds.max_zdd_plus_g is not None:
             self.upper[rows] = self.bounds.max_zdd_plus_g - free_acc
@@ -456,7 +466,7 @@ class HorizonConstraints:
             np.put(self.A, self._zmp_foot_flat, 0.0)
             self._zmp_foot_flat = (self._zmp_flat_base + phase_of).ravel()
         if self.bounds.com_height is not None:
-            self._set_com_height(horizon, weights[: L.steps], phases_moved)
+            self._set_com_height(horizon, weights[:N], phases_moved)
         if self.capture_omega is not None:
             self._set_capture(horizon, weights[L.steps - 1])
         if horizon.foot_yaw is not None:
@@ -465,10 +475,10 @@ class HorizonConstraints:
             self._write_foot_distance(self._no_turn)
         self.support: tuple[Support, ...] = horizon.support
         self.preview_phase = horizon.preview_phase
-        self.equality[:] = self.lower == self.upper
-        self.equality[self.blocks["terrain"].rows] = True
-        # The linear rows do not change until the next tick: one copy for the violation checks.
-        self._A_lin = self.A[self._linear_rows]
+        np.equal(self.lower, self.upper, out=self.equality)
+        self.equality[slices["terrain"]] = True
+        # The linear rows do not change until the next tick: their copy for the violation checks.
+        self._A_lin[self._tick_lin_rows] = self.A[self._tick_rows]
         self._lower_lin = self.lower[self._linear_rows]
         self._upper_lin = self.upper[self._linear_rows]
         self._lin_violation, self._l1 = None, None
@@ -477,15 +487,14 @@ class HorizonConstraints:
             self._set_factored_linear_rows()
 
     def _set_com_height(self, horizon: HorizonInput, weights: Array, phases_moved: bool) -> None:
-        P = self.prediction
         assert self.bounds.com_height is not None
-        rows = self.blocks["com_height"].rows
+        rows = self._slices["com_height"]
         # z jerk columns: P_pu, written once (_write_linear_structure); foot z columns: -weights.
         if phases_moved:
             np.put(self.A, self._com_height_flat, 0.0)
             self._com_height_flat = (self._com_height_flat_base + horizon.preview_phase).ravel()
         np.put(self.A, self._com_height_flat, -weights.T)
-        free = P.pos_s @ horizon.com_state[2]
+        free = self._free_position[2, : self.layout.steps]  # the grid steps: the first N samples
         low, high = self.bounds.com_height
         self.lower[rows], self.upper[rows] = low - free, high - free
 
@@ -764,3 +773,8 @@ _LINEAR_BLOCKS = (
     "foot_distance",
     "capture",
 )
+
+#: The linear blocks whose entries in A follow the tick (foot columns: the support centre's weights,
+#: the feet's frames, the capture target's phase); the others' entries are structure. They are the
+#: last rows of A, in this order.
+_TICK_BLOCKS = ("com_height", "foot_distance", "capture")

@@ -99,7 +99,14 @@ class QuadraticGoal:
 
     def value(self, chi: Array) -> float:
         """Goal value at ``chi``, constant terms included."""
-        return float(0.5 * chi @ self.hessian @ chi + self.linear @ chi + self.constant)
+        return self.value_and_gradient(chi)[0]
+
+    def value_and_gradient(self, chi: Array) -> tuple[float, Array]:
+        """Goal value at ``chi`` (as :meth:`value`) and the ``(n,)`` gradient ``H chi + q``: one ``H chi``."""
+        gradient = self.hessian @ chi
+        value = 0.5 * float(chi @ gradient) + float(self.linear @ chi) + self.constant
+        gradient += self.linear
+        return value, gradient
 
     def gradient(self, chi: Array) -> Array:
         """``(n,)`` gradient ``H chi + q``."""

@@ -19,6 +19,7 @@ product. ``SQPSolver.least_distance = False`` passes the general form instead.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import NamedTuple
 
@@ -99,6 +100,7 @@ class SQPSolver:
         t0 = time.perf_counter()
         cons.evaluate(chi)
         self._objective: float | None = None  # goal at chi, once known (the line search computes it)
+        self._gradient: Array | None = None  # and its gradient (known with the line search's objective)
         violations: dict[str, float] | None = None  # at chi, once known
         lin_s, qp_s = time.perf_counter() - t0, 0.0
         iteration, cap = 0, settings.max_iterations
@@ -147,11 +149,11 @@ class SQPSolver:
             else:
                 chi_next = result.x
                 cons.evaluate(chi_next)
-                self._objective = None
-            if not (np.isfinite(cons.moment).all() and np.isfinite(self._objective or 0.0)):
+                self._objective = self._gradient = None
+            if not (np.isfinite(cons.moment).all() and math.isfinite(self._objective or 0.0)):
                 # NaN or Inf in the constraints at the new point: keep the last good iterate.
                 cons.evaluate(chi)
-                self._objective = None
+                self._objective = self._gradient = None
                 if not stats:
                     status = SolveStatus.NUMERICAL_FAILURE
                 break
@@ -278,21 +280,24 @@ class SQPSolver:
 
         The penalty weight only grows: ``mu >= 1.5 max |lambda|`` of the QP. The constraint set
         holds the evaluation at ``chi`` on entry and at the returned point on exit; ``_objective``
-        then holds the goal at the returned point.
+        and ``_gradient`` then hold the goal and its gradient at the returned point (on entry, at
+        ``chi`` when known).
         """
         goal, cons = self.goal, self.constraints
         penalty = self._penalty
         if multipliers is not None and multipliers.size:
             penalty = max(penalty, 1.5 * float(np.abs(multipliers).max()))
         residual = cons.l1_residual()
-        merit = (goal.value(chi) if self._objective is None else self._objective) + penalty * residual
+        if self._objective is None or self._gradient is None:
+            self._objective, self._gradient = goal.value_and_gradient(chi)
+        merit = self._objective + penalty * residual
         step = target - chi
-        slope = float(goal.gradient(chi) @ step) - penalty * residual
+        slope = float(self._gradient @ step) - penalty * residual
         alpha = 1.0
         for _ in range(settings.max_backtracks + 1):
             trial = chi + alpha * step
             cons.evaluate(trial)
-            self._objective = goal.value(trial)
+            self._objective, self._gradient = goal.value_and_gradient(trial)
             if self._objective + penalty * cons.l1_residual() <= merit + 1e-4 * alpha * min(slope, 0.0):
                 return trial, penalty
             alpha *= 0.5

@@ -57,19 +57,18 @@ class QuadraticGoal:
             self._foot_weight[feet] = foot
         foot_index = np.arange(layout.foot_offset, n)
         self.hessian[foot_index, foot_index] = self._foot_weight
-        self._weights = weights
-        #: Per axis: (velocity weight, com weight, velocity weight * P_vu^T, com weight * P_pu^T).
-        self._tick_terms = []
-        for axis in range(3):
-            _, velocity, com, _ = weights.axis(axis)
-            self._tick_terms.append((velocity, com, velocity * P.vel_u.T, com * P.pos_u.T))
-        # The same matrices stacked over the axes, (3, N, N), for one batched product per tick.
-        self._velocity_terms = np.stack([term[2] for term in self._tick_terms])
-        self._position_terms = np.stack([term[3] for term in self._tick_terms])
-        # 1/2 the velocity and COM weights, per axis and step: the constant term is two dot products.
         N = layout.steps
-        self._half_velocity = np.repeat([0.5 * term[0] for term in self._tick_terms], N).reshape(3, N)
-        self._half_com = np.repeat([0.5 * term[1] for term in self._tick_terms], N).reshape(3, N)
+        # Per axis e, q_e = alpha_e P_vu^T v_free + beta_e P_pu^T (p_free - ref): the matrices stacked
+        # over the axes, (3, N, N), for one batched product each per tick.
+        self._velocity_terms = np.stack([weights.axis(e)[1] * P.vel_u.T for e in range(3)])
+        self._position_terms = np.stack([weights.axis(e)[2] * P.pos_u.T for e in range(3)])
+        #: (3, 2 N): com_state @ this is the free motion [velocity | position] at steps 1..N.
+        self._free_rows = np.hstack([P.vel_s.T, P.pos_s.T])
+        # 1/2 the velocity and COM weights, per axis and step, in the same layout: the constant's
+        # motion part is one dot product.
+        self._half_weights = np.stack(
+            [np.repeat([0.5 * weights.axis(e)[1], 0.5 * weights.axis(e)[2]], N) for e in range(3)]
+        )
         self._negative_foot_weight = -self._foot_weight
         self.linear = np.zeros(n)
         self.constant = 0.0
@@ -82,20 +81,17 @@ class QuadraticGoal:
             com_reference: ``(N, 3)`` COM reference [m].
             foot_reference: ``(M, 2, 3)`` foot references [m].
         """
-        P = self.prediction
-        offset = self.layout.foot_offset
-        free_position = com_state @ P.pos_s.T - com_reference.T  # (3, N): p - ref with zero jerk
-        free_velocity = com_state @ P.vel_s.T  # (3, N)
-        # Per axis e: q_e = alpha_e P_vu^T v_free + beta_e P_pu^T (p_free - ref), in one batched product.
-        jerk_part = self._velocity_terms @ free_velocity[:, :, None]
-        jerk_part += self._position_terms @ free_position[:, :, None]
-        self.linear[:offset] = jerk_part.ravel()
+        N, offset = self.layout.steps, self.layout.foot_offset
+        free = com_state @ self._free_rows  # (3, 2 N): velocity, position with zero jerk
+        free[:, N:] -= com_reference.T  # position minus reference
+        jerk_part = self.linear[:offset].reshape(3, N, 1)
+        np.matmul(self._velocity_terms, free[:, :N, None], out=jerk_part)
+        jerk_part += self._position_terms @ free[:, N:, None]
         feet_ref = foot_reference.transpose(2, 1, 0).ravel()
-        np.multiply(self._negative_foot_weight, feet_ref, out=self.linear[offset:])
-        velocity_cost = np.vdot(self._half_velocity, free_velocity * free_velocity)
-        com_cost = np.vdot(self._half_com, free_position * free_position)
-        foot_cost = 0.5 * float(self._foot_weight @ (feet_ref * feet_ref))
-        self.constant = float(velocity_cost + com_cost) + foot_cost
+        foot_linear = np.multiply(self._negative_foot_weight, feet_ref, out=self.linear[offset:])
+        motion_cost = np.vdot(self._half_weights, free * free)
+        foot_cost = -0.5 * float(foot_linear @ feet_ref)  # 1/2 gamma |L_ref|^2
+        self.constant = float(motion_cost) + foot_cost
 
     def value(self, chi: Array) -> float:
         """Goal value at ``chi``, constant terms included."""

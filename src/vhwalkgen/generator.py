@@ -311,18 +311,14 @@ class WalkingGenerator:
     ) -> Plan:
         L, chi = self.layout, result.chi
         jerks = L.jerks_of(chi)
-        state = horizon.com_state
         N = L.steps
-        # Positions, velocities, accelerations at steps 1..N in two products: (3 N, 3) after .T.
-        trajectory = (state @ self._plan_free + jerks.T @ self._plan_forced).T
-        position, velocity, acceleration = trajectory[:N], trajectory[N : 2 * N], trajectory[2 * N :]
+        # Positions, velocities, accelerations at steps 1..N in two products: (3, 3 N), rows x, y, z.
+        motion = horizon.com_state @ self._plan_free + jerks.T @ self._plan_forced
+        position, velocity, acceleration = motion[:, :N].T, motion[:, N : 2 * N].T, motion[:, 2 * N :].T
         feet = L.feet_of(chi)
-        if horizon.centre_weights is None:
-            weights = np.array([s.centre_weights for s in horizon.support])[horizon.preview_phase]
-        else:
-            weights = horizon.centre_weights[: self.config.steps]
-        stance = feet[horizon.preview_phase]  # (N, 2, 3)
-        centre = weights[:, 0, None] * stance[:, 0] + weights[:, 1, None] * stance[:, 1]
+        # The support centre at the grid steps (the first N samples): the SQP leaves the constraints
+        # evaluated at chi.
+        centre = self.constraints.centre[:, :N].T.copy()
         return Plan(
             status=result.status,
             iterations=result.iterations,

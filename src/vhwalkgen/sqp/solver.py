@@ -90,7 +90,10 @@ class SQPSolver:
         backend.setup(goal.hessian)
 
     def run(self, start: Array, settings: SQPSettings) -> SQPResult:
-        """Iterate from ``start`` (``(n,)``); the goal and constraints must be set for the tick."""
+        """Iterate from ``start`` (``(n,)``); the goal and constraints must be set for the tick.
+
+        On return the constraints hold their evaluation at the result's ``chi``.
+        """
         goal, cons, backend = self.goal, self.constraints, self.backend
         self._penalty = 0.0
         chi = np.array(start, dtype=float)

@@ -21,11 +21,12 @@ instead of 1e-15, and the SQP could not converge below 1e-11. The least-distance
 therefore asks for ``primal_tol * 1e-2``, which makes DAQP refine: the rows then hold as in the
 general form, in the same number of iterations (tests/test_least_distance.py).
 
-Rows with both bounds infinite (no-slide rows of a swinging foot, pins that are off) constrain
-nothing and are not passed to DAQP, whose update cost grows with the rows it holds. They can never
-be active, so leaving them out changes neither the iterations nor the solution; their multipliers
-are reported as 0. A workspace is set up again only when that set of rows changes (at a change of
-support phase, when the equality rows change too).
+Rows with both bounds infinite (no-slide rows of a swinging foot, pins that are off; bounds are
+clipped to DAQP's infinity, 1e30, first) constrain nothing and are not passed to DAQP, whose
+update cost grows with the rows it holds. They can never be active, so leaving them out changes
+neither the iterations nor the solution; their multipliers are reported as 0. A workspace is set
+up again only when that set of rows changes (at a change of support phase, when the equality rows
+change too). The rows passed are gathered into a buffer of the workspace (DAQP copies them).
 """
 
 from __future__ import annotations
@@ -64,18 +65,21 @@ class _Workspace:
         self._equality = b""  # the equality mask of the last solve, as bytes (cheap to compare)
         self._free = b""  # the rows left out (both bounds infinite), as bytes
         self._rows: NDArray[np.intp] = np.zeros(0, dtype=np.intp)  # rows passed to DAQP
+        self._rows_A = np.zeros((0, 0))  # those rows of A, gathered here at each solve (DAQP copies them)
 
     def solve(self, g: Array, A: Array, lower: Array, upper: Array, equality: NDArray[np.bool_]) -> QPResult:
         """Solve, warm-started from the previous working set."""
-        free = ((lower == -np.inf) & (upper == np.inf)).tobytes()
+        A = np.asarray(A, dtype=float)
+        up, lo = np.minimum(upper, _INF), np.maximum(lower, -_INF)  # DAQP's infinity
+        free = (up - lo == 2 * _INF).tobytes()  # both bounds infinite
         rebuild = self._model is None or self._shape != A.shape or free != self._free
         if rebuild:
             self._rows = np.flatnonzero(np.frombuffer(free, dtype=bool) == 0)
+            self._rows_A = np.empty((len(self._rows), A.shape[1]))
             self._free = free
         rows = self._rows
-        up = np.minimum(upper[rows], _INF)
-        lo = np.maximum(lower[rows], -_INF)
-        rows_A = A[rows]
+        up, lo = up[rows], lo[rows]
+        rows_A = np.take(A, rows, axis=0, out=self._rows_A, mode="clip")  # (the rows are in range)
         same_equality = equality.tobytes() == self._equality
         if rebuild:
             if self._model is None:

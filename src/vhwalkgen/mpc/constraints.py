@@ -48,8 +48,10 @@ the constraint matrix of the least-distance form of the QP, without ever multipl
 :math:`b_j P_{pu}[j] - c_j P_{au}[j]` (x or y jerks) and
 :math:`-d_j P_{pu}[j] + (a_j - \text{bound}) P_{au}[j]` (z jerks), so with the rows
 :math:`P_{pu}[j] R_e^{-1}` and :math:`P_{au}[j] R_e^{-1}` precomputed it costs the same O(N) per
-row as in ``A``; the foot columns are scaled by the diagonal of :math:`R^{-1}`, and the linear
-rows are transformed once per tick.
+row as in ``A``; the foot columns are scaled by the diagonal of :math:`R^{-1}`. The linear rows
+are transformed once, when the set is built; those whose foot entries follow the tick
+(``com_height``, ``foot_distance``, ``capture``) have their foot columns rescaled with the
+nonlinear rows' at each linearisation.
 """
 
 from __future__ import annotations
@@ -286,7 +288,8 @@ class HorizonConstraints:
         self._zmp_pos_u = np.stack([self._zmp_pos_u[0], pos])
         self._zmp_acc_u = np.stack([self._zmp_acc_u[0], acc])
         self._zmp_xy_same = bool(np.array_equal(pos[0], pos[1]) and np.array_equal(acc[0], acc[1]))
-        # The linear rows, once and for all: set_tick then rescales the tick rows' foot columns.
+        # The linear rows, once and for all; linearize rescales the foot columns of those that
+        # follow the tick (_TICK_BLOCKS), the foot block of R^{-1} being diagonal.
         self.M[self._linear_rows] = factor.transform_rows(self._A_lin)
 
     def _setup_compiled(self) -> None:
@@ -301,8 +304,9 @@ class HorizonConstraints:
         self._const = np.array(
             [self.gravity, *self._zmp_low, *self._zmp_high, self.bounds.min_zdd_plus_g, top], dtype=float
         )
+        zmp, terrain, tick = self.blocks["zmp"], self.blocks["terrain"], self._tick_rows
         self._starts = np.array(
-            [self.blocks["zmp"].start, self.blocks["terrain"].start, self.layout.foot_offset], dtype=np.int64
+            [zmp.start, terrain.start, self.layout.foot_offset, tick.start, tick.stop], dtype=np.int64
         )
         self._foot_inverse = (
             np.ones(self.A.shape[1] - self.layout.foot_offset)
@@ -327,17 +331,6 @@ class HorizonConstraints:
         present = self._linear_present
         self._reported = [(name, i) for i, name in enumerate(present) if name in _LINEAR_REPORTED]
         self._residual_valid = False
-
-    def _set_factored_linear_rows(self) -> None:
-        """``M = A R^{-1}`` on the linear rows that follow the tick.
-
-        Their jerk columns are structure, transformed once (:meth:`_setup_factored`); so are all
-        entries of the other linear rows. Only the tick rows' foot columns change, and the foot
-        block of ``R^{-1}`` is diagonal.
-        """
-        factor, offset, rows = self.factor, self.layout.foot_offset, self._tick_rows
-        assert factor is not None and self.M is not None
-        np.multiply(self.A[rows, offset:], factor.foot_inverse, out=self.M[rows, offset:])
 
     def _write_linear_structure(self) -> None:
         L, P, A = self.layout, self.prediction, self.A
@@ -483,8 +476,6 @@ class HorizonConstraints:
         self._upper_lin = self.upper[self._linear_rows]
         self._lin_violation, self._l1 = None, None
         self._residual_valid = False
-        if self.factor is not None:
-            self._set_factored_linear_rows()
 
     def _set_com_height(self, horizon: HorizonInput, weights: Array, phases_moved: bool) -> None:
         assert self.bounds.com_height is not None
@@ -664,7 +655,7 @@ class HorizonConstraints:
         self.lower[terrain] = self.upper[terrain] = self._height - hx * fx - hy * fy
         if self.M is not None:
             assert self.factor is not None
-            # Foot columns (the ZMP and terrain rows changed; the others are rewritten unchanged).
+            # Foot columns (the ZMP, terrain and tick rows changed; the others are rewritten unchanged).
             offset = self.layout.foot_offset
             np.multiply(A[:, offset:], self.factor.foot_inverse, out=self.M[:, offset:])
 

@@ -162,8 +162,9 @@ def linearize(
     entries of ``A`` (x, y, z of the left and right foot of the sample's phase; the other foot
     columns of these rows are zero), and ``upper = J chi - g(chi)``. Terrain row q (foot q) at
     ``starts[1] + q``: ``-hx``, ``-hy`` in its foot's x, y columns and the equality bound
-    ``height - hx x - hy y``. With ``M``, the foot columns of all these rows are then
-    ``A``'s times ``foot_inverse``.
+    ``height - hx x - hy y``. With ``M``, the foot columns of all these rows, and of the linear
+    rows that follow the tick (rows ``starts[3]`` to ``starts[4]``), are then ``A``'s times
+    ``foot_inverse``.
 
     Args:
         AM: ``(K_M, m, n)`` ``A``, then ``M`` when ``K_M = 2``.
@@ -175,7 +176,8 @@ def linearize(
         cols: ``(6, S)`` the feet's columns in chi per sample (module's layouts).
         rows: ``(2, K_M, 3, S, N)`` the jerks' position and acceleration rows (module's layouts).
         const: ``(7,)`` gravity, ZMP box, contact limits (module's layouts).
-        starts: ``(3,)`` first ZMP row, first terrain row, index of the first foot coordinate.
+        starts: ``(5,)`` first ZMP row, first terrain row, index of the first foot coordinate,
+            first and last-plus-one of the linear rows whose foot columns follow the tick.
         foot: ``(3, 2 M)`` the feet at ``chi`` (:func:`evaluate`).
         hx: ``(2 M,)`` terrain slope dz/dx [m/m] at each foot.
         hy: ``(2 M,)`` terrain slope dz/dy [m/m] at each foot.
@@ -262,9 +264,9 @@ def linearize(
         lower[row] = bound
         upper[row] = bound
     if K > 1:
-        for block in range(2):
-            first = zmp0 if block == 0 else terrain0
-            count = 4 * S if block == 0 else F
+        for block in range(3):
+            first = zmp0 if block == 0 else terrain0 if block == 1 else starts[3]
+            count = 4 * S if block == 0 else F if block == 1 else starts[4] - starts[3]
             for row in range(first, first + count):
                 for j in range(offset, n):
                     AM[1, row, j] = AM[0, row, j] * foot_inverse[j - offset]
@@ -423,7 +425,7 @@ def _warm_up(k: SimpleNamespace) -> None:
     k.evaluate(chi, tick, cols, rows, const, foot_xyz, ev, foot)
     m = 4 * S + 2 * M
     AM, bound = np.zeros((K, m, n)), np.zeros(m)
-    starts = np.array([0, 4 * S, 3 * N], dtype=np.int64)
+    starts = np.array([0, 4 * S, 3 * N, m, m], dtype=np.int64)
     h, ones = np.zeros(2 * M), np.ones(6 * M)
     k.linearize(AM, bound, bound.copy(), chi, ev, tick, cols, rows, const, starts, foot, h, h, h, ones)
     A_lin = np.zeros((3, n))

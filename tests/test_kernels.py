@@ -5,6 +5,7 @@
   COM-height band, capture rows, pins), on sine terrain and with constant height, at several
   iterates, over consecutive ticks of one constraint set (foot entries moving with the support).
 * The same plans in closed loop (paper-sim1, turn-in-place), ticks interleaved in one process.
+* The same goal value and gradient (the line search's) as QuadraticGoal's NumPy path.
 * ``import vhwalkgen`` does not import Numba; a read-only install (no cache location) works and is
   silent; the hot path compiles each kernel for one signature only.
 
@@ -222,3 +223,35 @@ def test_read_only_install_is_silent() -> None:
     )
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr
     assert done.stderr == ""
+
+
+@needs_numba
+@pytest.mark.parametrize("case", CASES[:3], ids=[c.name for c in CASES[:3]])
+def test_same_goal_value_and_gradient(case: Case) -> None:
+    """The goal kernel against NumPy, at several points of a tick, and one compilation for the walk."""
+    numpy_path, compiled = _pair(case)
+    assert not numpy_path.goal.compiled and compiled.goal.compiled
+    h = case.horizon
+    for generator in (numpy_path, compiled):
+        generator.goal.set_tick(h.com_state, h.com_reference, h.foot_reference)
+    rng = np.random.default_rng(5)
+    chi0 = numpy_path.initial_guess(h)
+    for scale in (0.0, 0.05, 0.5):
+        chi = chi0 + rng.normal(scale=scale, size=chi0.size)
+        value, gradient = numpy_path.goal.value_and_gradient(chi)
+        value_c, gradient_c = compiled.goal.value_and_gradient(chi)
+        # The value's terms cancel (c against q'chi): compare on the scale of its largest term.
+        terms = abs(numpy_path.goal.constant) + abs(float(numpy_path.goal.linear @ chi)) + abs(value)
+        assert abs(value_c - value) <= 1e-13 * (1.0 + terms)
+        assert np.abs(gradient_c - gradient).max() <= 1e-13 * (1.0 + np.abs(gradient).max())
+        assert compiled.goal.value(chi) == value_c
+    compiled.solve(h)
+    assert len(kernels.load().goal_value_gradient.signatures) == 1
+
+
+def test_goal_numpy_path_when_switched_off_or_missing() -> None:
+    config = CASES[0].config
+    with mock.patch.dict(os.environ, {"VHWALKGEN_NUMBA": "0"}):
+        assert not WalkingGenerator(config).goal.compiled
+    with mock.patch.object(kernels, "load", return_value=None):
+        assert not WalkingGenerator(config, compiled=True).goal.compiled

@@ -206,9 +206,10 @@ class WalkingGenerator:
 
     Args:
         config: Fixed parameters.
-        compiled: Evaluate and linearise the constraints with the Numba kernels (``True``) or
-            NumPy (``False``); ``None``: the kernels when Numba is installed (the ``fast`` extra;
-            see :mod:`vhwalkgen.mpc.kernels`). The plans agree to rounding either way.
+        compiled: Evaluate and linearise the constraints, and the line search's goal, with the
+            Numba kernels (``True``) or NumPy (``False``); ``None``: the kernels when Numba is
+            installed (the ``fast`` extra; see :mod:`vhwalkgen.mpc.kernels`). The plans agree to
+            rounding either way.
     """
 
     def __init__(self, config: GeneratorConfig | None = None, *, compiled: bool | None = None) -> None:
@@ -216,7 +217,7 @@ class WalkingGenerator:
         c = self.config
         self.layout = DecisionLayout(c.steps, c.phases)
         self.prediction = prediction_matrices(c.steps, c.dt)
-        self.goal = QuadraticGoal(self.layout, self.prediction, c.weights)
+        self.goal = QuadraticGoal(self.layout, self.prediction, c.weights, compiled)
         samples = sample_matrices(np.array(c.zmp_sample_times), c.steps, c.dt) if c.zmp_sample_times else None
         self.backend = make_backend(c.backend)
         # A backend that takes least-distance QPs gets them in the goal's factored coordinates.

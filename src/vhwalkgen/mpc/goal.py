@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen.model.integrator import PredictionMatrices
+from vhwalkgen.mpc import kernels as _kernels
 from vhwalkgen.mpc.layout import DecisionLayout
 from vhwalkgen.mpc.weights import Weights
 
@@ -33,6 +34,10 @@ class QuadraticGoal:
         layout: Decision-vector layout.
         prediction: Prediction matrices of the preview grid.
         weights: Goal weights.
+        compiled: Compute :meth:`value_and_gradient` with the Numba kernel of
+            :mod:`vhwalkgen.mpc.kernels` (``True``) or with NumPy (``False``); ``None``: the kernel
+            when Numba is installed (:func:`vhwalkgen.mpc.kernels.default`). Both agree to rounding;
+            without Numba ``True`` falls back to NumPy.
 
     Attributes:
         hessian: ``(n, n)`` constant Hessian H.
@@ -40,7 +45,13 @@ class QuadraticGoal:
         constant: c of the current tick.
     """
 
-    def __init__(self, layout: DecisionLayout, prediction: PredictionMatrices, weights: Weights) -> None:
+    def __init__(
+        self,
+        layout: DecisionLayout,
+        prediction: PredictionMatrices,
+        weights: Weights,
+        compiled: bool | None = None,
+    ) -> None:
         self.layout = layout
         self.prediction = prediction
         n = layout.size
@@ -72,6 +83,16 @@ class QuadraticGoal:
         self._negative_foot_weight = -self._foot_weight
         self.linear = np.zeros(n)
         self.constant = 0.0
+        self._kernels = None
+        if compiled or (compiled is None and _kernels.default()):
+            self._kernels = _kernels.load()
+        #: (3, N, N) the jerk blocks of the Hessian, for the kernel.
+        self._jerk_hessian = np.stack([self.hessian[layout.jerk(e), layout.jerk(e)] for e in range(3)])
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the Numba kernel computes :meth:`value_and_gradient`."""
+        return self._kernels is not None
 
     def set_tick(self, com_state: Array, com_reference: Array, foot_reference: Array) -> None:
         """Compute q and c for a tick.
@@ -99,6 +120,11 @@ class QuadraticGoal:
 
     def value_and_gradient(self, chi: Array) -> tuple[float, Array]:
         """Goal value at ``chi`` (as :meth:`value`) and the ``(n,)`` gradient ``H chi + q``: one ``H chi``."""
+        if self._kernels is not None:
+            value, gradient = self._kernels.goal_value_gradient(
+                chi, self._jerk_hessian, self._foot_weight, self.linear, self.constant
+            )
+            return float(value), gradient
         gradient = self.hessian @ chi
         value = 0.5 * float(chi @ gradient) + float(self.linear @ chi) + self.constant
         gradient += self.linear

@@ -1,11 +1,13 @@
-r"""Compiled kernels (Numba) for the constraint rows' per-iteration work: one fused loop each.
+r"""Compiled kernels (Numba) for the SQP's per-iteration work: one fused loop each.
 
 :class:`~vhwalkgen.mpc.constraints.HorizonConstraints` evaluates, linearises and checks its
 nonlinear rows at every SQP iterate. In NumPy each of these is ten to thirty small array operations
 of 1 to 5 us; here each is one loop over the ZMP samples, compiled by Numba. The NumPy code in
 ``constraints.py`` stays the reference (and the path without Numba); the kernels compute the
 same quantities with the same elementwise arithmetic (only sums run in another order, so results
-agree to rounding, about 1e-16 relative; ``tests/test_kernels.py``).
+agree to rounding, about 1e-16 relative; ``tests/test_kernels.py``). Likewise
+:func:`goal_value_gradient` for :meth:`vhwalkgen.mpc.goal.QuadraticGoal.value_and_gradient`
+(the line search's goal at each trial point), using the Hessian's block structure.
 
 Numba is optional (the ``fast`` extra). Nothing here imports it until :func:`load`, which the
 constraint set calls when it is built, so ``import vhwalkgen`` stays cheap. :func:`load` compiles
@@ -14,8 +16,8 @@ user's cache directory when that is not writable, and loaded in about 0.1 s afte
 cache location is writable it compiles them per process, silently. Numba's own warnings about
 caching never reach the user.
 
-Which path a constraint set takes: its ``compiled`` argument, else :func:`default`: the kernels
-when Numba can be imported, unless the environment variable ``VHWALKGEN_NUMBA`` is ``0``.
+Which path a constraint set (or goal) takes: its ``compiled`` argument, else :func:`default`: the
+kernels when Numba can be imported, unless the environment variable ``VHWALKGEN_NUMBA`` is ``0``.
 
 Shared array layouts (S = N + K ZMP samples, N preview steps, M phases, n = 3 N + 6 M):
 
@@ -363,8 +365,52 @@ def residuals(
     out[F + 4] = total
 
 
+def goal_value_gradient(
+    chi: NDArray[np.float64],
+    jerk_hessian: NDArray[np.float64],
+    foot_weight: NDArray[np.float64],
+    linear: NDArray[np.float64],
+    constant: float,
+) -> tuple[float, NDArray[np.float64]]:
+    """The goal ``1/2 chi' H chi + q' chi + c`` and its gradient ``H chi + q`` (a new array).
+
+    H is block diagonal (:mod:`vhwalkgen.mpc.goal`): one N x N block per jerk axis, then a diagonal
+    over the 6 M foot coordinates.
+
+    Args:
+        chi: ``(n,)`` point.
+        jerk_hessian: ``(3, N, N)`` the jerk blocks of H.
+        foot_weight: ``(6 M,)`` the diagonal of H over the feet.
+        linear: ``(n,)`` q.
+        constant: c.
+
+    Returns:
+        The value and the ``(n,)`` gradient.
+    """
+    N = jerk_hessian.shape[1]
+    offset = 3 * N
+    gradient = np.empty(chi.shape[0])
+    quadratic = 0.0
+    linear_part = 0.0
+    for e in range(3):
+        for i in range(N):
+            h = 0.0
+            for j in range(N):
+                h += jerk_hessian[e, i, j] * chi[e * N + j]
+            k = e * N + i
+            quadratic += chi[k] * h
+            linear_part += linear[k] * chi[k]
+            gradient[k] = h + linear[k]
+    for k in range(offset, chi.shape[0]):
+        h = foot_weight[k - offset] * chi[k]
+        quadratic += chi[k] * h
+        linear_part += linear[k] * chi[k]
+        gradient[k] = h + linear[k]
+    return 0.5 * quadratic + linear_part + constant, gradient
+
+
 # ------------------------------------------------------------------------------------ loading
-_KERNELS = ("evaluate", "linearize", "residuals")
+_KERNELS = ("evaluate", "linearize", "residuals", "goal_value_gradient")
 
 
 def load() -> SimpleNamespace | None:
@@ -431,3 +477,4 @@ def _warm_up(k: SimpleNamespace) -> None:
     A_lin = np.zeros((3, n))
     out = np.zeros(6)
     k.residuals(chi, A_lin, np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64), foot, h, ev, const, N, out)
+    k.goal_value_gradient(chi, np.zeros((3, N, N)), np.zeros(6 * M), chi, 0.0)

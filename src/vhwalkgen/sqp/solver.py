@@ -182,8 +182,8 @@ class SQPSolver:
                     1e3 * (t2 - t1),
                 )
             )
-            if step <= settings.step_tolerance * (1.0 + float(np.abs(chi).max())) and (
-                worst <= settings.violation_tolerance
+            if worst <= settings.violation_tolerance and (
+                step <= settings.step_tolerance * (1.0 + float(np.abs(chi).max()))
             ):
                 status = SolveStatus.CONVERGED
                 break
@@ -298,7 +298,7 @@ class SQPSolver:
         slope = float(self._gradient @ step) - penalty * residual
         alpha = 1.0
         for _ in range(settings.max_backtracks + 1):
-            trial = chi + alpha * step
+            trial = chi + step if alpha == 1.0 else chi + alpha * step  # (the same point)
             cons.evaluate(trial)
             self._objective, self._gradient = goal.value_and_gradient(trial)
             if self._objective + penalty * cons.l1_residual() <= merit + 1e-4 * alpha * min(slope, 0.0):

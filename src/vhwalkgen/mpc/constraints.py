@@ -261,7 +261,7 @@ class HorizonConstraints:
         self._com_height_flat = np.zeros(0, dtype=np.int64)
         self._phase_key = b""  # the phase of each ZMP sample at the last set_tick, as bytes
         self._no_slide_support: tuple[Support, ...] | None = None  # and its support sequence
-        self._no_slide_bounds = (np.zeros(0), np.zeros(0))
+        self._pinned: Array | None = None  # and its pins (the pinned rows start switched off)
         self._lin_violation: Array | None = None
         self._l1: float | None = None
         self.factor = factor
@@ -408,22 +408,25 @@ class HorizonConstraints:
         rows = slices["committed"]
         self.lower[rows] = self.upper[rows] = horizon.feet_committed.ravel()
         # No sliding (eq. 25-27): active for the feet in contact during phase k (rows: phase, side, axis).
+        # Their bounds are rewritten only when the support sequence changes (it stays for many ticks).
         rows = slices["no_slide"]
-        if horizon.support != self._no_slide_support:  # (the same support sequence for many ticks)
+        if horizon.support != self._no_slide_support:
             contact = np.array([s.contact for s in horizon.support[: L.phases - 1]], dtype=bool)
             held = np.repeat(contact.ravel(), 2)
-            self._no_slide_bounds = np.where(held, 0.0, -np.inf), np.where(held, 0.0, np.inf)
+            self.lower[rows], self.upper[rows] = np.where(held, 0.0, -np.inf), np.where(held, 0.0, np.inf)
             self._no_slide_support = horizon.support
-        self.lower[rows], self.upper[rows] = self._no_slide_bounds
-        # Pinned feet: equality where a value is given, the row switched off elsewhere.
+        # Pinned feet: equality where a value is given, the row switched off elsewhere (as they are
+        # already when the last tick had no pins either).
         rows = slices["pinned"]
         if horizon.feet_pinned is None:
-            self.lower[rows], self.upper[rows] = -np.inf, np.inf
+            if self._pinned is not None:
+                self.lower[rows], self.upper[rows] = -np.inf, np.inf
         else:
             pins = horizon.feet_pinned.ravel()
             given = np.isfinite(pins)
             self.lower[rows] = np.where(given, pins, -np.inf)
             self.upper[rows] = np.where(given, pins, np.inf)
+        self._pinned = horizon.feet_pinned
         # Unilateral contact: P_as z0 + P_au u_z + g >= margin (the grid steps are the first N samples).
         rows = slices["contact"]
         free_acc = self.gravity + self._free_acceleration[2, :N]
@@ -440,7 +443,7 @@ class HorizonConstraints:
             weights = np.array([s.centre_weights for s in horizon.support])[phase_of]  # (S, 2)
         else:
             weights = horizon.centre_weights
-        self._w_left[:], self._w_right[:] = weights[:, 0], weights[:, 1]
+        self._zmp_tick[6:8] = weights.T  # the left and right foot's weights (_w_left, _w_right)
         if horizon.zmp_yaw is None:
             if self._rho_turned:
                 self._rho[:] = self._rho_identity

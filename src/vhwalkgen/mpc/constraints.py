@@ -48,8 +48,10 @@ the constraint matrix of the least-distance form of the QP, without ever multipl
 :math:`b_j P_{pu}[j] - c_j P_{au}[j]` (x or y jerks) and
 :math:`-d_j P_{pu}[j] + (a_j - \text{bound}) P_{au}[j]` (z jerks), so with the rows
 :math:`P_{pu}[j] R_e^{-1}` and :math:`P_{au}[j] R_e^{-1}` precomputed it costs the same O(N) per
-row as in ``A``; the foot columns are scaled by the diagonal of :math:`R^{-1}`, and the linear
-rows are transformed once per tick.
+row as in ``A``; the foot columns are scaled by the diagonal of :math:`R^{-1}`. The linear rows
+are transformed once, when the set is built; those whose foot entries follow the tick
+(``com_height``, ``foot_distance``, ``capture``) have their foot columns rescaled with the
+nonlinear rows' at each linearisation.
 """
 
 from __future__ import annotations
@@ -177,6 +179,7 @@ class HorizonConstraints:
             self.blocks[name] = RowBlock(start, start + sizes[name])
             start += sizes[name]
         m, n = start, layout.size
+        self._slices = {name: block.rows for name, block in self.blocks.items()}
         # A, and M = A R^{-1} with a factor, in one buffer: the ZMP Jacobian is written into both at once.
         self._AM = np.zeros((1 if factor is None else 2, m, n))
         self.A = self._AM[0]
@@ -209,7 +212,7 @@ class HorizonConstraints:
         self._zmp_high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
         #: Column of coordinate a of foot side in phase 0 (add the phase index for later phases).
         self._foot_base = np.array([[layout.foot(a, side, 0) for side in range(2)] for a in range(3)])
-        # Rows linear in chi: the same in A for a whole tick, copied once per tick in set_tick.
+        # Rows linear in chi: the same in A for a whole tick, kept apart for the violation checks.
         linear = [self.blocks[name] for name in _LINEAR_BLOCKS]
         self._linear_rows = np.concatenate([np.arange(b.start, b.stop) for b in linear])
         starts, offset = {}, 0
@@ -217,6 +220,14 @@ class HorizonConstraints:
             starts[name] = (offset, offset + b.stop - b.start)
             offset += b.stop - b.start
         self._linear_span = starts  # family -> (start, stop) within the linear rows
+        #: The linear rows whose entries follow the tick (_TICK_BLOCKS): rows of A, and of A_lin.
+        first = _TICK_BLOCKS[0]
+        self._tick_rows = slice(self.blocks[first].start, m)
+        self._tick_lin_rows = slice(starts[first][0], len(self._linear_rows))
+        assert np.array_equal(self._linear_rows[self._tick_lin_rows], np.arange(m)[self._tick_rows])
+        #: The linear rows of A (their tick rows refreshed by set_tick), and their bounds.
+        self._A_lin = self.A[self._linear_rows]
+        self._lower_lin, self._upper_lin = self.lower[self._linear_rows], self.upper[self._linear_rows]
         # The linear families that have rows, and where each starts (for one reduceat per check).
         self._linear_present = [name for name in _LINEAR_BLOCKS if starts[name][1] > starts[name][0]]
         self._linear_starts = np.array([starts[name][0] for name in self._linear_present], dtype=np.int64)
@@ -231,7 +242,11 @@ class HorizonConstraints:
         # The tick's per-sample data, in one buffer (the kernels' ``tick`` layout): zero-jerk
         # position and acceleration, the feet's weights in the support centre, the box rotation.
         self._zmp_tick = np.zeros((12, S))
-        self._free_position, self._free_acceleration = self._zmp_tick[0:3], self._zmp_tick[3:6]
+        self._free_state = self._zmp_tick[0:6].reshape(2, 3, S)  # position, acceleration; axis; sample
+        assert np.shares_memory(self._free_state, self._zmp_tick)
+        self._free_position, self._free_acceleration = self._free_state
+        #: (2, 3, S): the state's weights in the samples' position and acceleration (state @ rows).
+        self._free_rows = np.stack([self._zp["pos_s"].T, self._zp["acc_s"].T])
         self._w_left, self._w_right = self._zmp_tick[6], self._zmp_tick[7]
         #: Rotation of each ZMP sample's box: rho[box axis, world axis, sample] (identity: no yaw).
         self._rho = self._zmp_tick[8:12].reshape(2, 2, S)
@@ -249,7 +264,7 @@ class HorizonConstraints:
         self._com_height_flat = np.zeros(0, dtype=np.int64)
         self._phase_key = b""  # the phase of each ZMP sample at the last set_tick, as bytes
         self._no_slide_support: tuple[Support, ...] | None = None  # and its support sequence
-        self._no_slide_bounds = (np.zeros(0), np.zeros(0))
+        self._pinned: Array | None = None  # and its pins (the pinned rows start switched off)
         self._lin_violation: Array | None = None
         self._l1: float | None = None
         self.factor = factor
@@ -276,8 +291,9 @@ class HorizonConstraints:
         self._zmp_pos_u = np.stack([self._zmp_pos_u[0], pos])
         self._zmp_acc_u = np.stack([self._zmp_acc_u[0], acc])
         self._zmp_xy_same = bool(np.array_equal(pos[0], pos[1]) and np.array_equal(acc[0], acc[1]))
-        self._lin_jerk_done = False  # M_lin's jerk part is built (once: see _set_factored_linear_rows)
-        self._M_lin = np.zeros((len(self._linear_rows), self.A.shape[1]))
+        # The linear rows, once and for all; linearize rescales the foot columns of those that
+        # follow the tick (_TICK_BLOCKS), the foot block of R^{-1} being diagonal.
+        self.M[self._linear_rows] = factor.transform_rows(self._A_lin)
 
     def _setup_compiled(self) -> None:
         """The fixed arrays of the kernels, and the evaluation's attributes as views of their output."""
@@ -291,8 +307,9 @@ class HorizonConstraints:
         self._const = np.array(
             [self.gravity, *self._zmp_low, *self._zmp_high, self.bounds.min_zdd_plus_g, top], dtype=float
         )
+        zmp, terrain, tick = self.blocks["zmp"], self.blocks["terrain"], self._tick_rows
         self._starts = np.array(
-            [self.blocks["zmp"].start, self.blocks["terrain"].start, self.layout.foot_offset], dtype=np.int64
+            [zmp.start, terrain.start, self.layout.foot_offset, tick.start, tick.stop], dtype=np.int64
         )
         self._foot_inverse = (
             np.ones(self.A.shape[1] - self.layout.foot_offset)
@@ -317,20 +334,6 @@ class HorizonConstraints:
         present = self._linear_present
         self._reported = [(name, i) for i, name in enumerate(present) if name in _LINEAR_REPORTED]
         self._residual_valid = False
-
-    def _set_factored_linear_rows(self) -> None:
-        """``M = A R^{-1}`` on the linear rows (once per tick; their jerk part once and for all)."""
-        factor, offset = self.factor, self.layout.foot_offset
-        assert factor is not None and self.M is not None
-        A_lin = self._A_lin
-        # The linear rows' jerk columns are structure (written by the constructor, never per tick),
-        # so their part of M is built once; only the foot columns follow the tick.
-        if not self._lin_jerk_done:
-            factor.transform_rows(A_lin, out=self._M_lin)
-            self._lin_jerk_done = True
-        else:
-            np.multiply(A_lin[:, offset:], factor.foot_inverse, out=self._M_lin[:, offset:])
-        self.M[self._linear_rows] = self._M_lin
 
     def _write_linear_structure(self) -> None:
         L, P, A = self.layout, self.prediction, self.A
@@ -381,7 +384,7 @@ class HorizonConstraints:
         feet, with coefficients (cos, sin) for e = x and (-sin, cos) for e = y. Nothing is written
         when the frames are those already in place (within a phase they do not change).
         """
-        if np.array_equal(frame_yaw, self._foot_distance_frame):
+        if (frame_yaw == self._foot_distance_frame).all():
             return
         self._foot_distance_frame = np.array(frame_yaw, dtype=float)
         L, A = self.layout, self.A
@@ -399,35 +402,38 @@ class HorizonConstraints:
 
     def set_tick(self, horizon: HorizonInput) -> None:
         """Write the rows and bounds that depend on this tick's support sequence and state."""
-        L, P = self.layout, self.prediction
+        L, slices = self.layout, self._slices
+        N = L.steps
         self.tick_count += 1
         self._state = horizon.com_state
-        # The ZMP samples' position and acceleration with zero jerk (fixed for the tick).
-        np.matmul(self._state, self._zp["pos_s"].T, out=self._free_position)  # (3, S)
-        np.matmul(self._state, self._zp["acc_s"].T, out=self._free_acceleration)  # (3, S)
+        # The ZMP samples' position and acceleration with zero jerk (fixed for the tick), (2, 3, S).
+        np.matmul(self._state, self._free_rows, out=self._free_state)
         # Committed feet (eq. 28): left x, left y, right x, right y.
-        rows = self.blocks["committed"].rows
+        rows = slices["committed"]
         self.lower[rows] = self.upper[rows] = horizon.feet_committed.ravel()
         # No sliding (eq. 25-27): active for the feet in contact during phase k (rows: phase, side, axis).
-        rows = self.blocks["no_slide"].rows
-        if horizon.support != self._no_slide_support:  # (the same support sequence for many ticks)
+        # Their bounds are rewritten only when the support sequence changes (it stays for many ticks).
+        rows = slices["no_slide"]
+        if horizon.support != self._no_slide_support:
             contact = np.array([s.contact for s in horizon.support[: L.phases - 1]], dtype=bool)
             held = np.repeat(contact.ravel(), 2)
-            self._no_slide_bounds = np.where(held, 0.0, -np.inf), np.where(held, 0.0, np.inf)
+            self.lower[rows], self.upper[rows] = np.where(held, 0.0, -np.inf), np.where(held, 0.0, np.inf)
             self._no_slide_support = horizon.support
-        self.lower[rows], self.upper[rows] = self._no_slide_bounds
-        # Pinned feet: equality where a value is given, the row switched off elsewhere.
-        rows = self.blocks["pinned"].rows
+        # Pinned feet: equality where a value is given, the row switched off elsewhere (as they are
+        # already when the last tick had no pins either).
+        rows = slices["pinned"]
         if horizon.feet_pinned is None:
-            self.lower[rows], self.upper[rows] = -np.inf, np.inf
+            if self._pinned is not None:
+                self.lower[rows], self.upper[rows] = -np.inf, np.inf
         else:
             pins = horizon.feet_pinned.ravel()
             given = np.isfinite(pins)
             self.lower[rows] = np.where(given, pins, -np.inf)
             self.upper[rows] = np.where(given, pins, np.inf)
-        # Unilateral contact: P_as z0 + P_au u_z + g >= margin.
-        rows = self.blocks["contact"].rows
-        free_acc = self.gravity + P.acc_s @ horizon.com_state[2]
+        self._pinned = horizon.feet_pinned
+        # Unilateral contact: P_as z0 + P_au u_z + g >= margin (the grid steps are the first N samples).
+        rows = slices["contact"]
+        free_acc = self.gravity + self._free_acceleration[2, :N]
         self.lower[rows] = self.bounds.min_zdd_plus_g - free_acc
         if self.bounds.max_zdd_plus_g is not None:
             self.upper[rows] = self.bounds.max_zdd_plus_g - free_acc
@@ -441,7 +447,7 @@ class HorizonConstraints:
             weights = np.array([s.centre_weights for s in horizon.support])[phase_of]  # (S, 2)
         else:
             weights = horizon.centre_weights
-        self._w_left[:], self._w_right[:] = weights[:, 0], weights[:, 1]
+        self._zmp_tick[6:8] = weights.T  # the left and right foot's weights (_w_left, _w_right)
         if horizon.zmp_yaw is None:
             if self._rho_turned:
                 self._rho[:] = self._rho_identity
@@ -460,7 +466,7 @@ class HorizonConstraints:
             np.put(self.A, self._zmp_foot_flat, 0.0)
             self._zmp_foot_flat = (self._zmp_flat_base + phase_of).ravel()
         if self.bounds.com_height is not None:
-            self._set_com_height(horizon, weights[: L.steps], phases_moved)
+            self._set_com_height(horizon, weights[:N], phases_moved)
         if self.capture_omega is not None:
             self._set_capture(horizon, weights[L.steps - 1])
         if horizon.foot_yaw is not None:
@@ -469,27 +475,24 @@ class HorizonConstraints:
             self._write_foot_distance(self._no_turn)
         self.support: tuple[Support, ...] = horizon.support
         self.preview_phase = horizon.preview_phase
-        self.equality[:] = self.lower == self.upper
-        self.equality[self.blocks["terrain"].rows] = True
-        # The linear rows do not change until the next tick: one copy for the violation checks.
-        self._A_lin = self.A[self._linear_rows]
+        np.equal(self.lower, self.upper, out=self.equality)
+        self.equality[slices["terrain"]] = True
+        # The linear rows do not change until the next tick: their copy for the violation checks.
+        self._A_lin[self._tick_lin_rows] = self.A[self._tick_rows]
         self._lower_lin = self.lower[self._linear_rows]
         self._upper_lin = self.upper[self._linear_rows]
         self._lin_violation, self._l1 = None, None
         self._residual_valid = False
-        if self.factor is not None:
-            self._set_factored_linear_rows()
 
     def _set_com_height(self, horizon: HorizonInput, weights: Array, phases_moved: bool) -> None:
-        P = self.prediction
         assert self.bounds.com_height is not None
-        rows = self.blocks["com_height"].rows
+        rows = self._slices["com_height"]
         # z jerk columns: P_pu, written once (_write_linear_structure); foot z columns: -weights.
         if phases_moved:
             np.put(self.A, self._com_height_flat, 0.0)
             self._com_height_flat = (self._com_height_flat_base + horizon.preview_phase).ravel()
         np.put(self.A, self._com_height_flat, -weights.T)
-        free = P.pos_s @ horizon.com_state[2]
+        free = self._free_position[2, : self.layout.steps]  # the grid steps: the first N samples
         low, high = self.bounds.com_height
         self.lower[rows], self.upper[rows] = low - free, high - free
 
@@ -659,7 +662,7 @@ class HorizonConstraints:
         self.lower[terrain] = self.upper[terrain] = self._height - hx * fx - hy * fy
         if self.M is not None:
             assert self.factor is not None
-            # Foot columns (the ZMP and terrain rows changed; the others are rewritten unchanged).
+            # Foot columns (the ZMP, terrain and tick rows changed; the others are rewritten unchanged).
             offset = self.layout.foot_offset
             np.multiply(A[:, offset:], self.factor.foot_inverse, out=self.M[:, offset:])
 
@@ -768,3 +771,8 @@ _LINEAR_BLOCKS = (
     "foot_distance",
     "capture",
 )
+
+#: The linear blocks whose entries in A follow the tick (foot columns: the support centre's weights,
+#: the feet's frames, the capture target's phase); the others' entries are structure. They are the
+#: last rows of A, in this order.
+_TICK_BLOCKS = ("com_height", "foot_distance", "capture")

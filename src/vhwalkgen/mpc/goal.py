@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen.model.integrator import PredictionMatrices
+from vhwalkgen.mpc import kernels as _kernels
 from vhwalkgen.mpc.layout import DecisionLayout
 from vhwalkgen.mpc.weights import Weights
 
@@ -33,6 +34,10 @@ class QuadraticGoal:
         layout: Decision-vector layout.
         prediction: Prediction matrices of the preview grid.
         weights: Goal weights.
+        compiled: Compute :meth:`value_and_gradient` with the Numba kernel of
+            :mod:`vhwalkgen.mpc.kernels` (``True``) or with NumPy (``False``); ``None``: the kernel
+            when Numba is installed (:func:`vhwalkgen.mpc.kernels.default`). Both agree to rounding;
+            without Numba ``True`` falls back to NumPy.
 
     Attributes:
         hessian: ``(n, n)`` constant Hessian H.
@@ -40,7 +45,13 @@ class QuadraticGoal:
         constant: c of the current tick.
     """
 
-    def __init__(self, layout: DecisionLayout, prediction: PredictionMatrices, weights: Weights) -> None:
+    def __init__(
+        self,
+        layout: DecisionLayout,
+        prediction: PredictionMatrices,
+        weights: Weights,
+        compiled: bool | None = None,
+    ) -> None:
         self.layout = layout
         self.prediction = prediction
         n = layout.size
@@ -57,22 +68,31 @@ class QuadraticGoal:
             self._foot_weight[feet] = foot
         foot_index = np.arange(layout.foot_offset, n)
         self.hessian[foot_index, foot_index] = self._foot_weight
-        self._weights = weights
-        #: Per axis: (velocity weight, com weight, velocity weight * P_vu^T, com weight * P_pu^T).
-        self._tick_terms = []
-        for axis in range(3):
-            _, velocity, com, _ = weights.axis(axis)
-            self._tick_terms.append((velocity, com, velocity * P.vel_u.T, com * P.pos_u.T))
-        # The same matrices stacked over the axes, (3, N, N), for one batched product per tick.
-        self._velocity_terms = np.stack([term[2] for term in self._tick_terms])
-        self._position_terms = np.stack([term[3] for term in self._tick_terms])
-        # 1/2 the velocity and COM weights, per axis and step: the constant term is two dot products.
         N = layout.steps
-        self._half_velocity = np.repeat([0.5 * term[0] for term in self._tick_terms], N).reshape(3, N)
-        self._half_com = np.repeat([0.5 * term[1] for term in self._tick_terms], N).reshape(3, N)
+        # Per axis e, q_e = alpha_e P_vu^T v_free + beta_e P_pu^T (p_free - ref): the matrices stacked
+        # over the axes, (3, N, N), for one batched product each per tick.
+        self._velocity_terms = np.stack([weights.axis(e)[1] * P.vel_u.T for e in range(3)])
+        self._position_terms = np.stack([weights.axis(e)[2] * P.pos_u.T for e in range(3)])
+        #: (3, 2 N): com_state @ this is the free motion [velocity | position] at steps 1..N.
+        self._free_rows = np.hstack([P.vel_s.T, P.pos_s.T])
+        # 1/2 the velocity and COM weights, per axis and step, in the same layout: the constant's
+        # motion part is one dot product.
+        self._half_weights = np.stack(
+            [np.repeat([0.5 * weights.axis(e)[1], 0.5 * weights.axis(e)[2]], N) for e in range(3)]
+        )
         self._negative_foot_weight = -self._foot_weight
         self.linear = np.zeros(n)
         self.constant = 0.0
+        self._kernels = None
+        if compiled or (compiled is None and _kernels.default()):
+            self._kernels = _kernels.load()
+        #: (3, N, N) the jerk blocks of the Hessian, for the kernel.
+        self._jerk_hessian = np.stack([self.hessian[layout.jerk(e), layout.jerk(e)] for e in range(3)])
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the Numba kernel computes :meth:`value_and_gradient`."""
+        return self._kernels is not None
 
     def set_tick(self, com_state: Array, com_reference: Array, foot_reference: Array) -> None:
         """Compute q and c for a tick.
@@ -82,24 +102,33 @@ class QuadraticGoal:
             com_reference: ``(N, 3)`` COM reference [m].
             foot_reference: ``(M, 2, 3)`` foot references [m].
         """
-        P = self.prediction
-        offset = self.layout.foot_offset
-        free_position = com_state @ P.pos_s.T - com_reference.T  # (3, N): p - ref with zero jerk
-        free_velocity = com_state @ P.vel_s.T  # (3, N)
-        # Per axis e: q_e = alpha_e P_vu^T v_free + beta_e P_pu^T (p_free - ref), in one batched product.
-        jerk_part = self._velocity_terms @ free_velocity[:, :, None]
-        jerk_part += self._position_terms @ free_position[:, :, None]
-        self.linear[:offset] = jerk_part.ravel()
+        N, offset = self.layout.steps, self.layout.foot_offset
+        free = com_state @ self._free_rows  # (3, 2 N): velocity, position with zero jerk
+        free[:, N:] -= com_reference.T  # position minus reference
+        jerk_part = self.linear[:offset].reshape(3, N, 1)
+        np.matmul(self._velocity_terms, free[:, :N, None], out=jerk_part)
+        jerk_part += self._position_terms @ free[:, N:, None]
         feet_ref = foot_reference.transpose(2, 1, 0).ravel()
-        np.multiply(self._negative_foot_weight, feet_ref, out=self.linear[offset:])
-        velocity_cost = np.vdot(self._half_velocity, free_velocity * free_velocity)
-        com_cost = np.vdot(self._half_com, free_position * free_position)
-        foot_cost = 0.5 * float(self._foot_weight @ (feet_ref * feet_ref))
-        self.constant = float(velocity_cost + com_cost) + foot_cost
+        foot_linear = np.multiply(self._negative_foot_weight, feet_ref, out=self.linear[offset:])
+        motion_cost = np.vdot(self._half_weights, free * free)
+        foot_cost = -0.5 * float(foot_linear @ feet_ref)  # 1/2 gamma |L_ref|^2
+        self.constant = float(motion_cost) + foot_cost
 
     def value(self, chi: Array) -> float:
         """Goal value at ``chi``, constant terms included."""
-        return float(0.5 * chi @ self.hessian @ chi + self.linear @ chi + self.constant)
+        return self.value_and_gradient(chi)[0]
+
+    def value_and_gradient(self, chi: Array) -> tuple[float, Array]:
+        """Goal value at ``chi`` (as :meth:`value`) and the ``(n,)`` gradient ``H chi + q``: one ``H chi``."""
+        if self._kernels is not None:
+            value, gradient = self._kernels.goal_value_gradient(
+                chi, self._jerk_hessian, self._foot_weight, self.linear, self.constant
+            )
+            return float(value), gradient
+        gradient = self.hessian @ chi
+        value = 0.5 * float(chi @ gradient) + float(self.linear @ chi) + self.constant
+        gradient += self.linear
+        return value, gradient
 
     def gradient(self, chi: Array) -> Array:
         """``(n,)`` gradient ``H chi + q``."""

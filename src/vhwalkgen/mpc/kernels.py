@@ -1,11 +1,13 @@
-r"""Compiled kernels (Numba) for the constraint rows' per-iteration work: one fused loop each.
+r"""Compiled kernels (Numba) for the SQP's per-iteration work: one fused loop each.
 
 :class:`~vhwalkgen.mpc.constraints.HorizonConstraints` evaluates, linearises and checks its
 nonlinear rows at every SQP iterate. In NumPy each of these is ten to thirty small array operations
 of 1 to 5 us; here each is one loop over the ZMP samples, compiled by Numba. The NumPy code in
 ``constraints.py`` stays the reference (and the path without Numba); the kernels compute the
 same quantities with the same elementwise arithmetic (only sums run in another order, so results
-agree to rounding, about 1e-16 relative; ``tests/test_kernels.py``).
+agree to rounding, about 1e-16 relative; ``tests/test_kernels.py``). Likewise
+:func:`goal_value_gradient` for :meth:`vhwalkgen.mpc.goal.QuadraticGoal.value_and_gradient`
+(the line search's goal at each trial point), using the Hessian's block structure.
 
 Numba is optional (the ``fast`` extra). Nothing here imports it until :func:`load`, which the
 constraint set calls when it is built, so ``import vhwalkgen`` stays cheap. :func:`load` compiles
@@ -14,8 +16,8 @@ user's cache directory when that is not writable, and loaded in about 0.1 s afte
 cache location is writable it compiles them per process, silently. Numba's own warnings about
 caching never reach the user.
 
-Which path a constraint set takes: its ``compiled`` argument, else :func:`default`: the kernels
-when Numba can be imported, unless the environment variable ``VHWALKGEN_NUMBA`` is ``0``.
+Which path a constraint set (or goal) takes: its ``compiled`` argument, else :func:`default`: the
+kernels when Numba can be imported, unless the environment variable ``VHWALKGEN_NUMBA`` is ``0``.
 
 Shared array layouts (S = N + K ZMP samples, N preview steps, M phases, n = 3 N + 6 M):
 
@@ -162,8 +164,9 @@ def linearize(
     entries of ``A`` (x, y, z of the left and right foot of the sample's phase; the other foot
     columns of these rows are zero), and ``upper = J chi - g(chi)``. Terrain row q (foot q) at
     ``starts[1] + q``: ``-hx``, ``-hy`` in its foot's x, y columns and the equality bound
-    ``height - hx x - hy y``. With ``M``, the foot columns of all these rows are then
-    ``A``'s times ``foot_inverse``.
+    ``height - hx x - hy y``. With ``M``, the foot columns of all these rows, and of the linear
+    rows that follow the tick (rows ``starts[3]`` to ``starts[4]``), are then ``A``'s times
+    ``foot_inverse``.
 
     Args:
         AM: ``(K_M, m, n)`` ``A``, then ``M`` when ``K_M = 2``.
@@ -175,7 +178,8 @@ def linearize(
         cols: ``(6, S)`` the feet's columns in chi per sample (module's layouts).
         rows: ``(2, K_M, 3, S, N)`` the jerks' position and acceleration rows (module's layouts).
         const: ``(7,)`` gravity, ZMP box, contact limits (module's layouts).
-        starts: ``(3,)`` first ZMP row, first terrain row, index of the first foot coordinate.
+        starts: ``(5,)`` first ZMP row, first terrain row, index of the first foot coordinate,
+            first and last-plus-one of the linear rows whose foot columns follow the tick.
         foot: ``(3, 2 M)`` the feet at ``chi`` (:func:`evaluate`).
         hx: ``(2 M,)`` terrain slope dz/dx [m/m] at each foot.
         hy: ``(2 M,)`` terrain slope dz/dy [m/m] at each foot.
@@ -262,9 +266,9 @@ def linearize(
         lower[row] = bound
         upper[row] = bound
     if K > 1:
-        for block in range(2):
-            first = zmp0 if block == 0 else terrain0
-            count = 4 * S if block == 0 else F
+        for block in range(3):
+            first = zmp0 if block == 0 else terrain0 if block == 1 else starts[3]
+            count = 4 * S if block == 0 else F if block == 1 else starts[4] - starts[3]
             for row in range(first, first + count):
                 for j in range(offset, n):
                     AM[1, row, j] = AM[0, row, j] * foot_inverse[j - offset]
@@ -361,8 +365,52 @@ def residuals(
     out[F + 4] = total
 
 
+def goal_value_gradient(
+    chi: NDArray[np.float64],
+    jerk_hessian: NDArray[np.float64],
+    foot_weight: NDArray[np.float64],
+    linear: NDArray[np.float64],
+    constant: float,
+) -> tuple[float, NDArray[np.float64]]:
+    """The goal ``1/2 chi' H chi + q' chi + c`` and its gradient ``H chi + q`` (a new array).
+
+    H is block diagonal (:mod:`vhwalkgen.mpc.goal`): one N x N block per jerk axis, then a diagonal
+    over the 6 M foot coordinates.
+
+    Args:
+        chi: ``(n,)`` point.
+        jerk_hessian: ``(3, N, N)`` the jerk blocks of H.
+        foot_weight: ``(6 M,)`` the diagonal of H over the feet.
+        linear: ``(n,)`` q.
+        constant: c.
+
+    Returns:
+        The value and the ``(n,)`` gradient.
+    """
+    N = jerk_hessian.shape[1]
+    offset = 3 * N
+    gradient = np.empty(chi.shape[0])
+    quadratic = 0.0
+    linear_part = 0.0
+    for e in range(3):
+        for i in range(N):
+            h = 0.0
+            for j in range(N):
+                h += jerk_hessian[e, i, j] * chi[e * N + j]
+            k = e * N + i
+            quadratic += chi[k] * h
+            linear_part += linear[k] * chi[k]
+            gradient[k] = h + linear[k]
+    for k in range(offset, chi.shape[0]):
+        h = foot_weight[k - offset] * chi[k]
+        quadratic += chi[k] * h
+        linear_part += linear[k] * chi[k]
+        gradient[k] = h + linear[k]
+    return 0.5 * quadratic + linear_part + constant, gradient
+
+
 # ------------------------------------------------------------------------------------ loading
-_KERNELS = ("evaluate", "linearize", "residuals")
+_KERNELS = ("evaluate", "linearize", "residuals", "goal_value_gradient")
 
 
 def load() -> SimpleNamespace | None:
@@ -423,9 +471,10 @@ def _warm_up(k: SimpleNamespace) -> None:
     k.evaluate(chi, tick, cols, rows, const, foot_xyz, ev, foot)
     m = 4 * S + 2 * M
     AM, bound = np.zeros((K, m, n)), np.zeros(m)
-    starts = np.array([0, 4 * S, 3 * N], dtype=np.int64)
+    starts = np.array([0, 4 * S, 3 * N, m, m], dtype=np.int64)
     h, ones = np.zeros(2 * M), np.ones(6 * M)
     k.linearize(AM, bound, bound.copy(), chi, ev, tick, cols, rows, const, starts, foot, h, h, h, ones)
     A_lin = np.zeros((3, n))
     out = np.zeros(6)
     k.residuals(chi, A_lin, np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64), foot, h, ev, const, N, out)
+    k.goal_value_gradient(chi, np.zeros((3, N, N)), np.zeros(6 * M), chi, 0.0)

@@ -6,7 +6,10 @@
 * Cases: the sine terrain (slope in x), a 2D sine (slopes in x and y: the x and y columns of a
   foothold are orthogonalised), a pin inside a run (phases 1-4 of the left foot, pinned in 2),
   pins on one axis only, and a redundant pin (on the committed run: no reduction, the full QP).
-* Closed loop: 1.5 s of paper-sim1 with and without the reduction, the same states.
+* Closed loop: 1.5 s of paper-sim1 with and without the reduction, the same states; the row
+  patterns of a walk analysed once each (cached), and a cached pattern whose constant row turns.
+* DAQP's model per row pattern (the reduced QPs change pattern at each phase): reused when a
+  pattern comes back, with the solutions of a fresh model.
 """
 
 from __future__ import annotations
@@ -236,3 +239,26 @@ def test_patterns_seen_before_come_from_the_cache() -> None:
     distinct = {id(s) for s in analysed}
     assert len(analysed) >= 10  # the pattern changed at every phase
     assert len(distinct) <= 6 < len(analysed)  # but only a few were ever built
+
+
+def test_daqp_keeps_one_model_per_row_pattern_with_the_same_solutions() -> None:
+    """Alternating between two row patterns (two support phases) reuses each pattern's DAQP model,
+    warm-started from its own last solve, and solves as a fresh model does."""
+    other = make_case(46, steps=16, phases=5, terrain="sine", zmp=0.1, start="double")
+    problems = []
+    for case, seed in ((SINE, 0), (other, 0), (SINE, 1), (other, 1), (SINE, 2)):
+        generator, v = _linearised(case, seed)
+        c = generator.constraints
+        problems.append((v.copy(), c.M.copy(), c.lower.copy(), c.upper.copy(), c.equality.copy()))
+    assert problems[0][2].tobytes() != problems[1][2].tobytes()  # really two patterns
+    backend = make_backend("daqp")
+    models = []
+    for problem in problems:
+        kept = backend.solve_least_distance(*problem)
+        fresh = make_backend("daqp").solve_least_distance(*problem)
+        assert kept.status is fresh.status is QPStatus.SOLVED
+        assert np.max(np.abs(kept.x - fresh.x)) <= 1e-10 * (1.0 + np.abs(fresh.x).max())
+        lam_scale = 1.0 + np.abs(fresh.multipliers).max()
+        assert np.max(np.abs(kept.multipliers - fresh.multipliers)) <= 1e-7 * lam_scale
+        models.append(backend._least_distance._active.model)
+    assert models[0] is models[2] is models[4] and models[1] is models[3] and models[0] is not models[1]

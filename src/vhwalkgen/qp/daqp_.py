@@ -11,7 +11,7 @@ dominates its time on our problems. Two entry points:
   identity as Hessian, recognises it as diagonal and skips its own factor: an update then costs
   O(m n) (copying and normalising the rows) plus refactoring the working set.
 
-Both keep a workspace each and warm-start from the previous working set.
+Both keep a workspace each and warm-start from the previous working set of the same rows.
 
 Accuracy: DAQP refines its solution on the active rows (one step, in x) only when its own error
 estimate exceeds ``primal_tol``. In the least-distance form it cannot see that the caller's
@@ -24,13 +24,15 @@ general form, in the same number of iterations (tests/test_least_distance.py).
 Rows with both bounds infinite (no-slide rows of a swinging foot, pins that are off; bounds are
 clipped to DAQP's infinity, 1e30, first) constrain nothing and are not passed to DAQP, whose
 update cost grows with the rows it holds. They can never be active, so leaving them out changes
-neither the iterations nor the solution; their multipliers are reported as 0. A workspace is set
-up again only when that set of rows changes (at a change of support phase, when the equality rows
-change too). The rows passed are gathered into a buffer of the workspace (DAQP copies them).
+neither the iterations nor the solution; their multipliers are reported as 0. That set of rows
+changes at a change of support phase (the equality rows too); each set gets its own DAQP model,
+kept while the walk cycles through a few such sets, so a model is set up only for a set not seen
+recently. The rows passed are gathered into a buffer of the model's (DAQP copies them).
 """
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from typing import Any
 
 import numpy as np
@@ -43,10 +45,30 @@ __all__ = ["DaqpBackend"]
 _INF = 1e30  # DAQP's own infinity
 _LEAST_DISTANCE_TIGHTENING = 1e-2  # primal_tol factor of the least-distance workspace (see above)
 _EQUALITY, _FREE = 5, 0
+_CACHED_PATTERNS = 16  # DAQP models kept, one per set of rows passed (see _Workspace)
+
+
+class _Pattern:
+    """One DAQP model for one set of rows passed (a shape and the rows left out), and its state."""
+
+    def __init__(self, model: Any, shape: tuple[int, int], free: bytes) -> None:
+        self.model, self.shape, self.free = model, shape, free
+        self.rows = np.flatnonzero(np.frombuffer(free, dtype=bool) == 0)  # rows passed to DAQP
+        self.all_rows = len(self.rows) == shape[0]  # whether that is every row
+        # Those rows of A, gathered here at each solve (DAQP copies them); unused with all rows.
+        self.rows_A = np.empty((0 if self.all_rows else len(self.rows), shape[1]))
+        self.equality = b""  # the equality mask of the last solve, as bytes (cheap to compare)
+        self.ready = False  # set up (a model that is not has never been given its rows)
 
 
 class _Workspace:
-    """One DAQP workspace for a fixed Hessian, set up again only when its rows change.
+    """DAQP models for a fixed Hessian, one per set of rows passed, each warm-started from its last solve.
+
+    The set of rows passed changes at a change of support phase; a walk cycles through a few such
+    patterns (left stance, double support, right stance, ...), so one model is kept per pattern
+    (the most recent ``_CACHED_PATTERNS``): returning to a pattern updates its model, warm-started
+    from that pattern's last working set, instead of setting one up cold (about 40 instead of 150
+    us at N = 16; the same solutions).
 
     Args:
         daqp: The ``daqp`` module.
@@ -59,50 +81,55 @@ class _Workspace:
         self.reset()
 
     def reset(self) -> None:
-        """Drop the workspace and its working set."""
-        self._model: Any = None
-        self._shape: tuple[int, int] | None = None
-        self._equality = b""  # the equality mask of the last solve, as bytes (cheap to compare)
-        self._free = b""  # the rows left out (both bounds infinite), as bytes
-        self._rows: NDArray[np.intp] = np.zeros(0, dtype=np.intp)  # rows passed to DAQP
-        self._all_rows = False  # whether that is every row
-        self._rows_A = np.zeros((0, 0))  # those rows of A, gathered here at each solve (DAQP copies them)
+        """Drop every model and working set."""
+        self._patterns: OrderedDict[tuple[tuple[int, int], bytes], _Pattern] = OrderedDict()
+        self._active: _Pattern | None = None
+
+    def _pattern(self, shape: tuple[int, int], free: bytes) -> _Pattern:
+        """The model for these rows: the active one, one kept from before, or a new one."""
+        active = self._active
+        if active is not None and active.shape == shape and active.free == free:
+            return active
+        key = (shape, free)
+        pattern = self._patterns.get(key)
+        if pattern is None:
+            model = self._daqp.Model()
+            model.settings = self._settings
+            pattern = self._patterns[key] = _Pattern(model, shape, free)
+            if len(self._patterns) > _CACHED_PATTERNS:
+                self._patterns.popitem(last=False)
+        else:
+            self._patterns.move_to_end(key)
+        self._active = pattern
+        return pattern
 
     def solve(self, g: Array, A: Array, lower: Array, upper: Array, equality: NDArray[np.bool_]) -> QPResult:
-        """Solve, warm-started from the previous working set."""
+        """Solve, warm-started from the last working set of these rows."""
         A = np.asarray(A, dtype=float)
         up, lo = np.minimum(upper, _INF), np.maximum(lower, -_INF)  # DAQP's infinity
         free = (up - lo == 2 * _INF).tobytes()  # both bounds infinite
-        rebuild = self._model is None or self._shape != A.shape or free != self._free
-        if rebuild:
-            self._rows = np.flatnonzero(np.frombuffer(free, dtype=bool) == 0)
-            self._all_rows = len(self._rows) == A.shape[0]
-            self._rows_A = np.empty((0 if self._all_rows else len(self._rows), A.shape[1]))
-            self._free = free
-        rows = self._rows
-        if self._all_rows:  # nothing to leave out (the reduced QPs): the caller's arrays as they are
+        p = self._pattern(A.shape, free)
+        rows = p.rows
+        if p.all_rows:  # nothing to leave out (the reduced QPs): the caller's arrays as they are
             rows_A = A
         else:
             up, lo = up[rows], lo[rows]
-            rows_A = np.take(A, rows, axis=0, out=self._rows_A, mode="clip")  # (the rows are in range)
-        same_equality = equality.tobytes() == self._equality
-        if rebuild:
-            if self._model is None:
-                self._model = self._daqp.Model()
-                self._model.settings = self._settings
+            rows_A = np.take(A, rows, axis=0, out=p.rows_A, mode="clip")  # (the rows are in range)
+        same_equality = equality.tobytes() == p.equality
+        if not p.ready:
             sense = np.where(equality[rows], _EQUALITY, _FREE).astype(np.int32)
             hessian = np.eye(A.shape[1]) if self._hessian is None else self._hessian
-            self._model.setup(hessian, g, rows_A, up, lo, sense)
-            self._shape = A.shape
+            p.model.setup(hessian, g, rows_A, up, lo, sense)
+            p.ready = True
         elif same_equality:
-            self._model.update(f=g, A=rows_A, bupper=up, blower=lo)
+            p.model.update(f=g, A=rows_A, bupper=up, blower=lo)
         else:
             sense = np.where(equality[rows], _EQUALITY, _FREE).astype(np.int32)
-            self._model.update(f=g, A=rows_A, bupper=up, blower=lo, sense=sense)
+            p.model.update(f=g, A=rows_A, bupper=up, blower=lo, sense=sense)
         if not same_equality:
-            self._equality = equality.tobytes()
+            p.equality = equality.tobytes()
         try:
-            x, _, exitflag, info = self._model.solve()
+            x, _, exitflag, info = p.model.solve()
         except Exception:  # noqa: BLE001 - a backend failure is a status
             self.reset()
             return QPResult(np.full(A.shape[1], np.nan), QPStatus.FAILED, 0)

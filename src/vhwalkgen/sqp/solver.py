@@ -53,7 +53,8 @@ class SQPResult(NamedTuple):
         violations: Worst violation per constraint family at ``chi``.
         multipliers: ``(m,)`` multipliers of the last successful QP, or ``None``.
         stats: One row per iteration.
-        linearize_ms: Total time evaluating and linearising [ms].
+        linearize_ms: Total time evaluating and linearising, and preparing the QPs and mapping their
+            solutions back (the foot reduction, chi = R^-1 y) [ms].
         qp_ms: Total time in the QP backend [ms].
     """
 
@@ -94,6 +95,7 @@ class SQPSolver:
         self.least_distance = True
         self.eliminate_feet = True
         self._elimination: FootElimination | None = None
+        self._backend_s = 0.0
         self._elastic_backend: QPBackend | None = None
         self._elastic_penalty = 0.0
         backend.setup(goal.hessian)
@@ -128,7 +130,7 @@ class SQPSolver:
             iteration += 1
             t0 = time.perf_counter()
             cons.linearize()
-            t1 = time.perf_counter()
+            self._backend_s = 0.0  # time inside the backend (the rest of _solve_qp is our preparation)
             try:
                 result = self._solve_qp(backend, factored_linear)
             except Exception:  # noqa: BLE001 - a backend that raises is a failed QP, not a crash
@@ -144,8 +146,8 @@ class SQPSolver:
                 except Exception:  # noqa: BLE001
                     result = QPResult(chi, QPStatus.FAILED, 0)
             t2 = time.perf_counter()
-            qp_s += t2 - t1
-            lin_s += t1 - t0
+            qp_s += self._backend_s
+            lin_s += t2 - t0 - self._backend_s
             if result.status is not QPStatus.SOLVED or not np.isfinite(result.x).all():
                 if not stats:
                     if result.status is QPStatus.INFEASIBLE:
@@ -187,8 +189,8 @@ class SQPSolver:
                     step,
                     result.iterations,
                     result.status.value,
-                    1e3 * ((t1 - t0) + (t3 - t2)),
-                    1e3 * (t2 - t1),
+                    1e3 * ((t3 - t0) - self._backend_s),
+                    1e3 * self._backend_s,
                 )
             )
             if worst <= settings.violation_tolerance and (
@@ -223,6 +225,8 @@ class SQPSolver:
         """The linearised QP by ``backend``: in factored coordinates when it and the constraints can.
 
         ``factored_linear`` is ``R^{-T} q`` (``None``: the general form). The result's ``x`` is chi.
+        The time inside the backend alone is added to ``_backend_s`` (the QP time of the stats; the
+        reduction and the maps between coordinates count as linearisation).
         """
         goal, cons = self.goal, self.constraints
         if factored_linear is not None and backend.solves_least_distance:
@@ -233,15 +237,25 @@ class SQPSolver:
                     self._elimination = FootElimination(cons)
                 elimination = self._elimination
                 reduced = elimination.reduce(factored_linear)
-            if elimination is None or reduced is None:
-                result = backend.solve_least_distance(
-                    factored_linear, cons.M, cons.lower, cons.upper, cons.equality
-                )
-            else:
-                result = elimination.expand(backend.solve_least_distance(*reduced))
+            t0 = time.perf_counter()
+            try:
+                if elimination is None or reduced is None:
+                    result = backend.solve_least_distance(
+                        factored_linear, cons.M, cons.lower, cons.upper, cons.equality
+                    )
+                else:
+                    result = backend.solve_least_distance(*reduced)
+            finally:
+                self._backend_s += time.perf_counter() - t0
+            if elimination is not None and reduced is not None:
+                result = elimination.expand(result)
             x, status, iterations, multipliers = result
             return QPResult(cons.factor.from_factored(x), status, iterations, multipliers)
-        return backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
+        t0 = time.perf_counter()
+        try:
+            return backend.solve(goal.linear, cons.A, cons.lower, cons.upper, cons.equality)
+        finally:
+            self._backend_s += time.perf_counter() - t0
 
     def _elastic(self, penalty: float) -> QPBackend | None:
         """The elastic-mode backend (built on first use, its enlarged Hessian factorised once).

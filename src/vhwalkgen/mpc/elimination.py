@@ -134,7 +134,7 @@ class FootElimination:
         lower, upper = cons.lower, cons.upper
         if cons.tick_count != self._tick:  # the rows' pattern is the same for the whole tick
             self._tick = cons.tick_count
-            free = np.isneginf(lower) & np.isposinf(upper)
+            free = (lower == -np.inf) & (upper == np.inf)
             key = cons.equality.tobytes() + free.tobytes()
             if key != self._key:
                 self._key, self._free = key, free

@@ -126,6 +126,7 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
 
     settings = BenchSettings(
         duration=0.15,
+        loop_rounds=2,
         backend_ticks=10,
         fd_ticks=3,
         ipopt_horizons=2,
@@ -151,6 +152,9 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
         "speed-ups, side by side",
     ):
         assert heading in text
+    for row in result.sections["ticks"]:  # the floor is each tick's fastest round: never above
+        assert row["rounds"] == 2 and row["floor_worst"] <= row["cpu_worst"] + 1e-9
+        assert row["floor_median"] <= row["cpu_median"] + 1e-9
     structure = result.sections["structure"]
     assert [r["variant"].split(":")[0] for r in structure[:2]] == ["default", "feet not eliminated"]
     assert len(structure) == 6 and structure[0]["ratio_to_default"] == 1.0

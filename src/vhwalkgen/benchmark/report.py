@@ -67,8 +67,19 @@ def targets(result: BenchResult) -> list[tuple[str, str, str, bool | None]]:
                 ref["tick_median"] < 0.3,
             )
         )
+        floor = (
+            f"; per-tick CPU floor over {ref['rounds']} rounds: median {_f(ref['floor_median'])}, "
+            f"p99 {_f(ref['floor_p99'])}, worst {_f(ref['floor_worst'])} ms"
+            if "floor_median" in ref
+            else ""
+        )
         out.append(
-            ("99th percentile < 0.6 ms", f"{_f(ref['tick_p99'])} ms", "same ticks", ref["tick_p99"] < 0.6)
+            (
+                "99th percentile < 0.6 ms",
+                f"{_f(ref['tick_p99'])} ms",
+                "same ticks" + floor,
+                ref["tick_p99"] < 0.6,
+            )
         )
         out.append(
             (
@@ -155,7 +166,11 @@ def markdown(result: BenchResult, command: str) -> str:
     w("\n## 1. Per control tick, closed loop\n\n")
     w(
         "Build: the controller's horizon and the generator's tick data. Linearise: constraint evaluation, "
-        "Jacobians, line search and checks. Outside QP: whole tick minus QP.\n\n"
+        "Jacobians, line search and checks, preparing the QPs (the foot reduction) and mapping their "
+        "solutions back. QP: inside the backend. Outside QP: whole tick minus QP. Each walk ran "
+        "several times (rounds); the middle round by median tick is shown, and CPU floor is each "
+        "tick's fastest CPU time over the rounds (the walks are deterministic, so what is left there "
+        "is the tick's own cost, not the host's).\n\n"
     )
     w(
         _table(
@@ -165,6 +180,7 @@ def markdown(result: BenchResult, command: str) -> str:
                 "ticks",
                 "whole tick",
                 "CPU",
+                "CPU floor",
                 "build",
                 "linearise",
                 "QP",
@@ -180,6 +196,7 @@ def markdown(result: BenchResult, command: str) -> str:
                     str(r["ticks"]),
                     _msp(r, "tick"),
                     _msp(r, "cpu"),
+                    _msp(r, "floor") if "floor_median" in r else "n/a",
                     _msp(r, "build"),
                     _msp(r, "linearize"),
                     _msp(r, "qp"),

@@ -61,6 +61,8 @@ class BenchSettings:
 
     Attributes:
         duration: Simulated time of each closed-loop walk [s].
+        loop_rounds: Times each closed-loop walk is run (the middle one, by median tick, is
+            reported; each tick's fastest CPU time over the rounds is its noise floor).
         backend_ticks: Recorded ticks replayed by each backend (``None``: all).
         fd_ticks: Ticks replayed with finite differences.
         ipopt_horizons: Horizons solved by IPOPT (evenly spread over the walk).
@@ -76,6 +78,7 @@ class BenchSettings:
     """
 
     duration: float = 15.0
+    loop_rounds: int = 3
     backend_ticks: int | None = None
     fd_ticks: int = 600
     ipopt_horizons: int = 60
@@ -96,6 +99,7 @@ class BenchSettings:
         """About a minute on a 2-core machine."""
         return cls(
             duration=3.0,
+            loop_rounds=1,
             backend_ticks=300,
             fd_ticks=100,
             ipopt_horizons=8,
@@ -226,15 +230,24 @@ def run_benchmarks(
     sections: dict[str, list[dict[str, Any]]] = {}
     raw: list[dict[str, Any]] = []
 
-    # 1. Closed loop.
+    # 1. Closed loop: each walk loop_rounds times, the middle round reported (host bursts last
+    # seconds and hit single rounds), with each tick's fastest round as the noise floor.
     rows, recorded = [], None
     for name, faithful in LOOP_CASES:
-        say(f"closed loop: {name} ({'paper-faithful' if faithful else 'default'}), {s.duration:g} s")
+        say(
+            f"closed loop: {name} ({'paper-faithful' if faithful else 'default'}), {s.duration:g} s"
+            f" x {s.loop_rounds}"
+        )
         scenario = load_scenario(name).replace(paper_faithful=faithful, duration=s.duration)
-        timing = time_closed_loop(scenario, record=recorded is None)
+        first = recorded is None
+        rounds = [time_closed_loop(scenario, record=first and k == 0) for k in range(s.loop_rounds)]
         if recorded is None:
-            recorded, reference_scenario = timing.ticks, scenario
-        rows.append(_loop_row(name, faithful, timing))
+            recorded, reference_scenario = rounds[0].ticks, scenario
+        timing = sorted(rounds, key=lambda r: float(np.median(r.tick)))[(len(rounds) - 1) // 2]
+        loop_row = _loop_row(name, faithful, timing)
+        loop_row["rounds"] = len(rounds)
+        loop_row.update(_stats("floor", np.min([r.tick_cpu for r in rounds], axis=0)))
+        rows.append(loop_row)
         mode = "paper-faithful" if faithful else "default"
         raw += [
             {

@@ -17,6 +17,7 @@ exactly from its name.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -276,3 +277,30 @@ def backend_cases() -> list[Case]:
     """A few varied horizons for the backend comparison."""
     chosen = {1, 4, 6, 9, 11}
     return [c for c, spec in zip(varied_cases(), _VARIED, strict=True) if spec[0] in chosen]
+
+
+def closed_loop_difference(name: str, prepare: Any, ticks: int = 300) -> tuple[float, list[Any]]:
+    """Walk scenario ``name`` twice side by side, ``prepare(generator, k)`` for walk k = 0, 1.
+
+    Returns the largest difference of the COM states over ``ticks`` ticks (every plan must be ok)
+    and the two controllers.
+    """
+    from vhwalkgen.scenario import load_scenario
+    from vhwalkgen.sim.run import closed_loop
+
+    scenario = load_scenario(name)
+    loops = []
+    for k in range(2):
+        controller, plant = closed_loop(scenario)
+        prepare(controller.generator, k)
+        loops.append((controller, plant))
+    worst = 0.0
+    for i in range(ticks):
+        states = []
+        for controller, plant in loops:
+            outcome = controller.tick(i * scenario.tick, plant.state)
+            assert outcome.plan.status.ok
+            plant.advance(outcome.jerk)
+            states.append(np.array(plant.state, dtype=float))
+        worst = max(worst, float(np.abs(states[0] - states[1]).max()))
+    return worst, [controller for controller, _ in loops]

@@ -19,7 +19,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from cases import Case, make_case
+from cases import Case, closed_loop_difference, make_case
 from vhwalkgen import WalkingGenerator
 from vhwalkgen.mpc import kernels
 from vhwalkgen.mpc.elimination import FootElimination
@@ -151,26 +151,11 @@ def test_redundant_pin_is_not_reduced_and_the_plan_still_solves() -> None:
 
 def test_closed_loop_walk_unchanged_by_the_reduction() -> None:
     """1.5 s of paper-sim1 (default mode): the same COM states with and without the reduction."""
-    from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.run import closed_loop
-
-    scenario = load_scenario("paper-sim1")
-    loops = []
-    for eliminate in (False, True):
-        controller, plant = closed_loop(scenario)
-        controller.generator.sqp.eliminate_feet = eliminate
-        loops.append((controller, plant))
-    worst = 0.0
-    for i in range(300):
-        states = []
-        for controller, plant in loops:
-            outcome = controller.tick(i * scenario.tick, plant.state)
-            assert outcome.plan.status.ok
-            plant.advance(outcome.jerk)
-            states.append(np.array(plant.state, dtype=float))
-        worst = max(worst, float(np.abs(states[0] - states[1]).max()))
+    worst, controllers = closed_loop_difference(
+        "paper-sim1", lambda generator, k: setattr(generator.sqp, "eliminate_feet", k == 1)
+    )
     assert worst <= 1e-9
-    assert loops[1][0].generator.sqp._elimination._structure is not None  # it was used
+    assert controllers[1].generator.sqp._elimination._structure is not None  # it was used
 
 
 def test_rows_on_fixed_feet_are_checked_not_passed() -> None:

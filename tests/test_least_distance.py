@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from cases import Case, backend_cases, make_case
+from cases import Case, backend_cases, closed_loop_difference, make_case
 from test_backends import known_qp
 from vhwalkgen import GeneratorConfig, SolveStatus, SQPSettings, WalkingGenerator, Weights
 from vhwalkgen.mpc.factor import GoalFactor
@@ -212,26 +212,11 @@ def test_two_iteration_plans_agree(case: Case) -> None:
 @pytest.mark.parametrize("name", ["paper-sim1", "turn-in-place"])
 def test_closed_loop_walk_unchanged(name: str) -> None:
     """1.5 s of closed loop (default mode): the same COM states and feet both ways."""
-    from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.run import closed_loop
-
-    scenario = load_scenario(name)
-    loops = []
-    for least_distance in (False, True):
-        controller, plant = closed_loop(scenario)
-        controller.generator.sqp.least_distance = least_distance
-        loops.append((controller, plant))
-    worst = 0.0
-    for i in range(300):
-        states = []
-        for controller, plant in loops:
-            outcome = controller.tick(i * scenario.tick, plant.state)
-            assert outcome.plan.status.ok
-            plant.advance(outcome.jerk)
-            states.append(np.array(plant.state, dtype=float))
-        worst = max(worst, float(np.abs(states[0] - states[1]).max()))
+    worst, controllers = closed_loop_difference(
+        name, lambda generator, k: setattr(generator.sqp, "least_distance", k == 1)
+    )
     assert worst <= 1e-9
-    feet = [controller.generator.constraints.lower[:4] for controller, _ in loops]
+    feet = [controller.generator.constraints.lower[:4] for controller in controllers]
     assert np.allclose(feet[0], feet[1], rtol=0, atol=1e-10)
 
 

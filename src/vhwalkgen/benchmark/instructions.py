@@ -37,6 +37,8 @@ def valgrind_available() -> bool:
 def _count(scenario: str, mode: str, ticks: int, pythonpath: str | None) -> int:
     env = dict(os.environ)
     env["VHWALKGEN_NUMBA"] = "0"  # see the module docstring
+    # One BLAS thread: OpenBLAS's idle threads spin, and callgrind counts their spinning too.
+    env["OPENBLAS_NUM_THREADS"] = env["OMP_NUM_THREADS"] = "1"
     if pythonpath:
         env["PYTHONPATH"] = pythonpath
     cmd = [

@@ -45,8 +45,6 @@ Shapes: N preview steps, M phases, n = 3 N + 6 M, m rows; ``F = 2 M`` foot-phase
 
 from __future__ import annotations
 
-import threading
-import warnings
 from collections import OrderedDict
 from typing import Any, NamedTuple
 
@@ -507,43 +505,9 @@ def _expand(
             out_lam[fix_row] = total
 
 
-_lock = threading.Lock()
-_loaded: Any = None
-_failed = False
+_KERNEL_SET = _kernels.KernelSet({"reduce": _reduce, "expand": _expand}, "foot elimination is", "")
 
 
 def _load() -> Any:
     """The compiled loops (``reduce``, ``expand``), or ``None`` without Numba or when switched off."""
-    global _loaded, _failed
-    if not _kernels.default():
-        return None
-    if _loaded is not None or _failed:
-        return _loaded
-    with _lock:
-        if _loaded is None and not _failed:
-            try:
-                _loaded = _compile()
-            except Exception as error:  # noqa: BLE001 - any failure: the full QP, said once
-                _failed = True
-                warnings.warn(
-                    f"vhwalkgen: foot elimination unavailable ({type(error).__name__}: {error})",
-                    RuntimeWarning,
-                    stacklevel=2,
-                )
-    return _loaded
-
-
-def _compile() -> Any:
-    from types import SimpleNamespace
-
-    import numba
-    from numba.core.errors import NumbaWarning
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", NumbaWarning)
-        try:
-            return SimpleNamespace(
-                reduce=numba.njit(cache=True)(_reduce), expand=numba.njit(cache=True)(_expand)
-            )
-        except Exception:  # noqa: BLE001 - no writable cache location
-            return SimpleNamespace(reduce=numba.njit(_reduce), expand=numba.njit(_expand))
+    return _KERNEL_SET.load() if _kernels.default() else None

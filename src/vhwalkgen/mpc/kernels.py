@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["available", "default", "load", "EV_ROWS"]
+__all__ = ["available", "default", "load", "KernelSet", "EV_ROWS"]
 
 #: Rows of the evaluation buffer ``ev``: position (3), acceleration (3), support centre (3),
 #: a = x - x_sup (2), b = z'' + g (1), c = z - z_sup (1), d = x'' (2), moment w = a b - c d (2),
@@ -65,9 +65,6 @@ EV_POSITION, EV_ACCELERATION, EV_CENTRE, EV_A, EV_B, EV_C, EV_D, EV_MOMENT, EV_M
 EV_ROWS = 19
 
 _ENV = "VHWALKGEN_NUMBA"
-_lock = threading.Lock()
-_loaded: SimpleNamespace | None = None
-_failed = False
 
 
 def available() -> bool:
@@ -410,7 +407,71 @@ def goal_value_gradient(
 
 
 # ------------------------------------------------------------------------------------ loading
-_KERNELS = ("evaluate", "linearize", "residuals", "goal_value_gradient")
+
+
+class KernelSet:
+    """Plain-Python functions jitted by Numba on first use, once per process and thread-safe.
+
+    Compiled with ``cache=True`` (kept beside the module, or in the user's cache directory when
+    that is not writable), or per process where no cache location is writable; Numba's warnings
+    about caching never reach the user. Any other failure gives ``None`` from :meth:`load` and one
+    ``RuntimeWarning`` ("vhwalkgen: <what> unavailable (...)<consequence>").
+
+    Args:
+        functions: Name -> function, written for Numba's nopython mode.
+        what: What the set is, for the warning.
+        consequence: What callers do without it, for the warning.
+        warm_up: Called with the jitted set to compile (or load) every function at once.
+    """
+
+    def __init__(
+        self,
+        functions: dict[str, Any],
+        what: str,
+        consequence: str,
+        warm_up: Any = None,
+    ) -> None:
+        self._functions, self._what, self._consequence, self._warm_up = functions, what, consequence, warm_up
+        self._lock = threading.Lock()
+        self._loaded: SimpleNamespace | None = None
+        self._failed = False
+
+    def load(self) -> SimpleNamespace | None:
+        """The jitted functions, or ``None`` when Numba cannot be imported or compiling fails."""
+        if self._loaded is not None or self._failed:
+            return self._loaded
+        with self._lock:
+            if self._loaded is None and not self._failed:
+                try:
+                    self._loaded = self._compile()
+                except Exception as error:  # noqa: BLE001 - any failure: the fallback, said once
+                    self._failed = True
+                    warnings.warn(
+                        f"vhwalkgen: {self._what} unavailable ({type(error).__name__}: {error})"
+                        f"{self._consequence}",
+                        RuntimeWarning,
+                        stacklevel=3,
+                    )
+        return self._loaded
+
+    def _compile(self) -> SimpleNamespace:
+        import numba
+        from numba.core.errors import NumbaWarning
+
+        with warnings.catch_warnings():
+            # Numba warns when it cannot cache (a read-only install); then it compiles per process.
+            warnings.simplefilter("ignore", NumbaWarning)
+            try:
+                jitted = self._jit(numba, cache=True)
+            except Exception:  # noqa: BLE001 - no writable cache location, or saving it failed
+                jitted = self._jit(numba, cache=False)
+        return jitted
+
+    def _jit(self, numba: Any, cache: bool) -> SimpleNamespace:
+        jitted = SimpleNamespace(**{name: numba.njit(cache=cache)(f) for name, f in self._functions.items()})
+        if self._warm_up is not None:
+            self._warm_up(jitted)
+        return jitted
 
 
 def load() -> SimpleNamespace | None:
@@ -419,43 +480,7 @@ def load() -> SimpleNamespace | None:
     ``None`` when Numba cannot be imported or compiling fails (then once a ``RuntimeWarning``
     says so, and callers take the NumPy path).
     """
-    global _loaded, _failed
-    if _loaded is not None or _failed:
-        return _loaded
-    with _lock:
-        if _loaded is None and not _failed:
-            try:
-                _loaded = _compile()
-            except Exception as error:  # noqa: BLE001 - any failure: the NumPy path, said once
-                _failed = True
-                warnings.warn(
-                    f"vhwalkgen: the Numba kernels are unavailable ({type(error).__name__}: {error}); "
-                    "using NumPy",
-                    RuntimeWarning,
-                    stacklevel=2,
-                )
-    return _loaded
-
-
-def _compile() -> SimpleNamespace:
-    """Jit the kernels (cached where a cache location is writable) and run each once to compile it."""
-    import numba
-    from numba.core.errors import NumbaWarning
-
-    with warnings.catch_warnings():
-        # Numba warns when it cannot cache (a read-only install); then it compiles per process.
-        warnings.simplefilter("ignore", NumbaWarning)
-        try:
-            kernels = _jit_all(numba, cache=True)
-            _warm_up(kernels)
-        except Exception:  # noqa: BLE001 - no writable cache location, or saving it failed
-            kernels = _jit_all(numba, cache=False)
-            _warm_up(kernels)
-    return kernels
-
-
-def _jit_all(numba: Any, cache: bool) -> SimpleNamespace:
-    return SimpleNamespace(**{name: numba.njit(cache=cache)(globals()[name]) for name in _KERNELS})
+    return _KERNEL_SET.load()
 
 
 def _warm_up(k: SimpleNamespace) -> None:
@@ -478,3 +503,11 @@ def _warm_up(k: SimpleNamespace) -> None:
     out = np.zeros(6)
     k.residuals(chi, A_lin, np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64), foot, h, ev, const, N, out)
     k.goal_value_gradient(chi, np.zeros((3, N, N)), np.zeros(6 * M), chi, 0.0)
+
+
+_KERNEL_SET = KernelSet(
+    {name: globals()[name] for name in ("evaluate", "linearize", "residuals", "goal_value_gradient")},
+    "the Numba kernels are",
+    "; using NumPy",
+    _warm_up,
+)

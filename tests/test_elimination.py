@@ -247,3 +247,9 @@ def test_daqp_keeps_one_model_per_row_pattern_with_the_same_solutions() -> None:
         assert np.max(np.abs(kept.multipliers - fresh.multipliers)) <= 1e-7 * lam_scale
         models.append(backend._least_distance._active.model)
     assert models[0] is models[2] is models[4] and models[1] is models[3] and models[0] is not models[1]
+
+
+def test_the_numpy_path_reduces_nothing() -> None:
+    """``compiled=False`` is the pure NumPy reference: no Numba, so no reduction either."""
+    generator = WalkingGenerator(SINE.config, compiled=False)
+    assert not FootElimination(generator.constraints).available

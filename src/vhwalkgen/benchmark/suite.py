@@ -173,7 +173,7 @@ _STRUCTURE_VARIANTS: tuple[tuple[str, Callable[[WalkingGenerator], None] | None,
     ("default: factored QP, feet eliminated, Numba kernels", None, None),
     ("feet not eliminated", lambda g: setattr(g.sqp, "eliminate_feet", False), None),
     ("general QP form (DAQP forms A R^-1 itself)", lambda g: setattr(g.sqp, "least_distance", False), None),
-    ("NumPy constraint rows (no Numba kernels)", None, False),
+    ("NumPy path (no Numba: no constraint kernels, no foot reduction)", None, False),
 )
 
 

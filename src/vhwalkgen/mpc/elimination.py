@@ -36,7 +36,8 @@ multiplier is the run's total. The merit function's penalty and the reported mul
 therefore those of the full QP (tests/test_elimination.py compares both with DAQP on the full QP).
 
 The per-QP work (building the reduced rows, mapping the solution and multipliers back) is one
-compiled loop each (Numba); without Numba, or with ``VHWALKGEN_NUMBA=0``, nothing is eliminated
+compiled loop each (Numba); without Numba, with ``VHWALKGEN_NUMBA=0`` or on a constraint set built
+with ``compiled=False`` (the NumPy reference path), nothing is eliminated
 (in NumPy the twenty-odd small operations would cost what the smaller QP saves).
 
 Shapes: N preview steps, M phases, n = 3 N + 6 M, m rows; ``F = 2 M`` foot-phases, indexed
@@ -114,7 +115,7 @@ class FootElimination:
         #: Structures of the patterns seen, most recent last (a walk cycles through a few).
         self._cache: OrderedDict[bytes, _Structure | None] = OrderedDict()
         self._structure: _Structure | None = None
-        self._kernels = _load()
+        self._kernels = _load() if constraints.compiled else None  # (the NumPy path stays pure)
 
     @property
     def available(self) -> bool:

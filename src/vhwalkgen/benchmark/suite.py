@@ -177,29 +177,43 @@ _STRUCTURE_VARIANTS: tuple[tuple[str, Callable[[WalkingGenerator], None] | None,
 )
 
 
-def _structure_rows(
-    config: Any, ticks: list[RecordedTick], default: ReplayTiming, s: BenchSettings
-) -> list[dict[str, Any]]:
-    """The ``structure`` section: one row per variant (``default`` replays the first), then N = 64."""
-    rows = []
-    for label, prepare, compiled in _STRUCTURE_VARIANTS:
-        if prepare is None and compiled is None:
-            timing = default
-        else:
+def _middle(rounds: list[Any], key: Any) -> Any:
+    """The middle one of ``rounds`` by ``key`` (the round least touched by the host's bursts)."""
+    return sorted(rounds, key=key)[(len(rounds) - 1) // 2]
+
+
+def _structure_rows(config: Any, ticks: list[RecordedTick], s: BenchSettings) -> list[dict[str, Any]]:
+    """The ``structure`` section: one row per variant, then N = 64 with and without the reduction.
+
+    The variants run in turn, ``s.loop_rounds`` times over, and each reports its middle round.
+    """
+    replays: list[list[ReplayTiming]] = [[] for _ in _STRUCTURE_VARIANTS]
+    for _ in range(s.loop_rounds):
+        for k, (_label, prepare, compiled) in enumerate(_STRUCTURE_VARIANTS):
             generator = WalkingGenerator(config, compiled=compiled)
             timing = replay(config, ticks, prepare=prepare, keep_decisions=True, generator=generator)
+            replays[k].append(timing)
+    chosen = [_middle(r, lambda t: float(np.median(t.call))) for r in replays]
+    default = chosen[0]
+    rows = []
+    for (label, _prepare, _compiled), timing in zip(_STRUCTURE_VARIANTS, chosen, strict=True):
         row = _replay_row(label, timing, None if timing is default else default)
         row["ratio_to_default"] = float(np.median(timing.call) / np.median(default.call))
         rows.append(row)
     scenario = load_scenario("paper-sim1")
     ticks_64, warmup_64 = s.preview_ticks(64)
-    points = []
-    for label, prepare in (
+    variants_64 = (
         ("N = 64 closed loop, feet eliminated (default)", None),
         ("N = 64 closed loop, feet not eliminated", _STRUCTURE_VARIANTS[1][1]),
-    ):
-        point = preview_scaling(scenario, [64], lambda _N: ticks_64, lambda _N: warmup_64, prepare=prepare)[0]
-        points.append(point)
+    )
+    points: list[list[Any]] = [[] for _ in variants_64]
+    for _ in range(s.loop_rounds):
+        for k, (_label, prepare) in enumerate(variants_64):
+            points[k].append(
+                preview_scaling(scenario, [64], lambda _N: ticks_64, lambda _N: warmup_64, prepare=prepare)[0]
+            )
+    middle = [_middle(p, lambda point: point.tick_ms) for p in points]
+    for (label, _prepare), point in zip(variants_64, middle, strict=True):
         rows.append(
             {
                 "variant": label,
@@ -207,7 +221,7 @@ def _structure_rows(
                 "call_median": point.tick_ms,
                 "call_p99": point.tick_p99_ms,
                 "qp_median": point.qp_ms,
-                "ratio_to_default": point.tick_ms / points[0].tick_ms,
+                "ratio_to_default": point.tick_ms / middle[0].tick_ms,
             }
         )
     return rows
@@ -243,7 +257,7 @@ def run_benchmarks(
         rounds = [time_closed_loop(scenario, record=first and k == 0) for k in range(s.loop_rounds)]
         if recorded is None:
             recorded, reference_scenario = rounds[0].ticks, scenario
-        timing = sorted(rounds, key=lambda r: float(np.median(r.tick)))[(len(rounds) - 1) // 2]
+        timing = _middle(rounds, lambda r: float(np.median(r.tick)))
         loop_row = _loop_row(name, faithful, timing)
         loop_row["rounds"] = len(rounds)
         loop_row.update(_stats("floor", np.min([r.tick_cpu for r in rounds], axis=0)))
@@ -291,7 +305,7 @@ def run_benchmarks(
 
     # 3b. The structural speed-ups, each switched off in turn on the same ticks.
     say(f"structure: {len(fd_ticks)} ticks with each speed-up off; N = 64 with and without elimination")
-    sections["structure"] = _structure_rows(config, fd_ticks, analytic, s)
+    sections["structure"] = _structure_rows(config, fd_ticks, s)
 
     # 5 (first: the peers reuse its solutions). Converged against 2 iterations.
     realtime = replays.get("daqp") or replay(config, recorded, keep_decisions=True)

@@ -214,7 +214,6 @@ def test_patterns_seen_before_come_from_the_cache() -> None:
     scenario = load_scenario("paper-sim1")
     controller, plant = closed_loop(scenario)
     analysed = []
-    controller.generator.sqp.eliminate_feet = True
     for i in range(1400):  # 7 s: several steps
         outcome = controller.tick(i * scenario.tick, plant.state)
         plant.advance(outcome.jerk)

@@ -349,8 +349,7 @@ def _reduce(
     """
     n = M.shape[1]
     F = f.shape[0] // 3
-    offset = n - 3 * F
-    n3 = offset
+    offset = n - 3 * F  # (the 3 N jerks come first, in the reduced QP too)
     terrain = starts[3]
     # Particular solution: fixed runs at their value, free ones at 0, z from the terrain rows.
     for j in range(3 * F):
@@ -397,13 +396,13 @@ def _reduce(
             Q[2 * F + q, c] *= norm
             if partner >= 0:
                 Q[q, c] *= norm
-    columns = out_M.shape[1] - n3
+    columns = out_M.shape[1] - offset
     for k in range(kept.shape[0]):
         row = kept[k]
-        for j in range(n3):
+        for j in range(offset):
             out_M[k, j] = M[row, j]
         for c in range(columns):
-            out_M[k, n3 + c] = 0.0
+            out_M[k, offset + c] = 0.0
         for r in range(runs.shape[0]):
             c = runs[r, 5]
             if c < 0:
@@ -416,20 +415,20 @@ def _reduce(
                 total += M[row, offset + 2 * F + q] * Q[2 * F + q, c]
                 if partner >= 0:
                     total += M[row, offset + q] * Q[q, c]
-            out_M[k, n3 + c] = total
+            out_M[k, offset + c] = total
         shift = 0.0
         for j in range(3 * F):
             shift += M[row, offset + j] * y0[j]
         # (clipped to DAQP's infinity, so that the backend's own clipping changes nothing)
         out_lo[k] = max(lower[row] - shift, -_INFINITY)
         out_up[k] = min(upper[row] - shift, _INFINITY)
-    for j in range(n3):
+    for j in range(offset):
         out_v[j] = v[j]
     for c in range(columns):
         total = 0.0
         for j in range(3 * F):
             total += Q[j, c] * (v[offset + j] + y0[j])
-        out_v[n3 + c] = total
+        out_v[offset + c] = total
     worst = -np.inf
     for k in range(constant.shape[0]):
         row = constant[k]
@@ -464,11 +463,11 @@ def _expand(
     no_slide, terrain = starts[1], starts[3]
     for j in range(offset):
         out_y[j] = z[j]
+    columns = z.shape[0] - offset  # (Q keeps one column even when there are none)
     for j in range(3 * F):
         total = y0[j]
-        for c in range(Q.shape[1]):
-            if offset + c < z.shape[0]:
-                total += Q[j, c] * z[offset + c]
+        for c in range(columns):
+            total += Q[j, c] * z[offset + c]
         out_y[offset + j] = total
     for i in range(out_lam.shape[0]):
         out_lam[i] = 0.0

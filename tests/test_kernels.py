@@ -66,11 +66,14 @@ def _state(cons) -> dict[str, object]:
         "sample_excursion": cons.sample_excursion(),
         "l1": cons.l1_residual(),
         "violations": cons.violations(),
+        "worst": cons.worst_violation(),
     }
 
 
 def _assert_same(reference: dict[str, object], compiled: dict[str, object], where: str) -> None:
     assert reference["violations"].keys() == compiled["violations"].keys()
+    for state in (reference, compiled):  # the SQP's convergence test reads the largest value alone
+        assert state["worst"] == max(state["violations"].values()), where
     for key, expected in reference.items():
         got = compiled[key]
         if key == "violations":

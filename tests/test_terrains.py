@@ -49,6 +49,19 @@ def test_gradient_matches_central_differences(name):
 
 
 @pytest.mark.parametrize("name", sorted(TERRAINS))
+@pytest.mark.parametrize("shape", [(), (7,), (3, 4)])
+def test_height_and_gradient_in_one_call_equal_the_two_calls(name, shape):
+    terrain = TERRAINS[name]
+    x, y = points(terrain, int(np.prod(shape)))
+    x, y = x.reshape(shape), y.reshape(shape)
+    height, gx, gy = terrain.height_and_gradient(x, y)
+    expected_gx, expected_gy = terrain.gradient(x, y)
+    for value, expected in ((height, terrain.height(x, y)), (gx, expected_gx), (gy, expected_gy)):
+        assert np.shape(value) == shape
+        np.testing.assert_array_equal(value, expected)
+
+
+@pytest.mark.parametrize("name", sorted(TERRAINS))
 def test_round_trip_through_dict(name):
     terrain = TERRAINS[name]
     again = terrain_from_dict(terrain.to_dict())

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -124,7 +125,7 @@ class Plan:
         com_position: ``(N, 3)`` COM at preview steps 1..N [m].
         com_velocity: ``(N, 3)`` [m/s].
         com_acceleration: ``(N, 3)`` [m/s^2].
-        zmp: ``(N, 2)`` ZMP at steps 1..N by eq. 2 [m].
+        zmp: ``(N, 2)`` ZMP at steps 1..N by eq. 2 [m] (computed on first use).
         support_centre: ``(N, 3)`` support-polygon centre at steps 1..N [m].
         feet: ``(M, 2, 3)`` position of each foot (left, right) in each phase [m].
         decision: ``(n,)`` the decision vector chi (for hot starts).
@@ -134,6 +135,7 @@ class Plan:
         qp_ms: Time in the QP backend [ms].
         infeasible_families: When ``status`` is ``INFEASIBLE``: the constraint families whose rows,
             dropped alone, make the first QP feasible (the ones at fault), e.g. ``("zmp",)``.
+        gravity: [m/s^2], for ``zmp``.
     """
 
     status: SolveStatus
@@ -145,7 +147,6 @@ class Plan:
     com_position: Array
     com_velocity: Array
     com_acceleration: Array
-    zmp: Array
     support_centre: Array
     feet: Array
     decision: Array
@@ -154,6 +155,13 @@ class Plan:
     linearize_ms: float
     qp_ms: float
     infeasible_families: tuple[str, ...] = ()
+    gravity: float = 9.81
+
+    @cached_property
+    def zmp(self) -> Array:
+        """``(N, 2)`` ZMP at steps 1..N by eq. 2 [m] (on first use: a control loop rarely reads it)."""
+        centre_height = self.support_centre[:, 2]
+        return zmp_from_state(self.com_position, self.com_acceleration, centre_height, self.gravity)
 
     @property
     def solve_ms(self) -> float:
@@ -330,7 +338,6 @@ class WalkingGenerator:
             com_position=position,
             com_velocity=velocity,
             com_acceleration=acceleration,
-            zmp=zmp_from_state(position, acceleration, centre[:, 2], self.config.gravity),
             support_centre=centre,
             feet=feet.copy(),
             decision=chi.copy(),
@@ -339,4 +346,5 @@ class WalkingGenerator:
             linearize_ms=result.linearize_ms,
             qp_ms=result.qp_ms,
             infeasible_families=families,
+            gravity=self.config.gravity,
         )

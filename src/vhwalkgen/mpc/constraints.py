@@ -333,6 +333,9 @@ class HorizonConstraints:
         #: (family, index into the residuals) of the linear families that violations() reports.
         present = self._linear_present
         self._reported = [(name, i) for i, name in enumerate(present) if name in _LINEAR_REPORTED]
+        #: The residuals whose maximum is the worst reported violation (terrain, ZMP, contact after them).
+        F = len(present)
+        self._worst_index = np.array([i for _, i in self._reported] + [F, F + 1, F + 2, F + 3], dtype=np.intp)
         self._residual_valid = False
 
     def _write_linear_structure(self) -> None:
@@ -532,7 +535,7 @@ class HorizonConstraints:
                 self._foot_values,
             )
             fx, fy, _ = self._foot
-            self._height = np.ascontiguousarray(self.terrain.height(fx, fy), dtype=float)
+            self._set_terrain(fx, fy)
             return
         Z = self._zp
         N = self.layout.steps
@@ -550,7 +553,16 @@ class HorizonConstraints:
         self.moment_box = rho[:, 0] * self.moment[0] + rho[:, 1] * self.moment[1]
         fx, fy, fz = chi[self._foot_xyz]
         self._foot = (fx, fy, fz)
-        self._height = self.terrain.height(fx, fy)
+        self._set_terrain(fx, fy)
+
+    def _set_terrain(self, fx: Array, fy: Array) -> None:
+        """The terrain's height [m] and gradient [m/m] under the footholds ``fx``, ``fy`` ``(2 M,)`` [m].
+
+        Both in one call at each evaluation: :meth:`linearize` uses the gradient at the same iterate.
+        """
+        height, hx, hy = self.terrain.height_and_gradient(fx, fy)
+        self._height = np.ascontiguousarray(height, dtype=float)
+        self._slope = (np.ascontiguousarray(hx, dtype=float), np.ascontiguousarray(hy, dtype=float))
 
     def nonlinear_values(self, chi: Array) -> Array:
         """The nonlinear rows' functions at ``chi``, leaving the evaluated iterate alone.
@@ -609,8 +621,7 @@ class HorizonConstraints:
     def linearize(self) -> None:
         """Write the Jacobian rows and bounds of the nonlinear constraints at the evaluated iterate."""
         if self._kernels is not None:
-            fx, fy, _ = self._foot
-            hx, hy = self.terrain.gradient(fx, fy)
+            hx, hy = self._slope
             self._kernels.linearize(
                 self._AM,
                 self.upper,
@@ -623,8 +634,8 @@ class HorizonConstraints:
                 self._const,
                 self._starts,
                 self._foot_values,
-                np.ascontiguousarray(hx, dtype=float),
-                np.ascontiguousarray(hy, dtype=float),
+                hx,
+                hy,
                 self._height,
                 self._foot_inverse,
             )
@@ -654,7 +665,7 @@ class HorizonConstraints:
         zmp = self.blocks["zmp"]
         self.upper[zmp.start : zmp.stop] = self._A_zmp @ chi - g.ravel()
         fx, fy, _ = self._foot
-        hx, hy = self.terrain.gradient(fx, fy)
+        hx, hy = self._slope
         rows = self._terrain_rows
         A[rows, self._foot_xyz[0]] = -hx
         A[rows, self._foot_xyz[1]] = -hy
@@ -708,6 +719,13 @@ class HorizonConstraints:
         top = np.inf if self.bounds.max_zdd_plus_g is None else self.bounds.max_zdd_plus_g
         out["contact"] = float(max(0.0, (self.bounds.min_zdd_plus_g - b).max(), (b - top).max()))
         return out
+
+    def worst_violation(self) -> float:
+        """The largest of :meth:`violations`' values (0 when all hold; NaN propagates), without the dict."""
+        if self._kernels is None:
+            return max(self.violations().values())
+        worst = float(self._compiled_residuals()[self._worst_index].max())
+        return worst if worst > 0.0 or worst != worst else 0.0
 
     def l1_residual(self) -> float:
         """Sum of all constraint violations at the evaluated iterate, in the rows' own units.

@@ -115,7 +115,6 @@ class SQPSolver:
         cons.evaluate(chi)
         self._objective: float | None = None  # goal at chi, once known (the line search computes it)
         self._gradient: Array | None = None  # and its gradient (known with the line search's objective)
-        violations: dict[str, float] | None = None  # at chi, once known
         lin_s, qp_s = time.perf_counter() - t0, 0.0
         iteration, cap = 0, settings.max_iterations
         relaxed = False
@@ -174,8 +173,7 @@ class SQPSolver:
             step = float(np.abs(chi_next - chi).max())
             chi = chi_next
             multipliers = result.multipliers
-            violations = cons.violations()
-            worst = max(violations.values())
+            worst = cons.worst_violation()
             if self._objective is None:
                 self._objective = goal.value(chi)
             t3 = time.perf_counter()
@@ -208,13 +206,13 @@ class SQPSolver:
             status = SolveStatus.RELAXED
         if not stats or not status.ok:
             cons.evaluate(chi)
-            self._objective, violations = None, None
+            self._objective = None
         return SQPResult(
             chi=chi,
             status=status,
             iterations=len(stats),
             objective=goal.value(chi) if self._objective is None else self._objective,
-            violations=cons.violations() if violations is None else violations,
+            violations=cons.violations(),
             multipliers=multipliers,
             stats=stats,
             linearize_ms=1e3 * lin_s,

@@ -32,6 +32,15 @@ class Terrain(ABC):
     def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array]:
         """Partial derivatives ``(dz/dx, dz/dy)`` [m/m] at ``x``, ``y`` [m]."""
 
+    def height_and_gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array, Array]:
+        """Height [m] and partial derivatives ``(dz/dx, dz/dy)`` [m/m] at ``x``, ``y`` [m] in one call.
+
+        The generator needs both at every SQP iterate; terrains whose two share work (the sines'
+        argument) override this. Equal to :meth:`height` and :meth:`gradient` (tested).
+        """
+        dzdx, dzdy = self.gradient(x, y)
+        return self.height(x, y), dzdx, dzdy
+
     @abstractmethod
     def to_dict(self) -> dict[str, Any]:
         """The dictionary that :func:`vhwalkgen.terrain.terrain_from_dict` turns back into this terrain."""

@@ -35,7 +35,12 @@ class FlatTerrain(Terrain):
     def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array]:
         """Zero slope."""
         xa, _ = as_arrays(x, y)
-        return np.zeros_like(xa), np.zeros_like(xa)
+        return np.zeros(xa.shape), np.zeros(xa.shape)
+
+    def height_and_gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array, Array]:
+        """Ground height [m] and zero slope."""
+        xa, _ = as_arrays(x, y)
+        return np.full(xa.shape, self.height_m), np.zeros(xa.shape), np.zeros(xa.shape)
 
     def to_dict(self) -> dict[str, Any]:
         """``{"kind": "flat", "height": h}``."""

@@ -38,7 +38,14 @@ class SineTerrain(Terrain):
     def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array]:
         """``(a k cos(k x), 0)``."""
         xa, _ = as_arrays(x, y)
-        return self.amplitude * self.wavenumber * np.cos(self.wavenumber * xa), np.zeros_like(xa)
+        return self.amplitude * self.wavenumber * np.cos(self.wavenumber * xa), np.zeros(xa.shape)
+
+    def height_and_gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array, Array]:
+        """Height [m] and ``(a k cos(k x), 0)``, the sine's argument computed once."""
+        xa, _ = as_arrays(x, y)
+        phase = self.wavenumber * xa
+        height = self.amplitude * np.sin(phase) + self.offset
+        return height, self.amplitude * self.wavenumber * np.cos(phase), np.zeros(xa.shape)
 
     def to_dict(self) -> dict[str, Any]:
         """``{"kind": "sine", "amplitude": a, "wavenumber": k, "offset": z0}``."""

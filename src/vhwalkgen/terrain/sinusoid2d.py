@@ -49,6 +49,17 @@ class Sine2DTerrain(Terrain):
             self.amplitude_y * self.wavenumber_y * np.cos(self.wavenumber_y * ya),
         )
 
+    def height_and_gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array, Array]:
+        """Height [m] and its gradient, each sine's argument computed once."""
+        xa, ya = as_arrays(x, y)
+        phase_x, phase_y = self.wavenumber_x * xa, self.wavenumber_y * ya
+        height = self.amplitude_x * np.sin(phase_x) + self.amplitude_y * np.sin(phase_y) + self.offset
+        return (
+            height,
+            self.amplitude_x * self.wavenumber_x * np.cos(phase_x),
+            self.amplitude_y * self.wavenumber_y * np.cos(phase_y),
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """The parameters, with ``"kind": "sine2d"``."""
         return {

@@ -4,6 +4,8 @@
   1e-13 relative, on horizons with every optional row family (turned ZMP boxes, next-tick samples,
   COM-height band, capture rows, pins), on sine terrain and with constant height, at several
   iterates, over consecutive ticks of one constraint set (foot entries moving with the support).
+* Every terrain kind: the closed forms (flat, slope, sine, 2-D sine) evaluated inside the kernel
+  equal the terrain's own methods bit for bit; stairs and height maps go through their methods.
 * The same plans in closed loop (paper-sim1, turn-in-place), ticks interleaved in one process.
 * The same goal value and gradient (the line search's) as QuadraticGoal's NumPy path.
 * ``import vhwalkgen`` does not import Numba; a read-only install (no cache location) works and is
@@ -28,6 +30,7 @@ import pytest
 
 from cases import Case, make_case
 from test_least_distance import RICH, UNEVEN, _rich
+from test_terrains import TERRAINS
 from vhwalkgen import WalkingGenerator
 from vhwalkgen.mpc import kernels
 
@@ -121,6 +124,52 @@ def test_same_rows_values_and_violations(case: Case) -> None:
                 states.append(_state(cons))
                 assert before[0] == states[-1]["l1"] and before[1] == states[-1]["violations"]
             _assert_same(*states, where=f"tick {tick}, scale {scale}")
+
+
+@needs_numba
+@pytest.mark.parametrize("name", sorted(TERRAINS))
+def test_kernel_evaluates_closed_form_terrains_as_their_methods(name: str) -> None:
+    """Heights and slopes under the feet from the evaluate kernel equal the terrain's own, bit for bit."""
+    terrain = TERRAINS[name]
+    form = terrain.closed_form()
+    if name in ("stairs", "heightmap"):
+        assert form is None  # evaluated through its methods
+        return
+    assert form is not None and len(form) == 7
+    k = kernels.load()
+    rng = np.random.default_rng(5)
+    F = 400
+    chi = np.concatenate([rng.uniform(-0.45, 2.3, F), rng.uniform(-0.55, 0.45, F), np.zeros(F)])
+    chi[:4] = (0.0, -0.0, np.pi, -1.5)  # zeros of the sines and of the slope terms
+    foot_xyz = np.arange(3 * F, dtype=np.int64).reshape(3, F)
+    S, N = 1, 1
+    ev, foot, ground = np.zeros((kernels.EV_ROWS, S)), np.zeros((3, F)), np.full((3, F), np.nan)
+    tick, cols, rows = np.zeros((12, S)), np.zeros((6, S), dtype=np.int64), np.zeros((2, 2, 3, S, N))
+    const = np.array([9.81, -0.1, -0.1, 0.1, 0.1, 1.0, np.inf])
+    k.evaluate(chi, tick, cols, rows, const, foot_xyz, ev, foot, np.array(form), ground)
+    expected = terrain.height_and_gradient(foot[0], foot[1])
+    for axis, label in enumerate(("height", "dz/dx", "dz/dy")):
+        np.testing.assert_array_equal(ground[axis], expected[axis], err_msg=label)
+
+
+@needs_numba
+@pytest.mark.parametrize("name", sorted(TERRAINS))
+def test_same_rows_on_every_terrain_kind(name: str) -> None:
+    """Closed-form terrains in the kernel, the others through their methods: the NumPy path's rows."""
+    case = CASES[0].with_config(terrain=TERRAINS[name])
+    numpy_path, compiled = _pair(case)
+    rng = np.random.default_rng(3)
+    chi0 = numpy_path.initial_guess(case.horizon)
+    for generator in (numpy_path, compiled):
+        generator.constraints.set_tick(case.horizon)
+    for scale in (0.0, 0.05):
+        chi = chi0 + rng.normal(scale=scale, size=chi0.size)
+        states = []
+        for generator in (numpy_path, compiled):
+            generator.constraints.evaluate(chi)
+            generator.constraints.linearize()
+            states.append(_state(generator.constraints))
+        _assert_same(*states, where=f"{name}, scale {scale}")
 
 
 @needs_numba

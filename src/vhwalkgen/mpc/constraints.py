@@ -329,6 +329,13 @@ class HorizonConstraints:
         self.moment_box = ev[_kernels.EV_MOMENT_BOX : _kernels.EV_MOMENT_BOX + 2]
         self._foot_values = np.zeros(self._foot_xyz.shape)
         self._foot = (self._foot_values[0], self._foot_values[1], self._foot_values[2])
+        # A terrain with a closed form is evaluated by the evaluate kernel, into _ground (height,
+        # dz/dx, dz/dy per foothold); others through their methods after it (_set_terrain).
+        form = self.terrain.closed_form()
+        self._ground_form = np.array([] if form is None else form, dtype=float)
+        self._ground = np.zeros((3, self._foot_xyz.shape[1]))
+        if form is not None:
+            self._height, self._slope = self._ground[0], (self._ground[1], self._ground[2])
         self._residual = np.zeros(len(self._linear_present) + 5)
         #: (family, index into the residuals) of the linear families that violations() reports.
         present = self._linear_present
@@ -533,9 +540,12 @@ class HorizonConstraints:
                 self._foot_xyz,
                 self._ev,
                 self._foot_values,
+                self._ground_form,
+                self._ground,
             )
-            fx, fy, _ = self._foot
-            self._set_terrain(fx, fy)
+            if not self._ground_form.size:
+                fx, fy, _ = self._foot
+                self._set_terrain(fx, fy)
             return
         Z = self._zp
         N = self.layout.steps

@@ -32,6 +32,8 @@ Shared array layouts (S = N + K ZMP samples, N preview steps, M phases, n = 3 N 
 * ``const`` ``(7,)`` float: gravity [m/s^2], ZMP box x min, y min, x max, y max [m], contact
   margin and maximum of ``z'' + g`` [m/s^2] (``inf`` without a maximum).
 * ``ev`` ``(19, S)`` float, written by :func:`evaluate`: rows ``EV_*`` below.
+* ``ground_form`` ``(7,)`` float: a terrain's closed form ``(z0, sx, sy, ax, kx, ay, ky)``
+  (:meth:`vhwalkgen.terrain.Terrain.closed_form`), or empty when it has none.
 """
 
 from __future__ import annotations
@@ -91,8 +93,12 @@ def evaluate(
     foot_xyz: NDArray[np.int64],
     ev: NDArray[np.float64],
     foot: NDArray[np.float64],
+    ground_form: NDArray[np.float64],
+    ground: NDArray[np.float64],
 ) -> None:
-    """The ZMP rows' quantities at ``chi`` into ``ev`` ``(19, S)``, and the feet into ``foot``.
+    """The ZMP rows' quantities at ``chi`` into ``ev`` ``(19, S)``, the feet into ``foot``.
+
+    With a closed-form terrain, also its height and slopes under the feet into ``ground``.
 
     Args:
         chi: ``(n,)`` iterate.
@@ -103,6 +109,10 @@ def evaluate(
         foot_xyz: ``(3, 2 M)`` index in chi of each foot coordinate (axis; side, phase).
         ev: ``(19, S)`` output, rows ``EV_*``.
         foot: ``(3, 2 M)`` output, the foot coordinates [m].
+        ground_form: ``(7,)`` the terrain's :meth:`~vhwalkgen.terrain.Terrain.closed_form`
+            ``(z0, sx, sy, ax, kx, ay, ky)``, or ``(0,)``: the caller evaluates the terrain itself.
+        ground: ``(3, 2 M)`` output with a closed form: the height [m] under each foot and its
+            slopes dz/dx, dz/dy [m/m].
     """
     S = tick.shape[1]
     N = rows.shape[4]
@@ -135,6 +145,28 @@ def evaluate(
     for r in range(foot_xyz.shape[0]):
         for q in range(foot_xyz.shape[1]):
             foot[r, q] = chi[foot_xyz[r, q]]
+    if ground_form.shape[0] == 0:
+        return
+    # The terms in the terrain classes' own order, zero terms left out (equal values, bit for bit).
+    z0, sx, sy, ax = ground_form[0], ground_form[1], ground_form[2], ground_form[3]
+    kx, ay, ky = ground_form[4], ground_form[5], ground_form[6]
+    for q in range(foot.shape[1]):
+        x, y = foot[0, q], foot[1, q]
+        height, dx, dy = z0, sx, sy
+        if sx != 0.0:
+            height += sx * x
+        if sy != 0.0:
+            height += sy * y
+        waves = 0.0
+        if ax != 0.0:
+            waves = ax * np.sin(kx * x)
+            dx += ax * kx * np.cos(kx * x)
+        if ay != 0.0:
+            waves += ay * np.sin(ky * y)
+            dy += ay * ky * np.cos(ky * y)
+        ground[0, q] = height + waves if (ax != 0.0 or ay != 0.0) else height
+        ground[1, q] = dx
+        ground[2, q] = dy
 
 
 def linearize(
@@ -493,7 +525,8 @@ def _warm_up(k: SimpleNamespace) -> None:
     const = np.array([9.81, -0.1, -0.1, 0.1, 0.1, 1.0, np.inf])
     foot_xyz = np.zeros((3, 2 * M), dtype=np.int64)
     ev, foot = np.zeros((EV_ROWS, S)), np.zeros((3, 2 * M))
-    k.evaluate(chi, tick, cols, rows, const, foot_xyz, ev, foot)
+    ground_form = np.array([0.0, 0.1, 0.0, 0.3, 1.0, 0.0, 0.0])  # a slope and a sine
+    k.evaluate(chi, tick, cols, rows, const, foot_xyz, ev, foot, ground_form, np.zeros((3, 2 * M)))
     m = 4 * S + 2 * M
     AM, bound = np.zeros((K, m, n)), np.zeros(m)
     starts = np.array([0, 4 * S, 3 * N, m, m], dtype=np.int64)

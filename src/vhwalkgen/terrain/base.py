@@ -41,6 +41,17 @@ class Terrain(ABC):
         dzdx, dzdy = self.gradient(x, y)
         return self.height(x, y), dzdx, dzdy
 
+    def closed_form(self) -> tuple[float, float, float, float, float, float, float] | None:
+        r"""Coefficients ``(z0, sx, sy, ax, kx, ay, ky)`` when the terrain is a plane plus two sines.
+
+        That is :math:`z = z_0 + s_x x + s_y y + a_x \sin(k_x x) + a_y \sin(k_y y)` [m] (flat,
+        slope, the paper's sine and its 2-D variant), which the compiled constraint path evaluates
+        inside its own loop instead of calling :meth:`height_and_gradient`. ``None`` (the default):
+        the terrain is evaluated through its methods. A terrain that gives coefficients must equal
+        them exactly (tested for the built-in ones).
+        """
+        return None
+
     @abstractmethod
     def to_dict(self) -> dict[str, Any]:
         """The dictionary that :func:`vhwalkgen.terrain.terrain_from_dict` turns back into this terrain."""

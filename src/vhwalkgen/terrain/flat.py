@@ -42,6 +42,10 @@ class FlatTerrain(Terrain):
         xa, _ = as_arrays(x, y)
         return np.full(xa.shape, self.height_m), np.zeros(xa.shape), np.zeros(xa.shape)
 
+    def closed_form(self) -> tuple[float, float, float, float, float, float, float]:
+        """``(height, 0, ...)`` (see :meth:`Terrain.closed_form`)."""
+        return (self.height_m, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
     def to_dict(self) -> dict[str, Any]:
         """``{"kind": "flat", "height": h}``."""
         return {"kind": "flat", "height": self.height_m}

@@ -47,6 +47,10 @@ class SineTerrain(Terrain):
         height = self.amplitude * np.sin(phase) + self.offset
         return height, self.amplitude * self.wavenumber * np.cos(phase), np.zeros(xa.shape)
 
+    def closed_form(self) -> tuple[float, float, float, float, float, float, float]:
+        """``(offset, 0, 0, amplitude, wavenumber, 0, 0)`` (see :meth:`Terrain.closed_form`)."""
+        return (self.offset, 0.0, 0.0, self.amplitude, self.wavenumber, 0.0, 0.0)
+
     def to_dict(self) -> dict[str, Any]:
         """``{"kind": "sine", "amplitude": a, "wavenumber": k, "offset": z0}``."""
         return {

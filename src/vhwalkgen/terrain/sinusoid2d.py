@@ -60,6 +60,11 @@ class Sine2DTerrain(Terrain):
             self.amplitude_y * self.wavenumber_y * np.cos(phase_y),
         )
 
+    def closed_form(self) -> tuple[float, float, float, float, float, float, float]:
+        """The offset, no slope, and both sines (see :meth:`Terrain.closed_form`)."""
+        x_wave, y_wave = (self.amplitude_x, self.wavenumber_x), (self.amplitude_y, self.wavenumber_y)
+        return (self.offset, 0.0, 0.0, *x_wave, *y_wave)
+
     def to_dict(self) -> dict[str, Any]:
         """The parameters, with ``"kind": "sine2d"``."""
         return {

@@ -46,6 +46,11 @@ class SlopeTerrain(Terrain):
         sx, sy = self._slopes
         return np.full_like(xa, sx), np.full_like(xa, sy)
 
+    def closed_form(self) -> tuple[float, float, float, float, float, float, float]:
+        """``(offset, grade cos d, grade sin d, 0, ...)`` (see :meth:`Terrain.closed_form`)."""
+        sx, sy = self._slopes
+        return (self.offset, sx, sy, 0.0, 0.0, 0.0, 0.0)
+
     def to_dict(self) -> dict[str, Any]:
         """``{"kind": "slope", "grade": .., "direction_deg": .., "offset": ..}``."""
         return {

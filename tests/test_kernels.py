@@ -286,6 +286,11 @@ def test_same_goal_value_and_gradient(case: Case) -> None:
     h = case.horizon
     for generator in (numpy_path, compiled):
         generator.goal.set_tick(h.com_state, h.com_reference, h.foot_reference)
+    # The tick's q and c (the kernel's set_tick; sums in another order: equal to rounding).
+    q, q_c = numpy_path.goal.linear, compiled.goal.linear
+    assert np.abs(q_c - q).max() <= 1e-13 * (1.0 + np.abs(q).max())
+    c, c_c = numpy_path.goal.constant, compiled.goal.constant
+    assert abs(c_c - c) <= 1e-13 * (1.0 + abs(c))
     rng = np.random.default_rng(5)
     chi0 = numpy_path.initial_guess(h)
     for scale in (0.0, 0.05, 0.5):
@@ -299,6 +304,7 @@ def test_same_goal_value_and_gradient(case: Case) -> None:
         assert compiled.goal.value(chi) == value_c
     compiled.solve(h)
     assert len(kernels.load().goal_value_gradient.signatures) == 1
+    assert len(kernels.load().goal_tick.signatures) == 1  # read-only inputs are copied, not retyped
 
 
 def test_goal_numpy_path_when_switched_off_or_missing() -> None:

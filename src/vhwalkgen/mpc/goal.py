@@ -34,7 +34,7 @@ class QuadraticGoal:
         layout: Decision-vector layout.
         prediction: Prediction matrices of the preview grid.
         weights: Goal weights.
-        compiled: Compute :meth:`value_and_gradient` with the Numba kernel of
+        compiled: Compute :meth:`set_tick` and :meth:`value_and_gradient` with the Numba kernels of
             :mod:`vhwalkgen.mpc.kernels` (``True``) or with NumPy (``False``); ``None``: the kernel
             when Numba is installed (:func:`vhwalkgen.mpc.kernels.default`). Both agree to rounding;
             without Numba ``True`` falls back to NumPy.
@@ -71,10 +71,11 @@ class QuadraticGoal:
         N = layout.steps
         # Per axis e, q_e = alpha_e P_vu^T v_free + beta_e P_pu^T (p_free - ref): the matrices stacked
         # over the axes, (3, N, N), for one batched product each per tick.
-        self._velocity_terms = np.stack([weights.axis(e)[1] * P.vel_u.T for e in range(3)])
-        self._position_terms = np.stack([weights.axis(e)[2] * P.pos_u.T for e in range(3)])
+        # (C order: the kernel's one signature)
+        self._velocity_terms = np.ascontiguousarray([weights.axis(e)[1] * P.vel_u.T for e in range(3)])
+        self._position_terms = np.ascontiguousarray([weights.axis(e)[2] * P.pos_u.T for e in range(3)])
         #: (3, 2 N): com_state @ this is the free motion [velocity | position] at steps 1..N.
-        self._free_rows = np.hstack([P.vel_s.T, P.pos_s.T])
+        self._free_rows = np.ascontiguousarray(np.hstack([P.vel_s.T, P.pos_s.T]))
         # 1/2 the velocity and COM weights, per axis and step, in the same layout: the constant's
         # motion part is one dot product.
         self._half_weights = np.stack(
@@ -88,6 +89,9 @@ class QuadraticGoal:
             self._kernels = _kernels.load()
         #: (3, N, N) the jerk blocks of the Hessian, for the kernel.
         self._jerk_hessian = np.stack([self.hessian[layout.jerk(e), layout.jerk(e)] for e in range(3)])
+        # The tick's inputs, for the kernel.
+        self._state, self._reference = np.zeros((3, 3)), np.zeros((N, 3))
+        self._foot_reference = np.zeros((layout.phases, 2, 3))
 
     @property
     def compiled(self) -> bool:
@@ -102,6 +106,25 @@ class QuadraticGoal:
             com_reference: ``(N, 3)`` COM reference [m].
             foot_reference: ``(M, 2, 3)`` foot references [m].
         """
+        if self._kernels is not None:
+            # (copied into the kernel's buffers: one array type whatever the caller's flags and layout)
+            self._state[...], self._reference[...], self._foot_reference[...] = (
+                com_state,
+                com_reference,
+                foot_reference,
+            )
+            self.constant = self._kernels.goal_tick(
+                self._state,
+                self._reference,
+                self._foot_reference,
+                self._free_rows,
+                self._velocity_terms,
+                self._position_terms,
+                self._half_weights,
+                self._negative_foot_weight,
+                self.linear,
+            )
+            return
         N, offset = self.layout.steps, self.layout.foot_offset
         free = com_state @ self._free_rows  # (3, 2 N): velocity, position with zero jerk
         free[:, N:] -= com_reference.T  # position minus reference

@@ -438,6 +438,63 @@ def goal_value_gradient(
     return 0.5 * quadratic + linear_part + constant, gradient
 
 
+def goal_tick(
+    state: NDArray[np.float64],
+    reference: NDArray[np.float64],
+    foot_reference: NDArray[np.float64],
+    free_rows: NDArray[np.float64],
+    velocity_terms: NDArray[np.float64],
+    position_terms: NDArray[np.float64],
+    half_weights: NDArray[np.float64],
+    negative_foot_weight: NDArray[np.float64],
+    linear: NDArray[np.float64],
+) -> float:
+    """The goal's linear term q of a tick into ``linear``; returns its constant c.
+
+    :meth:`vhwalkgen.mpc.goal.QuadraticGoal.set_tick` in one loop (the same quantities).
+
+    Args:
+        state: ``(3, 3)`` COM state (rows x, y, z; columns p, v, a).
+        reference: ``(N, 3)`` COM reference [m].
+        foot_reference: ``(M, 2, 3)`` foot references [m].
+        free_rows: ``(3, 2 N)`` state -> free velocity and position at steps 1..N.
+        velocity_terms: ``(3, N, N)`` alpha_e P_vu^T per axis.
+        position_terms: ``(3, N, N)`` beta_e P_pu^T per axis.
+        half_weights: ``(3, 2 N)`` half the velocity and COM weights per axis and step.
+        negative_foot_weight: ``(6 M,)`` -gamma per foot coordinate (axis; side, phase).
+        linear: ``(n,)`` output, q.
+    """
+    N = reference.shape[0]
+    M = foot_reference.shape[0]
+    free = np.empty(2 * N)
+    motion = 0.0
+    for e in range(3):
+        for k in range(2 * N):
+            v = state[e, 0] * free_rows[0, k] + state[e, 1] * free_rows[1, k] + state[e, 2] * free_rows[2, k]
+            if k >= N:
+                v -= reference[k - N, e]
+            free[k] = v
+            motion += half_weights[e, k] * (v * v)
+        for i in range(N):
+            total = 0.0
+            for t in range(N):
+                total += velocity_terms[e, i, t] * free[t]
+            for t in range(N):
+                total += position_terms[e, i, t] * free[N + t]
+            linear[e * N + i] = total
+    offset = 3 * N
+    feet = 0.0
+    for a in range(3):
+        for side in range(2):
+            for phase in range(M):
+                j = a * 2 * M + side * M + phase
+                ref = foot_reference[phase, side, a]
+                q = negative_foot_weight[j] * ref
+                linear[offset + j] = q
+                feet += q * ref
+    return motion - 0.5 * feet
+
+
 # ------------------------------------------------------------------------------------ loading
 
 
@@ -536,10 +593,24 @@ def _warm_up(k: SimpleNamespace) -> None:
     out = np.zeros(6)
     k.residuals(chi, A_lin, np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64), foot, h, ev, const, N, out)
     k.goal_value_gradient(chi, np.zeros((3, N, N)), np.zeros(6 * M), chi, 0.0)
+    k.goal_tick(
+        np.zeros((3, 3)),
+        np.zeros((N, 3)),
+        np.zeros((M, 2, 3)),
+        np.zeros((3, 2 * N)),
+        np.zeros((3, N, N)),
+        np.zeros((3, N, N)),
+        np.zeros((3, 2 * N)),
+        np.zeros(6 * M),
+        chi.copy(),
+    )
 
 
 _KERNEL_SET = KernelSet(
-    {name: globals()[name] for name in ("evaluate", "linearize", "residuals", "goal_value_gradient")},
+    {
+        name: globals()[name]
+        for name in ("evaluate", "linearize", "residuals", "goal_value_gradient", "goal_tick")
+    },
     "the Numba kernels are",
     "; using NumPy",
     _warm_up,

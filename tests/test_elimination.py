@@ -83,6 +83,11 @@ def test_reduced_qp_gives_the_full_solution_and_multipliers(case: Case, seed: in
     result = make_backend("daqp").solve_least_distance(*reduced)
     assert result.status is QPStatus.SOLVED
     back = elimination.expand(result)
+    # The decision vector the SQP steps to, mapped back in the same loop: chi = R^-1 y.
+    decision = elimination.expand_to_decision(result)
+    chi = cons.factor.from_factored(back.x)
+    assert np.max(np.abs(decision.x - chi)) <= 1e-14 * (1.0 + np.abs(chi).max())
+    assert np.array_equal(decision.multipliers, back.multipliers) and decision.status is back.status
     scale = 1.0 + np.abs(full.x).max()
     assert np.max(np.abs(back.x - full.x)) <= 1e-9 * scale
     lam_scale = 1.0 + np.abs(full.multipliers).max()

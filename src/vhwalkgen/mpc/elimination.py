@@ -109,6 +109,7 @@ class FootElimination:
             [blocks[name].start for name in ("committed", "no_slide", "pinned", "terrain")], dtype=np.int64
         )
         self._foot_inverse = np.ascontiguousarray(constraints.factor.foot_inverse, dtype=float)
+        self._jerk_inverse = np.ascontiguousarray(constraints.factor.jerk_inverse, dtype=float)  # (3, N, N)
         self._key = b""
         self._free = np.zeros(0, dtype=bool)
         self._tick = -1
@@ -185,12 +186,23 @@ class FootElimination:
         A result that is not solved keeps its status (infeasible, iteration limit, ...) with a NaN
         ``y`` of the full size.
         """
+        return self._expand_both(result)[0]
+
+    def expand_to_decision(self, result: QPResult) -> QPResult:
+        """As :meth:`expand`, with the solution as the decision vector ``chi = R^{-1} y`` ``(n,)``.
+
+        (The same loop maps y back through the goal's factor: what the SQP steps to.)
+        """
+        return self._expand_both(result)[1]
+
+    def _expand_both(self, result: QPResult) -> tuple[QPResult, QPResult]:
         s, cons = self._structure, self._cons
         assert s is not None and self._kernels is not None and cons.M is not None
         solved = result.status is QPStatus.SOLVED and result.multipliers is not None
         if not solved or result.x.shape != s.v.shape:
-            return QPResult(np.full(cons.M.shape[1], np.nan), result.status, result.iterations)
-        y = np.empty(cons.M.shape[1])
+            failed = QPResult(np.full(cons.M.shape[1], np.nan), result.status, result.iterations)
+            return failed, failed
+        y, chi = np.empty(cons.M.shape[1]), np.empty(cons.M.shape[1])
         multipliers = np.empty(cons.M.shape[0])
         self._kernels.expand(
             result.x,
@@ -198,15 +210,20 @@ class FootElimination:
             cons.M,
             self._v,
             self._foot_inverse,
+            self._jerk_inverse,
             self._starts,
             s.kept,
             s.runs,
             s.y0,
             s.Q,
             y,
+            chi,
             multipliers,
         )
-        return QPResult(y, result.status, result.iterations, multipliers)
+        return (
+            QPResult(y, result.status, result.iterations, multipliers),
+            QPResult(chi, result.status, result.iterations, multipliers),
+        )
 
     # ----------------------------------------------------------------------------- structure
     def _lookup(self, key: bytes, equality: NDArray[np.bool_], free: NDArray[np.bool_]) -> _Structure | None:
@@ -448,15 +465,21 @@ def _expand(
     M: Array,
     v: Array,
     f: Array,
+    jerk_inverse: Array,
     starts: Ints,
     kept: Ints,
     runs: Ints,
     y0: Array,
     Q: Array,
     out_y: Array,
+    out_chi: Array,
     out_lam: Array,
 ) -> None:
-    """The full QP's ``y`` ``(n,)`` and multipliers ``(m,)`` from the reduced ``z`` and ``lam``."""
+    """The full QP's ``y`` ``(n,)``, ``chi = R^{-1} y`` and multipliers ``(m,)`` from ``z``, ``lam``.
+
+    ``z`` and ``lam`` are the reduced QP's solution and multipliers; ``jerk_inverse`` ``(3, N, N)``
+    the jerk blocks of ``R^{-1}`` (upper triangular), ``f`` its foot diagonal.
+    """
     n = M.shape[1]
     F = f.shape[0] // 3
     offset = n - 3 * F
@@ -469,6 +492,14 @@ def _expand(
         for c in range(columns):
             total += Q[j, c] * z[offset + c]
         out_y[offset + j] = total
+        out_chi[offset + j] = total * f[j]
+    N = jerk_inverse.shape[1]
+    for e in range(3):
+        for i in range(N):
+            total = 0.0
+            for j in range(i, N):  # (upper triangular)
+                total += jerk_inverse[e, i, j] * out_y[e * N + j]
+            out_chi[e * N + i] = total
     for i in range(out_lam.shape[0]):
         out_lam[i] = 0.0
     for k in range(kept.shape[0]):

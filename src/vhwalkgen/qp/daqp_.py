@@ -134,8 +134,11 @@ class _Workspace:
             self.reset()
             return QPResult(np.full(A.shape[1], np.nan), QPStatus.FAILED, 0)
         if exitflag > 0:
-            multipliers = np.zeros(A.shape[0])
-            multipliers[rows] = info["lam"]
+            if p.all_rows:
+                multipliers = info["lam"]  # (DAQP's own copy)
+            else:
+                multipliers = np.zeros(A.shape[0])
+                multipliers[rows] = info["lam"]
             return QPResult(np.asarray(x, dtype=float), QPStatus.SOLVED, int(info["iterations"]), multipliers)
         self.reset()
         status = {-1: QPStatus.INFEASIBLE, -4: QPStatus.ITERATION_LIMIT}.get(int(exitflag), QPStatus.FAILED)

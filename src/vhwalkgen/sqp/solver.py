@@ -163,7 +163,8 @@ class SQPSolver:
                 chi_next = result.x
                 cons.evaluate(chi_next)
                 self._objective = self._gradient = None
-            if not (np.isfinite(cons.moment).all() and math.isfinite(self._objective or 0.0)):
+            # (a NaN or inf anywhere in the constraints' values makes their l1 residual one)
+            if not (math.isfinite(cons.l1_residual()) and math.isfinite(self._objective or 0.0)):
                 # NaN or Inf in the constraints at the new point: keep the last good iterate.
                 cons.evaluate(chi)
                 self._objective = self._gradient = None
@@ -246,7 +247,7 @@ class SQPSolver:
             finally:
                 self._backend_s += time.perf_counter() - t0
             if elimination is not None and reduced is not None:
-                result = elimination.expand(result)
+                return elimination.expand_to_decision(result)  # (chi, mapped back in the same loop)
             x, status, iterations, multipliers = result
             return QPResult(cons.factor.from_factored(x), status, iterations, multipliers)
         t0 = time.perf_counter()

@@ -11,6 +11,7 @@ import pytest
 from scipy.integrate import quad
 
 from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps import kernels as footstep_kernels
 from vhwalkgen.footsteps.plan import FINAL_TRANSITION, Footstep, FootstepPlan, WalkCommand
 from vhwalkgen.footsteps.support import Support
 from vhwalkgen.terrain.flat import FlatTerrain
@@ -298,6 +299,25 @@ def test_window_samples_its_extra_times_as_the_plan_does(moving: bool, turning: 
         # the arrays of the window's phases are the plan's, shared and read-only
         assert w.foot_reference is plain.foot_reference and w.phase_index is plain.phase_index
         assert not (w.foot_reference.flags.writeable or w.foot_yaw.flags.writeable)
+
+
+@pytest.mark.skipif(footstep_kernels.load() is None, reason="the compiled sampling needs numba")
+@pytest.mark.parametrize("moving", [False, True])
+def test_window_compiled_and_numpy_sampling_agree_bit_for_bit(moving: bool, monkeypatch) -> None:
+    """The compiled phase search and centre weights against the NumPy ones, switches included."""
+    plan = FootstepPlan.from_footsteps(explicit_steps(), SINE, left=(0.05, 0.1), right=(0.0, -0.1))
+    switches = np.array([phase.start for phase in plan.phases[1:]])
+    times = np.concatenate(
+        [np.arange(-0.2, plan.duration + 2.0, 0.0037), switches, switches - 1e-10, switches + 1e-10]
+    )
+    extra = (0.005, 0.0, 0.5, 2.0, 1e-9)
+    compiled = [plan.window(float(t), 16, 0.1, 6, extra=extra, moving=moving) for t in times]
+    monkeypatch.setattr(footstep_kernels, "load", lambda: None)
+    for t, w in zip(times, compiled, strict=True):
+        reference = plan.window(float(t), 16, 0.1, 6, extra=extra, moving=moving)
+        for name in ("phase_index", "preview_phase", "sample_phase", "centre_weights", "times"):
+            np.testing.assert_array_equal(getattr(w, name), getattr(reference, name), err_msg=f"{name} t={t}")
+        assert w.support == reference.support
 
 
 def test_window_grid_point_within_a_nanosecond_of_a_switch_is_in_the_new_phase(

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps import kernels as _kernels
 from vhwalkgen.footsteps.support import FOOT_NAMES, LEFT, RIGHT, Support
 from vhwalkgen.terrain.base import Terrain
 
@@ -425,7 +426,23 @@ class FootstepPlan:
         """
         # times[0] = t (the first phase), then the preview steps, then the extra samples
         times = t + _window_offsets(steps, float(dt), tuple(extra))
-        index = self.phase_at(times)
+        compiled = _kernels.load() if math.isfinite(t) else None
+        if compiled is None:
+            index = self.phase_at(times)
+            weights = self._centre_weights_at(times[1:], index[1:], moving)
+        else:  # the same numbers in one loop
+            index = np.empty(times.shape[0], dtype=np.int64)
+            weights = np.empty((times.shape[0] - 1, 2))
+            compiled.sample_window(
+                times,
+                self._starts,
+                _SWITCH_TOLERANCE,
+                self._w_fixed,
+                self._moving_rows,
+                moving,
+                index,
+                weights,
+            )
         first = int(index[0])
         relative = index - first
         preview = relative[1 : steps + 1]
@@ -435,7 +452,6 @@ class FootstepPlan:
             )
         own = self._window_phases(first, phases)
         sampled, sampled_index = times[1:], index[1:]
-        weights = self._centre_weights_at(sampled, sampled_index, moving)
         return HorizonWindow(
             phase_index=own.index,
             support=own.support,

@@ -38,15 +38,12 @@ Shared array layouts (S = N + K ZMP samples, N preview steps, M phases, n = 3 N 
 
 from __future__ import annotations
 
-import importlib.util
-import os
-import threading
-import warnings
 from types import SimpleNamespace
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from vhwalkgen._compiled import KernelSet, available, default
 
 __all__ = ["available", "default", "load", "KernelSet", "EV_ROWS"]
 
@@ -65,19 +62,6 @@ EV_POSITION, EV_ACCELERATION, EV_CENTRE, EV_A, EV_B, EV_C, EV_D, EV_MOMENT, EV_M
     17,
 )
 EV_ROWS = 19
-
-_ENV = "VHWALKGEN_NUMBA"
-
-
-def available() -> bool:
-    """Whether Numba can be imported (without importing it)."""
-    return importlib.util.find_spec("numba") is not None
-
-
-def default() -> bool:
-    """The path a constraint set takes when not told: compiled if Numba is there and not switched off."""
-    return os.environ.get(_ENV, "1") != "0" and available()
-
 
 # ------------------------------------------------------------------------------------ kernels
 # Plain Python, written for Numba (nopython mode): jitted by load(), never called uncompiled on
@@ -496,71 +480,6 @@ def goal_tick(
 
 
 # ------------------------------------------------------------------------------------ loading
-
-
-class KernelSet:
-    """Plain-Python functions jitted by Numba on first use, once per process and thread-safe.
-
-    Compiled with ``cache=True`` (kept beside the module, or in the user's cache directory when
-    that is not writable), or per process where no cache location is writable; Numba's warnings
-    about caching never reach the user. Any other failure gives ``None`` from :meth:`load` and one
-    ``RuntimeWarning`` ("vhwalkgen: <what> unavailable (...)<consequence>").
-
-    Args:
-        functions: Name -> function, written for Numba's nopython mode.
-        what: What the set is, for the warning.
-        consequence: What callers do without it, for the warning.
-        warm_up: Called with the jitted set to compile (or load) every function at once.
-    """
-
-    def __init__(
-        self,
-        functions: dict[str, Any],
-        what: str,
-        consequence: str,
-        warm_up: Any = None,
-    ) -> None:
-        self._functions, self._what, self._consequence, self._warm_up = functions, what, consequence, warm_up
-        self._lock = threading.Lock()
-        self._loaded: SimpleNamespace | None = None
-        self._failed = False
-
-    def load(self) -> SimpleNamespace | None:
-        """The jitted functions, or ``None`` when Numba cannot be imported or compiling fails."""
-        if self._loaded is not None or self._failed:
-            return self._loaded
-        with self._lock:
-            if self._loaded is None and not self._failed:
-                try:
-                    self._loaded = self._compile()
-                except Exception as error:  # noqa: BLE001 - any failure: the fallback, said once
-                    self._failed = True
-                    warnings.warn(
-                        f"vhwalkgen: {self._what} unavailable ({type(error).__name__}: {error})"
-                        f"{self._consequence}",
-                        RuntimeWarning,
-                        stacklevel=3,
-                    )
-        return self._loaded
-
-    def _compile(self) -> SimpleNamespace:
-        import numba
-        from numba.core.errors import NumbaWarning
-
-        with warnings.catch_warnings():
-            # Numba warns when it cannot cache (a read-only install); then it compiles per process.
-            warnings.simplefilter("ignore", NumbaWarning)
-            try:
-                jitted = self._jit(numba, cache=True)
-            except Exception:  # noqa: BLE001 - no writable cache location, or saving it failed
-                jitted = self._jit(numba, cache=False)
-        return jitted
-
-    def _jit(self, numba: Any, cache: bool) -> SimpleNamespace:
-        jitted = SimpleNamespace(**{name: numba.njit(cache=cache)(f) for name, f in self._functions.items()})
-        if self._warm_up is not None:
-            self._warm_up(jitted)
-        return jitted
 
 
 def load() -> SimpleNamespace | None:

@@ -1,0 +1,89 @@
+"""Compiled sampling of a footstep plan (Numba): the phase and support-centre weights at many times.
+
+:meth:`vhwalkgen.footsteps.plan.FootstepPlan.window` samples the plan at some twenty times every
+control tick (the preview steps, the extra ZMP samples, now and the next tick). In NumPy that is
+a phase search and, for the moving centre, nine small array operations (about 15 us in the
+loop); here it is one loop with the same arithmetic, so the results are equal bit for bit
+(``tests/test_footstep_plan.py``). Loaded through :class:`vhwalkgen._compiled.KernelSet`; without
+Numba, or with ``VHWALKGEN_NUMBA=0``, the plan samples itself in NumPy.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen._compiled import KernelSet, default
+
+__all__ = ["load"]
+
+
+# Plain Python written for Numba (nopython mode); jitted by load(), never run uncompiled.
+def sample_window(
+    times: NDArray[np.float64],
+    starts: NDArray[np.float64],
+    tolerance: float,
+    fixed: NDArray[np.float64],
+    moving_rows: NDArray[np.float64],
+    moving: bool,
+    index: NDArray[np.int64],
+    weights: NDArray[np.float64],
+) -> None:
+    """Phase of every time, and the support centre's weights at all but the first.
+
+    Args:
+        times: ``(T,)`` times [s], finite.
+        starts: ``(P,)`` start of each phase [s], increasing.
+        tolerance: A time within this of a switch belongs to the phase that starts there [s].
+        fixed: ``(P, 2)`` left and right foot's weight per phase (the paper's centre).
+        moving_rows: ``(P, 6)`` per phase: start [s], duration [s], weights at its start (2) and
+            at its end (2): the moving centre.
+        moving: Sample the moving centre (else ``fixed``).
+        index: ``(T,)`` output: ``max(searchsorted(starts, t + tolerance, "right") - 1, 0)``.
+        weights: ``(T - 1, 2)`` output: the weights at ``times[1:]``.
+    """
+    P = starts.shape[0]
+    for k in range(times.shape[0]):
+        x = times[k] + tolerance
+        lo, hi = 0, P
+        while lo < hi:  # the number of starts <= x
+            mid = (lo + hi) // 2
+            if starts[mid] <= x:
+                lo = mid + 1
+            else:
+                hi = mid
+        phase = lo - 1 if lo > 0 else 0
+        index[k] = phase
+        if k == 0:
+            continue
+        if not moving:
+            weights[k - 1, 0] = fixed[phase, 0]
+            weights[k - 1, 1] = fixed[phase, 1]
+            continue
+        s = (times[k] - moving_rows[phase, 0]) / moving_rows[phase, 1]
+        s = min(max(s, 0.0), 1.0)
+        for side in range(2):
+            weights[k - 1, side] = (1.0 - s) * moving_rows[phase, 2 + side] + s * moving_rows[phase, 4 + side]
+
+
+def _warm_up(k: SimpleNamespace) -> None:
+    """Call the kernel on the hot path's types (compiles or loads it)."""
+    times, starts = np.array([0.0, 0.1]), np.array([0.0, 1.0])
+    rows = np.zeros((2, 6))
+    rows[:, 1] = 1.0
+    for moving in (False, True):
+        k.sample_window(
+            times, starts, 1e-9, np.zeros((2, 2)), rows, moving, np.zeros(2, dtype=np.int64), np.zeros((1, 2))
+        )
+
+
+_KERNEL_SET = KernelSet(
+    {"sample_window": sample_window}, "the footstep plan's sampling kernel is", "", _warm_up
+)
+
+
+def load() -> SimpleNamespace | None:
+    """The compiled loop, or ``None`` without Numba or when switched off (``VHWALKGEN_NUMBA=0``)."""
+    return _KERNEL_SET.load() if default() else None

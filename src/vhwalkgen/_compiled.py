@@ -11,6 +11,7 @@ that is taken without Numba, or when the environment variable ``VHWALKGEN_NUMBA`
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import os
 import threading
@@ -23,8 +24,9 @@ __all__ = ["available", "default", "KernelSet"]
 _ENV = "VHWALKGEN_NUMBA"
 
 
+@functools.cache
 def available() -> bool:
-    """Whether Numba can be imported (without importing it)."""
+    """Whether Numba can be imported (without importing it; looked up once per process)."""
     return importlib.util.find_spec("numba") is not None
 
 

@@ -125,7 +125,7 @@ class Plan:
         com_position: ``(N, 3)`` COM at preview steps 1..N [m].
         com_velocity: ``(N, 3)`` [m/s].
         com_acceleration: ``(N, 3)`` [m/s^2].
-        zmp: ``(N, 2)`` ZMP at steps 1..N by eq. 2 [m] (computed on first use).
+        zmp: ``(N, 2)`` ZMP at steps 1..N by eq. 2 [m].
         support_centre: ``(N, 3)`` support-polygon centre at steps 1..N [m].
         feet: ``(M, 2, 3)`` position of each foot (left, right) in each phase [m].
         decision: ``(n,)`` the decision vector chi (for hot starts).
@@ -135,7 +135,12 @@ class Plan:
         qp_ms: Time in the QP backend [ms].
         infeasible_families: When ``status`` is ``INFEASIBLE``: the constraint families whose rows,
             dropped alone, make the first QP feasible (the ones at fault), e.g. ``("zmp",)``.
+        com_state: ``(3, 3)`` the COM state the plan starts from (rows x, y, z; columns p, v, a).
+        motion_maps: ``(3, 3 N)`` and ``(N, 3 N)`` matrices taking ``com_state`` and ``jerk`` to the
+            positions, velocities and accelerations at steps 1..N.
         gravity: [m/s^2], for ``zmp``.
+
+    The COM trajectory and the ZMP are computed on first use (a control loop rarely reads them).
     """
 
     status: SolveStatus
@@ -144,9 +149,6 @@ class Plan:
     max_violation: float
     violations: dict[str, float]
     jerk: Array
-    com_position: Array
-    com_velocity: Array
-    com_acceleration: Array
     support_centre: Array
     feet: Array
     decision: Array
@@ -154,12 +156,36 @@ class Plan:
     build_ms: float
     linearize_ms: float
     qp_ms: float
+    com_state: Array
+    motion_maps: tuple[Array, Array] = field(repr=False, compare=False)
     infeasible_families: tuple[str, ...] = ()
     gravity: float = 9.81
 
     @cached_property
+    def _motion(self) -> Array:
+        """``(3, 3 N)``: rows x, y, z; the positions, then velocities, then accelerations."""
+        free, forced = self.motion_maps
+        return self.com_state @ free + self.jerk.T @ forced
+
+    @property
+    def com_position(self) -> Array:
+        """``(N, 3)`` COM at preview steps 1..N [m]."""
+        return self._motion[:, : self.jerk.shape[0]].T
+
+    @property
+    def com_velocity(self) -> Array:
+        """``(N, 3)`` COM velocity at preview steps 1..N [m/s]."""
+        N = self.jerk.shape[0]
+        return self._motion[:, N : 2 * N].T
+
+    @property
+    def com_acceleration(self) -> Array:
+        """``(N, 3)`` COM acceleration at preview steps 1..N [m/s^2]."""
+        return self._motion[:, 2 * self.jerk.shape[0] :].T
+
+    @cached_property
     def zmp(self) -> Array:
-        """``(N, 2)`` ZMP at steps 1..N by eq. 2 [m] (on first use: a control loop rarely reads it)."""
+        """``(N, 2)`` ZMP at steps 1..N by eq. 2 [m]."""
         centre_height = self.support_centre[:, 2]
         return zmp_from_state(self.com_position, self.com_acceleration, centre_height, self.gravity)
 
@@ -321,9 +347,6 @@ class WalkingGenerator:
         L, chi = self.layout, result.chi
         jerks = L.jerks_of(chi)
         N = L.steps
-        # Positions, velocities, accelerations at steps 1..N in two products: (3, 3 N), rows x, y, z.
-        motion = horizon.com_state @ self._plan_free + jerks.T @ self._plan_forced
-        position, velocity, acceleration = motion[:, :N].T, motion[:, N : 2 * N].T, motion[:, 2 * N :].T
         feet = L.feet_of(chi)
         # The support centre at the grid steps (the first N samples): the SQP leaves the constraints
         # evaluated at chi.
@@ -335,9 +358,6 @@ class WalkingGenerator:
             max_violation=result.max_violation,
             violations=result.violations,
             jerk=jerks.copy(),
-            com_position=position,
-            com_velocity=velocity,
-            com_acceleration=acceleration,
             support_centre=centre,
             feet=feet.copy(),
             decision=chi.copy(),
@@ -345,6 +365,8 @@ class WalkingGenerator:
             build_ms=build_ms,
             linearize_ms=result.linearize_ms,
             qp_ms=result.qp_ms,
+            com_state=horizon.com_state,
+            motion_maps=(self._plan_free, self._plan_forced),
             infeasible_families=families,
             gravity=self.config.gravity,
         )

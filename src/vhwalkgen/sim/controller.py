@@ -311,7 +311,6 @@ class WalkingController:
         weights = window.centre_weights
         centre_weights = weights[:now] if self.moving_centre else None
         grid_weights, weights_now, weights_next = weights[:steps], weights[now], weights[now + 1]
-        centre = _weighted_feet(grid_weights, feet_for_reference[window.preview_phase])
         zmp_yaw = foot_yaw = None
         yaw_now = yaw_next = 0.0
         if window.zmp_yaw is not None:
@@ -325,11 +324,13 @@ class WalkingController:
             )
         if self._pendulum is not None:
             # The pendulum reference of the plan, moved by how far the adapted feet are from it.
-            planned = _weighted_feet(grid_weights, window.foot_reference[window.preview_phase])
             pendulum = self._pendulum(window.times)
-            com_reference = pendulum[:steps] + (centre - planned)
+            com_reference = pendulum[:steps]
+            if previous_feet is not None:  # (otherwise the feet are the plan's: no move)
+                moved = previous_feet - window.foot_reference  # (M, 2, 3)
+                com_reference = com_reference + _weighted_feet(grid_weights, moved[window.preview_phase])
         else:
-            com_reference = centre.copy()
+            com_reference = _weighted_feet(grid_weights, feet_for_reference[window.preview_phase])
             com_reference[:, 2] += self.com_height
         horizon = HorizonInput.trusted(
             com_state=state,

@@ -264,6 +264,8 @@ class HorizonConstraints:
         self._com_height_flat = np.zeros(0, dtype=np.int64)
         self._phase_key = b""  # the phase of each ZMP sample at the last set_tick, as bytes
         self._no_slide_support: tuple[Support, ...] | None = None  # and its support sequence
+        #: No-slide bounds (lower, upper) per support sequence seen.
+        self._no_slide_bounds: dict[tuple[Support, ...], tuple[Array, Array]] = {}
         self._pinned: Array | None = None  # and its pins (the pinned rows start switched off)
         self._lin_violation: Array | None = None
         self._l1: float | None = None
@@ -425,9 +427,14 @@ class HorizonConstraints:
         # Their bounds are rewritten only when the support sequence changes (it stays for many ticks).
         rows = slices["no_slide"]
         if horizon.support != self._no_slide_support:
-            contact = np.array([s.contact for s in horizon.support[: L.phases - 1]], dtype=bool)
-            held = np.repeat(contact.ravel(), 2)
-            self.lower[rows], self.upper[rows] = np.where(held, 0.0, -np.inf), np.where(held, 0.0, np.inf)
+            bounds = self._no_slide_bounds.get(horizon.support)
+            if bounds is None:  # (a walk cycles through a few support sequences)
+                contact = np.array([s.contact for s in horizon.support[: L.phases - 1]], dtype=bool)
+                held = np.repeat(contact.ravel(), 2)
+                bounds = np.where(held, 0.0, -np.inf), np.where(held, 0.0, np.inf)
+                if len(self._no_slide_bounds) < _CACHED_SUPPORTS:
+                    self._no_slide_bounds[horizon.support] = bounds
+            self.lower[rows], self.upper[rows] = bounds
             self._no_slide_support = horizon.support
         # Pinned feet: equality where a value is given, the row switched off elsewhere (as they are
         # already when the last tick had no pins either).
@@ -773,6 +780,9 @@ class HorizonConstraints:
             self._residual_valid = True
         return self._residual
 
+
+#: Support sequences whose no-slide bounds a constraint set keeps (a walk uses a handful).
+_CACHED_SUPPORTS = 64
 
 #: Inequality families that elastic mode may relax (``SQPSettings.soft_constraints``).
 SOFT_FAMILIES = ("zmp", "contact", "com_height", "foot_distance", "capture")

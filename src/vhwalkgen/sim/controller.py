@@ -440,11 +440,11 @@ class WalkingController:
         return pins if np.isfinite(pins).any() else None
 
     def _shifted_decision(self, chi: Array, shift: int) -> Array:
-        layout = self.generator.layout
+        """``chi`` with its feet moved ``shift`` phases earlier (the last phase's repeated)."""
+        offset, M = self.generator.layout.foot_offset, self._phases
         out = chi.copy()
-        feet = layout.feet_of(chi)
-        index = np.minimum(np.arange(self._phases) + shift, self._phases - 1)
-        out[layout.foot_offset :] = layout.pack(np.zeros((self._steps, 3)), feet[index])[layout.foot_offset :]
+        index = np.minimum(np.arange(M) + shift, M - 1)
+        out[offset:] = chi[offset:].reshape(3, 2, M)[:, :, index].ravel()  # (axis, side, phase)
         return out
 
     def _swing(self, t: float, window: HorizonWindow) -> tuple[int, float] | None:

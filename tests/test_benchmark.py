@@ -6,6 +6,8 @@ difference and peer solves solve the problems they claim to, and that the report
 
 from __future__ import annotations
 
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -139,8 +141,18 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
         instructions=False,
     )
     result = run_benchmarks(settings)
+    # (valgrind takes minutes: its section is filled in by hand, to check how it is reported)
+    case = {"scenario": "paper-sim1", "mode": "default"}
+    result.sections["instructions"] = [
+        {**case, "path": "NumPy", "instructions_per_tick": 5.3e6},
+        {**case, "path": "Numba kernels", "instructions_per_tick": 2.4e6},
+    ]
     paths = write_report(result, tmp_path, "vhwalkgen bench (test)")
     text = paths[0].read_text()
+    assert "| paper-sim1 | default | NumPy | 5.30 M |" in text
+    assert "| paper-sim1 | default | Numba kernels | 2.40 M |" in text
+    csv_text = paths[1].read_text()
+    assert "instructions,paper-sim1 default Numba kernels,instructions_per_tick,2400000.0" in csv_text
     for heading in (
         "Targets of issue 4",
         "Per control tick",
@@ -165,6 +177,27 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
     assert "commit" in result.environment and "numpy" in result.environment
     assert paths[1].read_text().startswith("section,case,metric,value")
     assert len(paths[2].read_text().splitlines()) == 1 + 5 * 30  # five walks of 0.15 s
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_instruction_count_is_the_difference_of_two_runs(compiled, monkeypatch):
+    """The per-tick count from two valgrind runs; on the Numba path after a run that fills its cache."""
+    from vhwalkgen.benchmark import instructions
+
+    calls = []
+
+    def fake_run(cmd, capture_output, text, env, check):  # a run costs 1e9 + 3e6 per tick
+        ticks = int(cmd[-1])
+        calls.append((ticks, env["VHWALKGEN_NUMBA"], env["OPENBLAS_NUM_THREADS"]))
+        return subprocess.CompletedProcess(cmd, 0, "", f"==1== Collected : {10**9 + 3 * 10**6 * ticks}\n")
+
+    monkeypatch.setattr(instructions, "valgrind_available", lambda: True)
+    monkeypatch.setattr(instructions.subprocess, "run", fake_run)
+    count = instructions.instructions_per_tick("paper-sim1", "inside", ticks=(20, 220), compiled=compiled)
+    assert count == 3e6
+    flag = "1" if compiled else "0"
+    expected = ([(1, flag, "1")] if compiled else []) + [(20, flag, "1"), (220, flag, "1")]
+    assert calls == expected
 
 
 def test_before_after_comparison_runs_both_trees():

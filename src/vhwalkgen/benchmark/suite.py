@@ -465,26 +465,22 @@ def run_benchmarks(
 
     # 7. Instructions.
     if s.instructions and valgrind_available():
+        from vhwalkgen._compiled import default as compiled_default
+
         rows = []
-        for name, mode in (("paper-sim1", "inside"), ("paper-sim2", "paper")):
-            say(f"instructions: {name} ({mode}) under callgrind")
+        cases = [("paper-sim1", "inside", False), ("paper-sim2", "paper", False)]
+        if compiled_default():
+            cases.append(("paper-sim1", "inside", True))
+        for name, mode, compiled in cases:
+            path = "Numba kernels" if compiled else "NumPy"
+            say(f"instructions: {name} ({mode}, {path}) under callgrind")
+            label = "default" if mode == "inside" else "paper-faithful"
+            measured: dict[str, Any] = {"scenario": name, "mode": label, "path": path}
             try:
-                rows.append(
-                    {
-                        "scenario": name,
-                        "mode": "default" if mode == "inside" else "paper-faithful",
-                        "instructions_per_tick": instructions_per_tick(name, mode),
-                    }
-                )
+                measured["instructions_per_tick"] = instructions_per_tick(name, mode, compiled=compiled)
             except (RuntimeError, OSError) as error:
-                rows.append(
-                    {
-                        "scenario": name,
-                        "mode": mode,
-                        "instructions_per_tick": float("nan"),
-                        "error": str(error),
-                    }
-                )
+                measured.update(instructions_per_tick=float("nan"), error=str(error))
+            rows.append(measured)
         sections["instructions"] = rows
 
     # 8. Before/after against another revision.

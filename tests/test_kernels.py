@@ -21,7 +21,7 @@ import os
 import subprocess
 import sys
 import textwrap
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from unittest import mock
 
@@ -33,6 +33,8 @@ from test_least_distance import RICH, UNEVEN, _rich
 from test_terrains import TERRAINS
 from vhwalkgen import WalkingGenerator
 from vhwalkgen.mpc import kernels
+from vhwalkgen.terrain.base import trusted_closed_form
+from vhwalkgen.terrain.sinusoid import SineTerrain
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 
@@ -152,11 +154,32 @@ def test_kernel_evaluates_closed_form_terrains_as_their_methods(name: str) -> No
         np.testing.assert_array_equal(ground[axis], expected[axis], err_msg=label)
 
 
+@dataclass(frozen=True)
+class _SteeperSine(SineTerrain):
+    """A user's terrain built on the sine with its own height (and gradient): another surface."""
+
+    def height(self, x, y):  # type: ignore[no-untyped-def]
+        return 2.0 * super().height(x, y)
+
+    def gradient(self, x, y):  # type: ignore[no-untyped-def]
+        gx, gy = super().gradient(x, y)
+        return 2.0 * gx, 2.0 * gy
+
+    def height_and_gradient(self, x, y):  # type: ignore[no-untyped-def]
+        return self.height(x, y), *self.gradient(x, y)
+
+
+def test_a_subclass_with_its_own_methods_loses_the_closed_form() -> None:
+    assert trusted_closed_form(SineTerrain()) == SineTerrain().closed_form()
+    assert trusted_closed_form(_SteeperSine()) is None  # (its inherited closed_form describes the sine)
+    assert trusted_closed_form(TERRAINS["stairs"]) is None
+
+
 @needs_numba
-@pytest.mark.parametrize("name", sorted(TERRAINS))
+@pytest.mark.parametrize("name", sorted(TERRAINS) + ["user subclass"])
 def test_same_rows_on_every_terrain_kind(name: str) -> None:
     """Closed-form terrains in the kernel, the others through their methods: the NumPy path's rows."""
-    case = CASES[0].with_config(terrain=TERRAINS[name])
+    case = CASES[0].with_config(terrain=_SteeperSine() if name == "user subclass" else TERRAINS[name])
     numpy_path, compiled = _pair(case)
     rng = np.random.default_rng(3)
     chi0 = numpy_path.initial_guess(case.horizon)

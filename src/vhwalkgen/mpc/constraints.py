@@ -69,7 +69,7 @@ from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.factor import GoalFactor
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
-from vhwalkgen.terrain.base import Terrain
+from vhwalkgen.terrain.base import Terrain, trusted_closed_form
 
 __all__ = ["HorizonConstraints", "RowBlock", "CONSTRAINT_FAMILIES"]
 
@@ -333,7 +333,7 @@ class HorizonConstraints:
         self._foot = (self._foot_values[0], self._foot_values[1], self._foot_values[2])
         # A terrain with a closed form is evaluated by the evaluate kernel, into _ground (height,
         # dz/dx, dz/dy per foothold); others through their methods after it (_set_terrain).
-        form = self.terrain.closed_form()
+        form = trusted_closed_form(self.terrain)
         self._ground_form = np.array([] if form is None else form, dtype=float)
         self._ground = np.zeros((3, self._foot_xyz.shape[1]))
         if form is not None:

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Terrain", "as_arrays"]
+__all__ = ["Terrain", "as_arrays", "trusted_closed_form"]
 
 Array = NDArray[np.float64]
 
@@ -48,13 +48,30 @@ class Terrain(ABC):
         slope, the paper's sine and its 2-D variant), which the compiled constraint path evaluates
         inside its own loop instead of calling :meth:`height_and_gradient`. ``None`` (the default):
         the terrain is evaluated through its methods. A terrain that gives coefficients must equal
-        them exactly (tested for the built-in ones).
+        them exactly (tested for the built-in ones); a subclass that overrides ``height``,
+        ``gradient`` or ``height_and_gradient`` of a class with a closed form loses it
+        (:func:`trusted_closed_form`), so that its own methods are the ones used.
         """
         return None
 
     @abstractmethod
     def to_dict(self) -> dict[str, Any]:
         """The dictionary that :func:`vhwalkgen.terrain.terrain_from_dict` turns back into this terrain."""
+
+
+def trusted_closed_form(terrain: Terrain) -> tuple[float, float, float, float, float, float, float] | None:
+    """``terrain.closed_form()``, or ``None`` when a subclass changed the methods it stands for.
+
+    The coefficients describe the class that defines ``closed_form``; a subclass below it that
+    redefines ``height``, ``gradient`` or ``height_and_gradient`` is another surface.
+    """
+    mro = type(terrain).__mro__
+    owner = next(c for c in mro if "closed_form" in c.__dict__)
+    for name in ("height", "gradient", "height_and_gradient"):
+        definer = next(c for c in mro if name in c.__dict__)
+        if definer is not owner and issubclass(definer, owner):
+            return None
+    return terrain.closed_form()
 
 
 def as_arrays(x: ArrayLike, y: ArrayLike) -> tuple[Array, Array]:

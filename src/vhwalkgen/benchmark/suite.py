@@ -78,7 +78,7 @@ class BenchSettings:
     """
 
     duration: float = 15.0
-    loop_rounds: int = 3
+    loop_rounds: int = 5  # (host bursts last seconds and can hit two rounds in a row)
     backend_ticks: int | None = None
     fd_ticks: int = 600
     ipopt_horizons: int = 60

@@ -364,3 +364,15 @@ def test_joystick_walk_halts_and_resumes_in_closed_loop():
     assert np.ptp(log[standing, 1]) < 0.01 and np.max(np.abs(log[standing, 2])) < 0.3  # it stood
     moving = log[:, 0] > 10.0
     assert np.mean(np.diff(log[moving, 1])) / scenario.tick == pytest.approx(0.25, abs=0.08)  # walks on
+
+
+def test_gait_of_a_velocity_command_takes_its_five_fields() -> None:
+    command = VelocityCommand(
+        step_width=0.25,
+        single_support=0.7,
+        double_support=0.3,
+        initial_double_support=0.5,
+        first_swing="right",
+    )
+    assert Gait.of(command) == Gait(0.25, 0.7, 0.3, 0.5, "right")
+    assert Gait.of(Gait()) == Gait()

@@ -736,3 +736,14 @@ def test_bad_optional_per_tick_keys_name_the_field(
     with pytest.raises(ConfigError) as error:
         problem_from_dict(mutate(_turning_problem(example), path, value))
     assert error.value.field == field
+
+
+def test_every_sqp_setting_has_a_key_in_the_file_format() -> None:
+    """The file's sqp keys are listed by kind in problem_file.py; a new SQPSettings field needs one."""
+    from dataclasses import fields
+
+    from vhwalkgen.io import problem_file
+    from vhwalkgen.sqp.settings import SQPSettings
+
+    listed = problem_file._SQP_FLAGS + problem_file._SQP_WHOLE + problem_file._SQP_NUMBERS
+    assert sorted(listed) == sorted(f.name for f in fields(SQPSettings))

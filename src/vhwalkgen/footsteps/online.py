@@ -27,6 +27,7 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -60,6 +61,11 @@ class Gait:
 
     def __post_init__(self) -> None:
         check_gait("gait", self)
+
+    @classmethod
+    def of(cls, source: Any) -> Gait:
+        """The gait of ``source``, anything with these five fields (a ``VelocityCommand``, say)."""
+        return cls(**{f.name: getattr(source, f.name) for f in dataclasses.fields(cls)})
 
     @property
     def period(self) -> float:

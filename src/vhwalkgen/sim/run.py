@@ -154,13 +154,7 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
     velocity = scenario.velocity
     source: FootstepPlan | OnlineFootstepPlanner = plan
     if velocity is not None and velocity.online:
-        gait = Gait(
-            velocity.step_width,
-            velocity.single_support,
-            velocity.double_support,
-            velocity.initial_double_support,
-            velocity.first_swing,
-        )
+        gait = Gait.of(velocity)
         source = OnlineFootstepPlanner(scenario.generator.terrain, gait, start=(scenario.walk.start_x, 0.0))
     controller = WalkingController.create(
         run_config(scenario),

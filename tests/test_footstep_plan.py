@@ -312,7 +312,9 @@ def test_window_compiled_and_numpy_sampling_agree_bit_for_bit(moving: bool, monk
     )
     extra = (0.005, 0.0, 0.5, 2.0, 1e-9)
     compiled = [plan.window(float(t), 16, 0.1, 6, extra=extra, moving=moving) for t in times]
+    centre = plan.centre(times, moving=moving)  # (all times at once: the pendulum reference's use)
     monkeypatch.setattr(footstep_kernels, "load", lambda: None)
+    np.testing.assert_array_equal(centre, plan.centre(times, moving=moving))
     for t, w in zip(times, compiled, strict=True):
         reference = plan.window(float(t), 16, 0.1, 6, extra=extra, moving=moving)
         for name in ("phase_index", "preview_phase", "sample_phase", "centre_weights", "times"):

@@ -28,10 +28,11 @@ def sample_window(
     fixed: NDArray[np.float64],
     moving_rows: NDArray[np.float64],
     moving: bool,
+    first: int,
     index: NDArray[np.int64],
     weights: NDArray[np.float64],
 ) -> None:
-    """Phase of every time, and the support centre's weights at all but the first.
+    """Phase of every time, and the support centre's weights at the times from ``first`` on.
 
     Args:
         times: ``(T,)`` times [s], finite.
@@ -41,8 +42,9 @@ def sample_window(
         moving_rows: ``(P, 6)`` per phase: start [s], duration [s], weights at its start (2) and
             at its end (2): the moving centre.
         moving: Sample the moving centre (else ``fixed``).
+        first: The first time with weights (the window's first time, now, needs only its phase).
         index: ``(T,)`` output: ``max(searchsorted(starts, t + tolerance, "right") - 1, 0)``.
-        weights: ``(T - 1, 2)`` output: the weights at ``times[1:]``.
+        weights: ``(T - first, 2)`` output: the weights at ``times[first:]``.
     """
     P = starts.shape[0]
     for k in range(times.shape[0]):
@@ -56,16 +58,17 @@ def sample_window(
                 hi = mid
         phase = lo - 1 if lo > 0 else 0
         index[k] = phase
-        if k == 0:
+        if k < first:
             continue
+        row = k - first
         if not moving:
-            weights[k - 1, 0] = fixed[phase, 0]
-            weights[k - 1, 1] = fixed[phase, 1]
+            weights[row, 0] = fixed[phase, 0]
+            weights[row, 1] = fixed[phase, 1]
             continue
         s = (times[k] - moving_rows[phase, 0]) / moving_rows[phase, 1]
         s = min(max(s, 0.0), 1.0)
         for side in range(2):
-            weights[k - 1, side] = (1.0 - s) * moving_rows[phase, 2 + side] + s * moving_rows[phase, 4 + side]
+            weights[row, side] = (1.0 - s) * moving_rows[phase, 2 + side] + s * moving_rows[phase, 4 + side]
 
 
 def _warm_up(k: SimpleNamespace) -> None:
@@ -74,9 +77,8 @@ def _warm_up(k: SimpleNamespace) -> None:
     rows = np.zeros((2, 6))
     rows[:, 1] = 1.0
     for moving in (False, True):
-        k.sample_window(
-            times, starts, 1e-9, np.zeros((2, 2)), rows, moving, np.zeros(2, dtype=np.int64), np.zeros((1, 2))
-        )
+        index, weights = np.zeros(2, dtype=np.int64), np.zeros((1, 2))
+        k.sample_window(times, starts, 1e-9, np.zeros((2, 2)), rows, moving, 1, index, weights)
 
 
 _KERNEL_SET = KernelSet(

@@ -362,8 +362,29 @@ class FootstepPlan:
 
     def centre(self, t: float | Array, *, moving: bool = False) -> Array:
         """``(..., 3)`` support centre [m] at ``t`` [s] from the plan's reference footholds."""
-        index = np.asarray(self.phase_at(t))
-        return np.einsum("...s,...sa->...a", self.centre_weights(t, moving=moving), self._feet[index])
+        times = np.asarray(t, dtype=float)
+        found = self._sampled(times, moving, 0) if times.ndim == 1 else None
+        if found is None:
+            index = np.asarray(self.phase_at(times))
+            weights = self._centre_weights_at(times, index, moving)
+        else:  # (the pendulum reference samples thousands of times)
+            index, weights = found
+        return np.einsum("...s,...sa->...a", weights, self._feet[index])
+
+    def _sampled(self, times: Array, moving: bool, first: int) -> tuple[NDArray[np.int64], Array] | None:
+        """The phases of ``times`` ``(T,)`` [s] and the weights ``(T - first, 2)`` at ``times[first:]``.
+
+        One compiled loop with the same numbers as :meth:`phase_at` and :meth:`centre_weights`;
+        ``None`` without the compiled loop, or with a time that is not finite.
+        """
+        compiled = _kernels.load()
+        if compiled is None or not np.isfinite(times).all():
+            return None
+        index = np.empty(times.shape[0], dtype=np.int64)
+        weights = np.empty((times.shape[0] - first, 2))
+        starts, fixed, rows = self._starts, self._w_fixed, self._moving_rows
+        compiled.sample_window(times, starts, _SWITCH_TOLERANCE, fixed, rows, moving, first, index, weights)
+        return index, weights
 
     def zmp_yaw(self, t: float | Array, *, moving: bool = False) -> Array:
         """``(...)`` yaw [rad] of the ZMP box at ``t`` [s]: the support centre's blend of the foot yaws.
@@ -426,23 +447,12 @@ class FootstepPlan:
         """
         # times[0] = t (the first phase), then the preview steps, then the extra samples
         times = t + _window_offsets(steps, float(dt), tuple(extra))
-        compiled = _kernels.load() if math.isfinite(t) else None
-        if compiled is None:
+        found = self._sampled(times, moving, 1)
+        if found is None:
             index = self.phase_at(times)
             weights = self._centre_weights_at(times[1:], index[1:], moving)
-        else:  # the same numbers in one loop
-            index = np.empty(times.shape[0], dtype=np.int64)
-            weights = np.empty((times.shape[0] - 1, 2))
-            compiled.sample_window(
-                times,
-                self._starts,
-                _SWITCH_TOLERANCE,
-                self._w_fixed,
-                self._moving_rows,
-                moving,
-                index,
-                weights,
-            )
+        else:
+            index, weights = found
         first = int(index[0])
         relative = index - first
         preview = relative[1 : steps + 1]

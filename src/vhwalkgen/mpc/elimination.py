@@ -420,25 +420,31 @@ def _reduce(
             out_M[k, j] = M[row, j]
         for c in range(columns):
             out_M[k, offset + c] = 0.0
-        for r in range(runs.shape[0]):
-            c = runs[r, 5]
-            if c < 0:
-                continue
-            axis, first, length, partner = runs[r, 0], runs[r, 1], runs[r, 2], runs[r, 6]
-            total = 0.0
-            for i in range(length):
-                q = first + i
-                total += M[row, offset + axis * F + q] * Q[axis * F + q, c]
-                total += M[row, offset + 2 * F + q] * Q[2 * F + q, c]
-                if partner >= 0:
-                    total += M[row, offset + q] * Q[q, c]
-            out_M[k, offset + c] = total
         shift = 0.0
         for j in range(3 * F):
             shift += M[row, offset + j] * y0[j]
         # (clipped to DAQP's infinity, so that the backend's own clipping changes nothing)
         out_lo[k] = max(lower[row] - shift, -_INFINITY)
         out_up[k] = min(upper[row] - shift, _INFINITY)
+    # The kept rows' foot columns times Q, column by column and entry by entry with the rows
+    # innermost (independent sums, each in the order of a run's entries).
+    for r in range(runs.shape[0]):
+        c = runs[r, 5]
+        if c < 0:
+            continue
+        axis, first, length, partner = runs[r, 0], runs[r, 1], runs[r, 2], runs[r, 6]
+        for i in range(length):
+            q = first + i
+            ja, jz = axis * F + q, 2 * F + q
+            qa, qz = Q[ja, c], Q[jz, c]
+            qp = Q[q, c] if partner >= 0 else 0.0
+            for k in range(kept.shape[0]):
+                row = kept[k]
+                total = out_M[k, offset + c] + M[row, offset + ja] * qa
+                total += M[row, offset + jz] * qz
+                if partner >= 0:
+                    total += M[row, offset + q] * qp
+                out_M[k, offset + c] = total
     for j in range(offset):
         out_v[j] = v[j]
     for c in range(columns):

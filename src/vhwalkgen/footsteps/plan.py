@@ -380,6 +380,7 @@ class FootstepPlan:
         compiled = _kernels.load()
         if compiled is None or not np.isfinite(times).all():
             return None
+        times = np.ascontiguousarray(times)  # (the loop's one signature)
         index = np.empty(times.shape[0], dtype=np.int64)
         weights = np.empty((times.shape[0] - first, 2))
         starts, fixed, rows = self._starts, self._w_fixed, self._moving_rows

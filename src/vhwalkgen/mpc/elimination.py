@@ -381,7 +381,22 @@ def _reduce(
         y0[2 * F + q] = lower[row] - A[row, offset + q] * y0[q] - A[row, offset + F + q] * y0[F + q]
     for j in range(3 * F):
         y0[j] /= f[j]
-    # Orthonormal columns of the free runs (x runs first, so a y run's partner is done).
+    # The kept rows: jerk columns as they are, bounds shifted by the fixed coordinates.
+    columns = out_M.shape[1] - offset
+    for k in range(kept.shape[0]):
+        row = kept[k]
+        for j in range(offset):
+            out_M[k, j] = M[row, j]
+        for c in range(columns):
+            out_M[k, offset + c] = 0.0
+        shift = 0.0
+        for j in range(3 * F):
+            shift += M[row, offset + j] * y0[j]
+        # (clipped to DAQP's infinity, so that the backend's own clipping changes nothing)
+        out_lo[k] = max(lower[row] - shift, -_INFINITY)
+        out_up[k] = min(upper[row] - shift, _INFINITY)
+    # Each free run's orthonormal column of Q (x runs first, so a y run's partner is done), then
+    # the kept rows' foot columns times it, entry by entry with the rows innermost (independent sums).
     Q[:, :] = 0.0
     for r in range(runs.shape[0]):
         c = runs[r, 5]
@@ -409,35 +424,12 @@ def _reduce(
         norm = 1.0 / np.sqrt(norm)
         for i in range(length):
             q = first + i
-            Q[axis * F + q, c] *= norm
-            Q[2 * F + q, c] *= norm
+            ja, jz = axis * F + q, 2 * F + q
+            Q[ja, c] *= norm
+            Q[jz, c] *= norm
             if partner >= 0:
                 Q[q, c] *= norm
-    columns = out_M.shape[1] - offset
-    for k in range(kept.shape[0]):
-        row = kept[k]
-        for j in range(offset):
-            out_M[k, j] = M[row, j]
-        for c in range(columns):
-            out_M[k, offset + c] = 0.0
-        shift = 0.0
-        for j in range(3 * F):
-            shift += M[row, offset + j] * y0[j]
-        # (clipped to DAQP's infinity, so that the backend's own clipping changes nothing)
-        out_lo[k] = max(lower[row] - shift, -_INFINITY)
-        out_up[k] = min(upper[row] - shift, _INFINITY)
-    # The kept rows' foot columns times Q, column by column and entry by entry with the rows
-    # innermost (independent sums, each in the order of a run's entries).
-    for r in range(runs.shape[0]):
-        c = runs[r, 5]
-        if c < 0:
-            continue
-        axis, first, length, partner = runs[r, 0], runs[r, 1], runs[r, 2], runs[r, 6]
-        for i in range(length):
-            q = first + i
-            ja, jz = axis * F + q, 2 * F + q
-            qa, qz = Q[ja, c], Q[jz, c]
-            qp = Q[q, c] if partner >= 0 else 0.0
+            qa, qz, qp = Q[ja, c], Q[jz, c], Q[q, c]
             for k in range(kept.shape[0]):
                 row = kept[k]
                 total = out_M[k, offset + c] + M[row, offset + ja] * qa

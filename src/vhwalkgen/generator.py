@@ -240,10 +240,10 @@ class WalkingGenerator:
 
     Args:
         config: Fixed parameters.
-        compiled: Evaluate and linearise the constraints, and the line search's goal, with the
-            Numba kernels (``True``) or NumPy (``False``); ``None``: the kernels when Numba is
-            installed (the ``fast`` extra; see :mod:`vhwalkgen.mpc.kernels`). The plans agree to
-            rounding either way.
+        compiled: Evaluate and linearise the constraints, and the goal's tick terms and line-search
+            values, with the Numba kernels (``True``) or NumPy (``False``); ``None``: the kernels
+            when Numba is installed (the ``fast`` extra; see :mod:`vhwalkgen.mpc.kernels`). The
+            plans agree to rounding either way.
     """
 
     def __init__(self, config: GeneratorConfig | None = None, *, compiled: bool | None = None) -> None:

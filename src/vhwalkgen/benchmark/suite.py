@@ -245,7 +245,7 @@ def run_benchmarks(
     raw: list[dict[str, Any]] = []
 
     # 1. Closed loop: each walk loop_rounds times, the middle round reported (host bursts last
-    # seconds and hit single rounds), with each tick's fastest round as the noise floor.
+    # seconds, sometimes two rounds in a row), with each tick's fastest round as the noise floor.
     rows, recorded = [], None
     for name, faithful in LOOP_CASES:
         say(

@@ -95,7 +95,7 @@ class QuadraticGoal:
 
     @property
     def compiled(self) -> bool:
-        """Whether the Numba kernel computes :meth:`value_and_gradient`."""
+        """Whether the Numba kernels compute :meth:`set_tick` and :meth:`value_and_gradient`."""
         return self._kernels is not None
 
     def set_tick(self, com_state: Array, com_reference: Array, foot_reference: Array) -> None:

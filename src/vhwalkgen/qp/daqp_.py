@@ -8,8 +8,10 @@ dominates its time on our problems. Two entry points:
   forms ``A R^{-1}`` itself at each solve.
 * :meth:`DaqpBackend.solve_least_distance`: the caller passes ``M = A R^{-1}`` and
   ``v = R^{-T} g`` (the SQP builds them from the rows' structure in O(m n)). DAQP gets the
-  identity as Hessian, recognises it as diagonal and skips its own factor: an update then costs
-  O(m n) (copying and normalising the rows) plus refactoring the working set.
+  identity as Hessian; its Python model has no identity-Hessian mode (``H = None`` means an LP
+  there), so an update still multiplies the rows by ``R^{-1} = I``: it grows with n^2, though at
+  about a third of the cost with a dense R (11 of the 17 us of an update at 108 x 52, measured by
+  ``python benchmarks/daqp_split.py``).
 
 Both keep a workspace each and warm-start from the previous working set of the same rows.
 

@@ -230,24 +230,21 @@ class SQPSolver:
         goal, cons = self.goal, self.constraints
         if factored_linear is not None and backend.solves_least_distance:
             assert cons.factor is not None and cons.M is not None
-            elimination, reduced = None, None
+            reduced = None
             if self.eliminate_feet and backend is self.backend:
                 if self._elimination is None:
                     self._elimination = FootElimination(cons)
-                elimination = self._elimination
-                reduced = elimination.reduce(factored_linear)
+                reduced = self._elimination.reduce(factored_linear)
+            whole = (factored_linear, cons.M, cons.lower, cons.upper, cons.equality)
+            qp = whole if reduced is None else reduced
             t0 = time.perf_counter()
             try:
-                if elimination is None or reduced is None:
-                    result = backend.solve_least_distance(
-                        factored_linear, cons.M, cons.lower, cons.upper, cons.equality
-                    )
-                else:
-                    result = backend.solve_least_distance(*reduced)
+                result = backend.solve_least_distance(*qp)
             finally:
                 self._backend_s += time.perf_counter() - t0
-            if elimination is not None and reduced is not None:
-                return elimination.expand_to_decision(result)  # (chi, mapped back in the same loop)
+            if reduced is not None:
+                assert self._elimination is not None
+                return self._elimination.expand_to_decision(result)  # (chi, mapped back in the same loop)
             x, status, iterations, multipliers = result
             return QPResult(cons.factor.from_factored(x), status, iterations, multipliers)
         t0 = time.perf_counter()
@@ -329,7 +326,7 @@ class SQPSolver:
         slope = float(self._gradient @ step) - penalty * residual
         alpha = 1.0
         for _ in range(settings.max_backtracks + 1):
-            trial = chi + step if alpha == 1.0 else chi + alpha * step  # (the same point)
+            trial = chi + alpha * step
             cons.evaluate(trial)
             self._objective, self._gradient = goal.value_and_gradient(trial)
             if self._objective + penalty * cons.l1_residual() <= merit + 1e-4 * alpha * min(slope, 0.0):

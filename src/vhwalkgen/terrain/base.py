@@ -8,9 +8,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Terrain", "as_arrays", "trusted_closed_form"]
+__all__ = ["Terrain", "ClosedForm", "as_arrays", "trusted_closed_form"]
 
 Array = NDArray[np.float64]
+
+#: ``(z0, sx, sy, ax, kx, ay, ky)``: see :meth:`Terrain.closed_form`.
+ClosedForm = tuple[float, float, float, float, float, float, float]
 
 
 class Terrain(ABC):
@@ -41,7 +44,7 @@ class Terrain(ABC):
         dzdx, dzdy = self.gradient(x, y)
         return self.height(x, y), dzdx, dzdy
 
-    def closed_form(self) -> tuple[float, float, float, float, float, float, float] | None:
+    def closed_form(self) -> ClosedForm | None:
         r"""Coefficients ``(z0, sx, sy, ax, kx, ay, ky)`` when the terrain is a plane plus two sines.
 
         That is :math:`z = z_0 + s_x x + s_y y + a_x \sin(k_x x) + a_y \sin(k_y y)` [m] (flat,
@@ -59,7 +62,7 @@ class Terrain(ABC):
         """The dictionary that :func:`vhwalkgen.terrain.terrain_from_dict` turns back into this terrain."""
 
 
-def trusted_closed_form(terrain: Terrain) -> tuple[float, float, float, float, float, float, float] | None:
+def trusted_closed_form(terrain: Terrain) -> ClosedForm | None:
     """``terrain.closed_form()``, or ``None`` when a subclass changed the methods it stands for.
 
     The coefficients describe the class that defines ``closed_form``; a subclass below it that

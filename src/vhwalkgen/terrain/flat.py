@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from vhwalkgen.terrain.base import Array, Terrain, as_arrays
+from vhwalkgen.terrain.base import Array, ClosedForm, Terrain, as_arrays
 
 __all__ = ["FlatTerrain"]
 
@@ -42,7 +42,7 @@ class FlatTerrain(Terrain):
         xa, _ = as_arrays(x, y)
         return np.full(xa.shape, self.height_m), np.zeros(xa.shape), np.zeros(xa.shape)
 
-    def closed_form(self) -> tuple[float, float, float, float, float, float, float]:
+    def closed_form(self) -> ClosedForm:
         """``(height, 0, ...)`` (see :meth:`Terrain.closed_form`)."""
         return (self.height_m, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from vhwalkgen.terrain.base import Array, Terrain, as_arrays
+from vhwalkgen.terrain.base import Array, ClosedForm, Terrain, as_arrays
 
 __all__ = ["SineTerrain"]
 
@@ -47,7 +47,7 @@ class SineTerrain(Terrain):
         height = self.amplitude * np.sin(phase) + self.offset
         return height, self.amplitude * self.wavenumber * np.cos(phase), np.zeros(xa.shape)
 
-    def closed_form(self) -> tuple[float, float, float, float, float, float, float]:
+    def closed_form(self) -> ClosedForm:
         """``(offset, 0, 0, amplitude, wavenumber, 0, 0)`` (see :meth:`Terrain.closed_form`)."""
         return (self.offset, 0.0, 0.0, self.amplitude, self.wavenumber, 0.0, 0.0)
 

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from vhwalkgen.terrain.base import Array, Terrain, as_arrays
+from vhwalkgen.terrain.base import Array, ClosedForm, Terrain, as_arrays
 
 __all__ = ["Sine2DTerrain"]
 
@@ -60,7 +60,7 @@ class Sine2DTerrain(Terrain):
             self.amplitude_y * self.wavenumber_y * np.cos(phase_y),
         )
 
-    def closed_form(self) -> tuple[float, float, float, float, float, float, float]:
+    def closed_form(self) -> ClosedForm:
         """The offset, no slope, and both sines (see :meth:`Terrain.closed_form`)."""
         x_wave, y_wave = (self.amplitude_x, self.wavenumber_x), (self.amplitude_y, self.wavenumber_y)
         return (self.offset, 0.0, 0.0, *x_wave, *y_wave)

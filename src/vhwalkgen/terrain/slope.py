@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from vhwalkgen.terrain.base import Array, Terrain, as_arrays
+from vhwalkgen.terrain.base import Array, ClosedForm, Terrain, as_arrays
 
 __all__ = ["SlopeTerrain"]
 
@@ -46,7 +46,7 @@ class SlopeTerrain(Terrain):
         sx, sy = self._slopes
         return np.full_like(xa, sx), np.full_like(xa, sy)
 
-    def closed_form(self) -> tuple[float, float, float, float, float, float, float]:
+    def closed_form(self) -> ClosedForm:
         """``(offset, grade cos d, grade sin d, 0, ...)`` (see :meth:`Terrain.closed_form`)."""
         sx, sy = self._slopes
         return (self.offset, sx, sy, 0.0, 0.0, 0.0, 0.0)

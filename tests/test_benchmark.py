@@ -142,17 +142,16 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
     )
     result = run_benchmarks(settings)
     # (valgrind takes minutes: its section is filled in by hand, to check how it is reported)
-    case = {"scenario": "paper-sim1", "mode": "default"}
     result.sections["instructions"] = [
-        {**case, "path": "NumPy", "instructions_per_tick": 5.3e6},
-        {**case, "path": "Numba kernels", "instructions_per_tick": 2.4e6},
+        {"scenario": "paper-sim1", "mode": "default", "instructions_per_tick": 2.4e6},
+        {"scenario": "paper-sim2", "mode": "paper-faithful", "instructions_per_tick": 2.1e6},
     ]
     paths = write_report(result, tmp_path, "vhwalkgen bench (test)")
     text = paths[0].read_text()
-    assert "| paper-sim1 | default | NumPy | 5.30 M |" in text
-    assert "| paper-sim1 | default | Numba kernels | 2.40 M |" in text
+    assert "| paper-sim1 | default | 2.40 M |" in text
+    assert "| paper-sim2 | paper-faithful | 2.10 M |" in text
     csv_text = paths[1].read_text()
-    assert "instructions,paper-sim1 default Numba kernels,instructions_per_tick,2400000.0" in csv_text
+    assert "instructions,paper-sim1 default,instructions_per_tick,2400000.0" in csv_text
     for heading in (
         "Targets of issue 4",
         "Per control tick",
@@ -169,8 +168,8 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
         assert row["floor_median"] <= row["cpu_median"] + 1e-9
     structure = result.sections["structure"]
     assert [r["variant"].split(":")[0] for r in structure[:2]] == ["default", "feet not eliminated"]
-    assert len(structure) == 6 and structure[0]["ratio_to_default"] == 1.0
-    for row in structure[1:4]:  # the same plans with each speed-up off
+    assert len(structure) == 5 and structure[0]["ratio_to_default"] == 1.0
+    for row in structure[1:3]:  # the same plans with each speed-up off
         assert row["ok"] == row["horizons"] == 3
         assert row["decision_diff_max"] <= 1e-6
     assert all(r["call_median"] > 0 for r in structure)
@@ -179,9 +178,8 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
     assert len(paths[2].read_text().splitlines()) == 1 + 5 * 30  # five walks of 0.15 s
 
 
-@pytest.mark.parametrize("compiled", [False, True])
-def test_instruction_count_is_the_difference_of_two_runs(compiled, monkeypatch):
-    """The per-tick count from two valgrind runs; on the Numba path after a run that fills its cache."""
+def test_instruction_count_is_the_difference_of_two_runs(monkeypatch):
+    """The per-tick count from two valgrind runs, after a run that fills Numba's cache."""
     from vhwalkgen.benchmark import instructions
 
     calls = []
@@ -193,11 +191,9 @@ def test_instruction_count_is_the_difference_of_two_runs(compiled, monkeypatch):
 
     monkeypatch.setattr(instructions, "valgrind_available", lambda: True)
     monkeypatch.setattr(instructions.subprocess, "run", fake_run)
-    count = instructions.instructions_per_tick("paper-sim1", "inside", ticks=(20, 220), compiled=compiled)
+    count = instructions.instructions_per_tick("paper-sim1", "inside", ticks=(20, 220))
     assert count == 3e6
-    flag = "1" if compiled else "0"
-    expected = ([(1, flag, "1")] if compiled else []) + [(20, flag, "1"), (220, flag, "1")]
-    assert calls == expected
+    assert calls == [(1, "1", "1"), (20, "1", "1"), (220, "1", "1")]
 
 
 def test_before_after_comparison_runs_both_trees():

@@ -21,12 +21,9 @@ import pytest
 
 from cases import Case, closed_loop_difference, make_case
 from vhwalkgen import WalkingGenerator
-from vhwalkgen.mpc import kernels
 from vhwalkgen.mpc.elimination import FootElimination
 from vhwalkgen.qp import QPStatus, make_backend
 from vhwalkgen.terrain import Sine2DTerrain
-
-pytestmark = pytest.mark.skipif(not kernels.default(), reason="the reduction needs the Numba kernels")
 
 
 def _pinned(case: Case, phase: int, side: int, axes: tuple[int, ...]) -> Case:
@@ -253,7 +250,3 @@ def test_daqp_keeps_one_model_per_row_pattern_with_the_same_solutions() -> None:
     assert models[0] is models[2] is models[4] and models[1] is models[3] and models[0] is not models[1]
 
 
-def test_the_numpy_path_reduces_nothing() -> None:
-    """``compiled=False`` is the pure NumPy reference: no Numba, so no reduction either."""
-    generator = WalkingGenerator(SINE.config, compiled=False)
-    assert not FootElimination(generator.constraints).available

@@ -11,7 +11,6 @@ import pytest
 from scipy.integrate import quad
 
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.footsteps import kernels as footstep_kernels
 from vhwalkgen.footsteps.plan import FINAL_TRANSITION, Footstep, FootstepPlan, WalkCommand
 from vhwalkgen.footsteps.support import Support
 from vhwalkgen.terrain.flat import FlatTerrain
@@ -301,10 +300,9 @@ def test_window_samples_its_extra_times_as_the_plan_does(moving: bool, turning: 
         assert not (w.foot_reference.flags.writeable or w.foot_yaw.flags.writeable)
 
 
-@pytest.mark.skipif(footstep_kernels.load() is None, reason="the compiled sampling needs numba")
 @pytest.mark.parametrize("moving", [False, True])
 def test_window_compiled_and_numpy_sampling_agree_bit_for_bit(moving: bool, monkeypatch) -> None:
-    """The compiled phase search and centre weights against the NumPy ones, switches included."""
+    """The compiled phase search and centre weights against phase_at and centre_weights, switches included."""
     plan = FootstepPlan.from_footsteps(explicit_steps(), SINE, left=(0.05, 0.1), right=(0.0, -0.1))
     switches = np.array([phase.start for phase in plan.phases[1:]])
     times = np.concatenate(
@@ -313,7 +311,7 @@ def test_window_compiled_and_numpy_sampling_agree_bit_for_bit(moving: bool, monk
     extra = (0.005, 0.0, 0.5, 2.0, 1e-9)
     compiled = [plan.window(float(t), 16, 0.1, 6, extra=extra, moving=moving) for t in times]
     centre = plan.centre(times, moving=moving)  # (all times at once: the pendulum reference's use)
-    monkeypatch.setattr(footstep_kernels, "load", lambda: None)
+    monkeypatch.setattr(FootstepPlan, "_sampled", lambda self, times, moving, first: None)  # (NumPy)
     np.testing.assert_array_equal(centre, plan.centre(times, moving=moving))
     for t, w in zip(times, compiled, strict=True):
         reference = plan.window(float(t), 16, 0.1, 6, extra=extra, moving=moving)

@@ -1,4 +1,4 @@
-"""The Numba kernels (vhwalkgen.mpc.kernels) against the NumPy reference in HorizonConstraints.
+"""The compiled kernels (vhwalkgen.mpc.kernels) against the NumPy reference (tests/numpy_reference.py).
 
 * The same rows (A, M, bounds, equality), evaluated quantities, violations and l1 residual, to
   1e-13 relative, on horizons with every optional row family (turned ZMP boxes, next-tick samples,
@@ -7,12 +7,10 @@
 * Every terrain kind: the closed forms (flat, slope, sine, 2-D sine) evaluated inside the kernel
   equal the terrain's own methods bit for bit; stairs and height maps go through their methods.
 * The same plans in closed loop (paper-sim1, turn-in-place), ticks interleaved in one process.
-* The same goal value and gradient (the line search's) as QuadraticGoal's NumPy path.
+* The same goal value and gradient (the line search's) as the NumPy goal.
 * ``import vhwalkgen`` does not import Numba; a read-only install (no cache location) works and is
-  silent; the hot path compiles each kernel for one signature only.
-
-The comparisons skip when Numba is not installed; the NumPy path is then the only one, and
-everything else in the suite tests it.
+  silent; the hot path compiles each kernel for one signature only; a broken Numba is one clear
+  error when the generator is built.
 """
 
 from __future__ import annotations
@@ -23,12 +21,12 @@ import sys
 import textwrap
 from dataclasses import dataclass, replace
 from pathlib import Path
-from unittest import mock
 
 import numpy as np
 import pytest
 
 from cases import Case, make_case
+from numpy_reference import NumpyConstraints, NumpyGoal, numpy_generator, use_numpy_reference
 from test_least_distance import RICH, UNEVEN, _rich
 from test_terrains import TERRAINS
 from vhwalkgen import WalkingGenerator
@@ -38,8 +36,6 @@ from vhwalkgen.terrain.sinusoid import SineTerrain
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 
-needs_numba = pytest.mark.skipif(not kernels.available(), reason="numba is not installed")
-
 CASES = RICH + [
     _rich(make_case(47, steps=12, phases=4, terrain="sine", zmp=0.08, start="double"), weights=UNEVEN),
     make_case(48, steps=16, phases=4, terrain="sine", zmp=0.1, start="single"),
@@ -48,9 +44,9 @@ CASES = RICH + [
 
 
 def _pair(case: Case) -> tuple[WalkingGenerator, WalkingGenerator]:
-    numpy_path = WalkingGenerator(case.config, compiled=False)
-    compiled = WalkingGenerator(case.config, compiled=True)
-    assert not numpy_path.constraints.compiled and compiled.constraints.compiled
+    numpy_path, compiled = numpy_generator(case.config), WalkingGenerator(case.config)
+    assert isinstance(numpy_path.constraints, NumpyConstraints) and isinstance(numpy_path.goal, NumpyGoal)
+    assert type(compiled.constraints) is not NumpyConstraints
     return numpy_path, compiled
 
 
@@ -100,7 +96,6 @@ def _assert_same(reference: dict[str, object], compiled: dict[str, object], wher
         assert error <= 1e-13 * scale, f"{where}: {key} differs by {error:.2e} (scale {scale:.1e})"
 
 
-@needs_numba
 @pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
 def test_same_rows_values_and_violations(case: Case) -> None:
     numpy_path, compiled = _pair(case)
@@ -128,7 +123,6 @@ def test_same_rows_values_and_violations(case: Case) -> None:
             _assert_same(*states, where=f"tick {tick}, scale {scale}")
 
 
-@needs_numba
 @pytest.mark.parametrize("name", sorted(TERRAINS))
 def test_kernel_evaluates_closed_form_terrains_as_their_methods(name: str) -> None:
     """Heights and slopes under the feet from the evaluate kernel equal the terrain's own, bit for bit."""
@@ -175,7 +169,6 @@ def test_a_subclass_with_its_own_methods_loses_the_closed_form() -> None:
     assert trusted_closed_form(TERRAINS["stairs"]) is None
 
 
-@needs_numba
 @pytest.mark.parametrize("name", sorted(TERRAINS) + ["user subclass"])
 def test_same_rows_on_every_terrain_kind(name: str) -> None:
     """Closed-form terrains in the kernel, the others through their methods: the NumPy path's rows."""
@@ -195,7 +188,6 @@ def test_same_rows_on_every_terrain_kind(name: str) -> None:
         _assert_same(*states, where=f"{name}, scale {scale}")
 
 
-@needs_numba
 @pytest.mark.parametrize("case", CASES[:3] + CASES[-2:], ids=[c.name for c in CASES[:3] + CASES[-2:]])
 def test_same_plans(case: Case) -> None:
     numpy_path, compiled = _pair(case)
@@ -207,7 +199,6 @@ def test_same_plans(case: Case) -> None:
     assert abs(a.max_violation - b.max_violation) <= 1e-12
 
 
-@needs_numba
 @pytest.mark.parametrize(("name", "seconds"), [("paper-sim1", 1.5), ("turn-in-place", 1.0)])
 def test_same_walk_in_closed_loop(name: str, seconds: float) -> None:
     """Both paths walk side by side, tick by tick: the same plans and states to 1e-9."""
@@ -215,12 +206,8 @@ def test_same_walk_in_closed_loop(name: str, seconds: float) -> None:
     from vhwalkgen.sim.run import closed_loop
 
     scenario = load_scenario(name)
-    loops = []
-    for compiled in (False, True):
-        with mock.patch.dict(os.environ, {"VHWALKGEN_NUMBA": "1" if compiled else "0"}):
-            controller, plant = closed_loop(scenario)
-        assert controller.generator.constraints.compiled is compiled
-        loops.append((controller, plant))
+    loops = [closed_loop(scenario), closed_loop(scenario)]
+    use_numpy_reference(loops[0][0].generator)
     for i in range(int(round(seconds / scenario.tick))):
         outcomes = []
         for controller, plant in loops:
@@ -231,23 +218,28 @@ def test_same_walk_in_closed_loop(name: str, seconds: float) -> None:
         assert a.plan.status is b.plan.status and a.plan.iterations == b.plan.iterations, f"tick {i}"
         assert np.abs(a.jerk - b.jerk).max() <= 1e-6 * (1.0 + np.abs(a.jerk).max()), f"tick {i}"
         assert np.abs(loops[0][1].state - loops[1][1].state).max() <= 1e-9, f"tick {i}"
-    if kernels.load() is not None:
-        # The hot path passed every kernel the same argument types throughout: one compilation each.
-        for name_ in ("evaluate", "linearize", "residuals"):
-            assert len(getattr(kernels.load(), name_).signatures) == 1, name_
+    # The hot path passed every kernel the same argument types throughout: one compilation each.
+    for name_ in ("evaluate", "linearize", "residuals"):
+        assert len(getattr(kernels.load(), name_).signatures) == 1, name_
 
 
-def test_numpy_path_when_switched_off_or_missing() -> None:
-    case = CASES[0]
-    reference = WalkingGenerator(case.config, compiled=False).solve(case.horizon)
-    with mock.patch.dict(os.environ, {"VHWALKGEN_NUMBA": "0"}):
-        assert not kernels.default()
-        assert not WalkingGenerator(case.config).constraints.compiled
-    with mock.patch.object(kernels, "load", return_value=None):  # Numba missing or broken
-        generator = WalkingGenerator(case.config, compiled=True)
-        assert not generator.constraints.compiled
-        plan = generator.solve(case.horizon)
-    assert np.array_equal(plan.decision, reference.decision)
+def test_a_broken_numba_is_one_clear_error_at_construction() -> None:
+    """Numba missing or failing to compile: a WalkingError naming what and how to mend it, not a tick."""
+    done = _python(
+        """
+        import sys
+        sys.modules["numba"] = None  # import numba now fails, as on a broken install
+        from vhwalkgen import GeneratorConfig, WalkingGenerator
+        from vhwalkgen.errors import WalkingError
+        try:
+            WalkingGenerator(GeneratorConfig(steps=8, phases=3))
+        except WalkingError as error:
+            print(error)
+        """
+    )
+    assert done.returncode == 0, done.stderr
+    assert "not available (ModuleNotFoundError: import of numba halted" in done.stdout
+    assert "vhwalkgen needs a working Numba (pip install numba)" in done.stdout
 
 
 def _python(code: str, **env: str) -> subprocess.CompletedProcess[str]:
@@ -272,7 +264,6 @@ def test_import_does_not_load_numba() -> None:
     assert done.returncode == 0, done.stderr
 
 
-@needs_numba
 def test_read_only_install_is_silent() -> None:
     """No writable cache location (a read-only install, no writable home): compiled per process, quietly.
 
@@ -291,7 +282,6 @@ def test_read_only_install_is_silent() -> None:
         from vhwalkgen.mpc import kernels
 
         generator = WalkingGenerator(GeneratorConfig(steps=8, phases=3))
-        assert generator.constraints.compiled
         assert kernels.load().evaluate._cache.__class__.__name__ == "NullCache"
         print("ok")
         """
@@ -300,12 +290,10 @@ def test_read_only_install_is_silent() -> None:
     assert done.stderr == ""
 
 
-@needs_numba
 @pytest.mark.parametrize("case", CASES[:3], ids=[c.name for c in CASES[:3]])
 def test_same_goal_value_and_gradient(case: Case) -> None:
     """The goal kernel against NumPy, at several points of a tick, and one compilation for the walk."""
     numpy_path, compiled = _pair(case)
-    assert not numpy_path.goal.compiled and compiled.goal.compiled
     h = case.horizon
     for generator in (numpy_path, compiled):
         generator.goal.set_tick(h.com_state, h.com_reference, h.foot_reference)
@@ -328,11 +316,3 @@ def test_same_goal_value_and_gradient(case: Case) -> None:
     compiled.solve(h)
     assert len(kernels.load().goal_value_gradient.signatures) == 1
     assert len(kernels.load().goal_tick.signatures) == 1  # read-only inputs are copied, not retyped
-
-
-def test_goal_numpy_path_when_switched_off_or_missing() -> None:
-    config = CASES[0].config
-    with mock.patch.dict(os.environ, {"VHWALKGEN_NUMBA": "0"}):
-        assert not WalkingGenerator(config).goal.compiled
-    with mock.patch.object(kernels, "load", return_value=None):
-        assert not WalkingGenerator(config, compiled=True).goal.compiled

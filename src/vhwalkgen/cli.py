@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import logging
 import sys
 
 import click
@@ -46,6 +47,7 @@ def main(argv: list[str] | None = None) -> int:
 
     Errors of ours (bad files, bad parameters, missing extras) print one line and exit 2.
     """
+    _say_library_notes()
     try:
         cli.main(args=argv, prog_name="vhwalkgen", standalone_mode=False)
     except click.exceptions.Abort:
@@ -58,6 +60,16 @@ def main(argv: list[str] | None = None) -> int:
         click.echo(f"error: {error}", err=True)
         return 2
     return 0
+
+
+def _say_library_notes() -> None:
+    """Print the library's INFO lines (such as "compiling kernels, once per machine") on stderr."""
+    logger = logging.getLogger("vhwalkgen")
+    if not logger.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("%(message)s"))
+        logger.addHandler(handler)
+        logger.setLevel(logging.INFO)
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen import _validate as v
+from vhwalkgen._compiled import compile_all
 from vhwalkgen.errors import ConfigError, InfeasibleStepError, SolverError
 from vhwalkgen.model.integrator import prediction_matrices, sample_matrices
 from vhwalkgen.model.zmp import zmp_from_state
@@ -240,18 +241,15 @@ class WalkingGenerator:
 
     Args:
         config: Fixed parameters.
-        compiled: Evaluate and linearise the constraints, and the goal's tick terms and line-search
-            values, with the Numba kernels (``True``) or NumPy (``False``); ``None``: the kernels
-            when Numba is installed (the ``fast`` extra; see :mod:`vhwalkgen.mpc.kernels`). The
-            plans agree to rounding either way.
     """
 
-    def __init__(self, config: GeneratorConfig | None = None, *, compiled: bool | None = None) -> None:
+    def __init__(self, config: GeneratorConfig | None = None) -> None:
         self.config = config or GeneratorConfig()
         c = self.config
+        compile_all()  # here, never in a control tick
         self.layout = DecisionLayout(c.steps, c.phases)
         self.prediction = prediction_matrices(c.steps, c.dt)
-        self.goal = QuadraticGoal(self.layout, self.prediction, c.weights, compiled)
+        self.goal = QuadraticGoal(self.layout, self.prediction, c.weights)
         samples = sample_matrices(np.array(c.zmp_sample_times), c.steps, c.dt) if c.zmp_sample_times else None
         self.backend = make_backend(c.backend)
         # A backend that takes least-distance QPs gets them in the goal's factored coordinates.
@@ -266,7 +264,6 @@ class WalkingGenerator:
             samples,
             None if c.capture_height is None else float(np.sqrt(c.gravity / c.capture_height)),
             factor,
-            compiled,
         )
         self.sqp = SQPSolver(self.goal, self.constraints, self.backend)
         P = self.prediction  # the plan's states at steps 1..N: position, velocity, acceleration rows

@@ -11,8 +11,6 @@ from pathlib import Path
 
 import numpy as np
 
-from vhwalkgen.mpc import kernels
-
 __all__ = ["environment", "PACKAGES"]
 
 #: Distributions whose versions a report lists (those installed).
@@ -57,8 +55,6 @@ def environment() -> dict[str, str]:
         "os": platform.platform(),
         "python": f"{platform.python_implementation()} {platform.python_version()}",
         "blas": _blas(),
-        # Which path evaluates and linearises the constraints (vhwalkgen.mpc.kernels).
-        "constraint_kernels": "numba" if kernels.default() else "numpy",
     }
     for name in PACKAGES:
         try:

@@ -5,13 +5,12 @@ their instruction counts over the difference of ticks is the cost per tick, star
 The worker uses only ``load_scenario`` and ``simulate``, so it also measures other source trees
 (``pythonpath``), for before/after comparisons.
 
-Both paths can be counted. The NumPy path (``compiled=False``, ``VHWALKGEN_NUMBA=0``) needs
-nothing more. The compiled path needs Numba's cache filled for the CPU that valgrind presents
-(its cache entries are keyed by CPU, and valgrind's is not the machine's): otherwise the first of
-the two runs compiles every kernel and the second loads them, and the difference is meaningless
-(even negative). So a one-tick run under valgrind comes first; it compiles and caches the kernels
-(several minutes the first time on a machine, seconds after), and both counted runs then load
-them alike (two counts agree to 0.1 %).
+The kernels need Numba's cache filled for the CPU that valgrind presents (its cache entries are
+keyed by CPU, and valgrind's is not the machine's): otherwise the first of the two runs compiles
+every kernel and the second loads them, and the difference is meaningless (even negative). So a
+one-tick run under valgrind comes first; it compiles and caches the kernels (several minutes the
+first time on a machine, seconds after), and both counted runs then load them alike (two counts
+agree to 0.1 %).
 """
 
 from __future__ import annotations
@@ -38,9 +37,9 @@ def valgrind_available() -> bool:
     return shutil.which("valgrind") is not None
 
 
-def _count(scenario: str, mode: str, ticks: int, pythonpath: str | None, compiled: bool) -> int:
+def _count(scenario: str, mode: str, ticks: int, pythonpath: str | None) -> int:
     env = dict(os.environ)
-    env["VHWALKGEN_NUMBA"] = "1" if compiled else "0"  # see the module docstring
+    env["VHWALKGEN_NUMBA"] = "1"  # (older trees measured with --against had a NumPy path behind it)
     # One BLAS thread: OpenBLAS's idle threads spin, and callgrind counts their spinning too.
     env["OPENBLAS_NUM_THREADS"] = env["OMP_NUM_THREADS"] = "1"
     if pythonpath:
@@ -68,20 +67,15 @@ def instructions_per_tick(
     mode: str = "inside",
     ticks: tuple[int, int] = (20, 420),
     pythonpath: str | None = None,
-    compiled: bool = False,
 ) -> float:
     """Instructions per tick of ``scenario`` (``mode``: ``inside`` or ``paper``) [instructions].
-
-    ``compiled``: count the Numba path (the default one where Numba is installed) instead of the
-    NumPy path; see the module docstring.
 
     Raises:
         RuntimeError: valgrind missing or its output unreadable.
     """
     if not valgrind_available():
         raise RuntimeError("valgrind is not installed")
-    if compiled:
-        _count(scenario, mode, 1, pythonpath, compiled)  # fills Numba's cache for valgrind's CPU
-    low = _count(scenario, mode, ticks[0], pythonpath, compiled)
-    high = _count(scenario, mode, ticks[1], pythonpath, compiled)
+    _count(scenario, mode, 1, pythonpath)  # fills Numba's cache for valgrind's CPU
+    low = _count(scenario, mode, ticks[0], pythonpath)
+    high = _count(scenario, mode, ticks[1], pythonpath)
     return (high - low) / (ticks[1] - ticks[0])

@@ -23,7 +23,7 @@ _KEYS = {
     "convergence": (),
     "scaling": ("label", "value"),
     "growth": ("over", "cost"),
-    "instructions": ("scenario", "mode", "path"),
+    "instructions": ("scenario", "mode"),
     "compare": ("scenario", "mode"),
 }
 
@@ -424,18 +424,17 @@ def markdown(result: BenchResult, command: str) -> str:
         w("\n## 7. Instructions per tick (valgrind callgrind)\n\n")
         w(
             "Noise-free cost: the difference of two `simulate` runs (20 and 420 ticks, logging "
-            "included) over 400 ticks, with one BLAS thread. On the Numba path a one-tick run under "
-            "valgrind first fills Numba's cache for valgrind's CPU, so that both counted runs load "
-            "the kernels alike.\n\n"
+            "included) over 400 ticks, with one BLAS thread. A one-tick run under valgrind first "
+            "fills Numba's cache for valgrind's CPU, so that both counted runs load the kernels "
+            "alike.\n\n"
         )
         w(
             _table(
-                ("scenario", "mode", "path", "instructions per tick"),
+                ("scenario", "mode", "instructions per tick"),
                 [
                     (
                         r["scenario"],
                         r["mode"],
-                        r.get("path", "NumPy"),
                         _f(r["instructions_per_tick"] / 1e6, 2) + " M",
                     )
                     for r in sec["instructions"]

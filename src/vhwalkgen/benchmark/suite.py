@@ -168,12 +168,11 @@ def _replay_row(label: str, r: ReplayTiming, reference: ReplayTiming | None) -> 
     return row
 
 
-#: (label, change to the generator, compiled) of the structure section; the first is the default.
-_STRUCTURE_VARIANTS: tuple[tuple[str, Callable[[WalkingGenerator], None] | None, bool | None], ...] = (
-    ("default: factored QP, feet eliminated, Numba kernels", None, None),
-    ("feet not eliminated", lambda g: setattr(g.sqp, "eliminate_feet", False), None),
-    ("general QP form (DAQP forms A R^-1 itself)", lambda g: setattr(g.sqp, "least_distance", False), None),
-    ("NumPy path (no Numba: no constraint kernels, no foot reduction)", None, False),
+#: (label, change to the generator) of the structure section; the first is the default.
+_STRUCTURE_VARIANTS: tuple[tuple[str, Callable[[WalkingGenerator], None] | None], ...] = (
+    ("default: factored QP, feet eliminated", None),
+    ("feet not eliminated", lambda g: setattr(g.sqp, "eliminate_feet", False)),
+    ("general QP form (DAQP forms A R^-1 itself)", lambda g: setattr(g.sqp, "least_distance", False)),
 )
 
 
@@ -189,14 +188,14 @@ def _structure_rows(config: Any, ticks: list[RecordedTick], s: BenchSettings) ->
     """
     replays: list[list[ReplayTiming]] = [[] for _ in _STRUCTURE_VARIANTS]
     for _ in range(s.loop_rounds):
-        for k, (_label, prepare, compiled) in enumerate(_STRUCTURE_VARIANTS):
-            generator = WalkingGenerator(config, compiled=compiled)
+        for k, (_label, prepare) in enumerate(_STRUCTURE_VARIANTS):
+            generator = WalkingGenerator(config)
             timing = replay(config, ticks, prepare=prepare, keep_decisions=True, generator=generator)
             replays[k].append(timing)
     chosen = [_middle(r, lambda t: float(np.median(t.call))) for r in replays]
     default = chosen[0]
     rows = []
-    for (label, _prepare, _compiled), timing in zip(_STRUCTURE_VARIANTS, chosen, strict=True):
+    for (label, _prepare), timing in zip(_STRUCTURE_VARIANTS, chosen, strict=True):
         row = _replay_row(label, timing, None if timing is default else default)
         row["ratio_to_default"] = float(np.median(timing.call) / np.median(default.call))
         rows.append(row)
@@ -465,19 +464,13 @@ def run_benchmarks(
 
     # 7. Instructions.
     if s.instructions and valgrind_available():
-        from vhwalkgen._compiled import default as compiled_default
-
         rows = []
-        cases = [("paper-sim1", "inside", False), ("paper-sim2", "paper", False)]
-        if compiled_default():
-            cases.append(("paper-sim1", "inside", True))
-        for name, mode, compiled in cases:
-            path = "Numba kernels" if compiled else "NumPy"
-            say(f"instructions: {name} ({mode}, {path}) under callgrind")
+        for name, mode in (("paper-sim1", "inside"), ("paper-sim2", "paper")):
+            say(f"instructions: {name} ({mode}) under callgrind")
             label = "default" if mode == "inside" else "paper-faithful"
-            measured: dict[str, Any] = {"scenario": name, "mode": label, "path": path}
+            measured: dict[str, Any] = {"scenario": name, "mode": label}
             try:
-                measured["instructions_per_tick"] = instructions_per_tick(name, mode, compiled=compiled)
+                measured["instructions_per_tick"] = instructions_per_tick(name, mode)
             except (RuntimeError, OSError) as error:
                 measured.update(instructions_per_tick=float("nan"), error=str(error))
             rows.append(measured)

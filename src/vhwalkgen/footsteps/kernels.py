@@ -1,11 +1,10 @@
 """Compiled sampling of a footstep plan (Numba): the phase and support-centre weights at many times.
 
 :meth:`vhwalkgen.footsteps.plan.FootstepPlan.window` samples the plan at some twenty times every
-control tick (the preview steps, the extra ZMP samples, now and the next tick). In NumPy that is
-a phase search and, for the moving centre, nine small array operations (about 15 us in the
-loop); here it is one loop with the same arithmetic, so the results are equal bit for bit
-(``tests/test_footstep_plan.py``). Loaded through :class:`vhwalkgen._compiled.KernelSet`; without
-Numba, or with ``VHWALKGEN_NUMBA=0``, the plan samples itself in NumPy.
+control tick (the preview steps, the extra ZMP samples, now and the next tick): one loop here,
+with the arithmetic of the plan's own :meth:`~vhwalkgen.footsteps.plan.FootstepPlan.phase_at`
+and centre weights (which serve other shapes of times), so the results are equal bit for bit
+(``tests/test_footstep_plan.py``). Loaded through :class:`vhwalkgen._compiled.KernelSet`.
 """
 
 from __future__ import annotations
@@ -15,7 +14,7 @@ from types import SimpleNamespace
 import numpy as np
 from numpy.typing import NDArray
 
-from vhwalkgen._compiled import KernelSet, default
+from vhwalkgen._compiled import KernelSet
 
 __all__ = ["load"]
 
@@ -81,11 +80,9 @@ def _warm_up(k: SimpleNamespace) -> None:
         k.sample_window(times, starts, 1e-9, np.zeros((2, 2)), rows, moving, 1, index, weights)
 
 
-_KERNEL_SET = KernelSet(
-    {"sample_window": sample_window}, "the footstep plan's sampling kernel is", "", _warm_up
-)
+_KERNEL_SET = KernelSet({"sample_window": sample_window}, "the footstep plan's sampling kernel is", _warm_up)
 
 
-def load() -> SimpleNamespace | None:
-    """The compiled loop, or ``None`` without Numba or when switched off (``VHWALKGEN_NUMBA=0``)."""
-    return _KERNEL_SET.load() if default() else None
+def load() -> SimpleNamespace:
+    """The compiled loop."""
+    return _KERNEL_SET.load()

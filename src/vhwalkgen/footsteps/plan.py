@@ -375,11 +375,11 @@ class FootstepPlan:
         """The phases of ``times`` ``(T,)`` [s] and the weights ``(T - first, 2)`` at ``times[first:]``.
 
         One compiled loop with the same numbers as :meth:`phase_at` and :meth:`centre_weights`;
-        ``None`` without the compiled loop, or with a time that is not finite.
+        ``None`` with a time that is not finite (those two then answer).
         """
-        compiled = _kernels.load()
-        if compiled is None or not np.isfinite(times).all():
+        if not np.isfinite(times).all():
             return None
+        compiled = _kernels.load()
         times = np.ascontiguousarray(times)  # (the loop's one signature)
         index = np.empty(times.shape[0], dtype=np.int64)
         weights = np.empty((times.shape[0] - first, 2))

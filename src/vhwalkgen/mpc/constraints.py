@@ -120,17 +120,15 @@ class HorizonConstraints:
             the next control tick); ``None`` for none.
         capture_omega: Natural frequency [1/s] of the capturability rows; ``None`` for none.
         factor: The goal's factor ``H = R^T R``; when given, :attr:`M` keeps ``A R^{-1}`` too.
-        compiled: Evaluate, linearise and check the nonlinear rows with the Numba kernels of
-            :mod:`vhwalkgen.mpc.kernels` (``True``) or with NumPy (``False``); ``None``: the
-            kernels when Numba is installed (:func:`vhwalkgen.mpc.kernels.default`). Both give the
-            same rows to rounding; without Numba ``True`` falls back to NumPy.
+
+    The nonlinear rows are evaluated, linearised and checked by the compiled loops of
+    :mod:`vhwalkgen.mpc.kernels`.
 
     Attributes:
         A: ``(m, n)`` constraint matrix; ``lower``, ``upper`` ``(m,)`` its bounds, ``equality``
             ``(m,)`` the rows with ``lower == upper``.
         M: ``(m, n)`` ``A R^{-1}``, the rows in the goal's factored coordinates ``y = R chi``, or
             ``None`` without a factor. Valid after :meth:`set_tick` and :meth:`linearize`, like ``A``.
-        compiled: Whether the Numba kernels are in use.
         tick_count: Number of :meth:`set_tick` calls so far (what users of the rows' per-tick
             pattern, such as :class:`~vhwalkgen.mpc.elimination.FootElimination`, cache on).
     """
@@ -146,7 +144,6 @@ class HorizonConstraints:
         samples: PredictionMatrices | None = None,
         capture_omega: float | None = None,
         factor: GoalFactor | None = None,
-        compiled: bool | None = None,
     ) -> None:
         self.layout, self.prediction, self.bounds, self.terrain = layout, prediction, bounds, terrain
         self.gravity = gravity
@@ -193,21 +190,13 @@ class HorizonConstraints:
         self._foot_xyz = np.stack(
             [layout.foot(a, sides.ravel(), phases.ravel()) for a in range(3)]
         )  # (3, 2M)
-        self._terrain_rows = np.arange(*self.blocks["terrain"])
         self._zmp_rows = np.arange(*self.blocks["zmp"]).reshape(2, 2, S)  # axis, (upper, lower), sample
         self._chi = np.zeros(n)
         # Fixed views and indices of the hot path (nothing below depends on the tick).
-        zmp = self.blocks["zmp"]
-        self._A_zmp = self.A[zmp.start : zmp.stop]  # (4S, n) view, C-contiguous
-        #: The jerk columns of the ZMP rows of A (and M) as (A or M, axis, bound, sample, jerk axis,
-        #: step), a view of the buffer.
-        self._zmp_jerk = self._AM[:, zmp.start : zmp.stop, : 3 * N].reshape(-1, 2, 2, S, 3, N)
-        assert np.shares_memory(self._zmp_jerk, self.A)
         #: The rows that map jerk axis e to the samples' position and acceleration, (A or M, e, S, N):
         #: the prediction rows for A (extended by the factored ones for M in _setup_factored).
         self._zmp_pos_u = np.broadcast_to(self._zp["pos_u"], (1, 3, S, N))
         self._zmp_acc_u = np.broadcast_to(self._zp["acc_u"], (1, 3, S, N))
-        self._zmp_xy_same = True  # the x and y jerks enter by the same rows (in A and M)
         self._zmp_low = np.array([bounds.zmp_x[0], bounds.zmp_y[0]])
         self._zmp_high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
         #: Column of coordinate a of foot side in phase 0 (add the phase index for later phases).
@@ -219,7 +208,6 @@ class HorizonConstraints:
         for name, b in zip(_LINEAR_BLOCKS, linear, strict=True):
             starts[name] = (offset, offset + b.stop - b.start)
             offset += b.stop - b.start
-        self._linear_span = starts  # family -> (start, stop) within the linear rows
         #: The linear rows whose entries follow the tick (_TICK_BLOCKS): rows of A, and of A_lin.
         first = _TICK_BLOCKS[0]
         self._tick_rows = slice(self.blocks[first].start, m)
@@ -228,7 +216,7 @@ class HorizonConstraints:
         #: The linear rows of A (their tick rows refreshed by set_tick), and their bounds.
         self._A_lin = self.A[self._linear_rows]
         self._lower_lin, self._upper_lin = self.lower[self._linear_rows], self.upper[self._linear_rows]
-        # The linear families that have rows, and where each starts (for one reduceat per check).
+        # The linear families that have rows, and where each starts in the linear rows.
         self._linear_present = [name for name in _LINEAR_BLOCKS if starts[name][1] > starts[name][0]]
         self._linear_starts = np.array([starts[name][0] for name in self._linear_present], dtype=np.int64)
         # Flat indices into A of the foot entries of the ZMP rows (axis, bound, entry, sample) in
@@ -258,7 +246,6 @@ class HorizonConstraints:
         self._zmp_cols = np.zeros((6, S), dtype=np.int64)
         self._col_left, self._col_right = self._zmp_cols[0:3], self._zmp_cols[3:6]
         self._zmp_foot_flat = np.zeros(0, dtype=np.int64)  # this tick's (filled by set_tick)
-        self._zmp_foot_values = np.empty(self._zmp_flat_base.shape)
         rows = self.blocks["com_height"]
         self._com_height_flat_base = np.arange(rows.start, rows.stop)[None, :] * n + base[2][:, None]
         self._com_height_flat = np.zeros(0, dtype=np.int64)
@@ -267,22 +254,12 @@ class HorizonConstraints:
         #: No-slide bounds (lower, upper) per support sequence seen.
         self._no_slide_bounds: dict[tuple[Support, ...], tuple[Array, Array]] = {}
         self._pinned: Array | None = None  # and its pins (the pinned rows start switched off)
-        self._lin_violation: Array | None = None
-        self._l1: float | None = None
         self.factor = factor
         self.M: Array | None = None
         if factor is not None:
             self._setup_factored(factor)
-        self._kernels = None
-        if compiled or (compiled is None and _kernels.default()):
-            self._kernels = _kernels.load()
-        if self._kernels is not None:
-            self._setup_compiled()
-
-    @property
-    def compiled(self) -> bool:
-        """Whether the Numba kernels evaluate, linearise and check the nonlinear rows."""
-        return self._kernels is not None
+        self._kernels = _kernels.load()
+        self._setup_kernels()
 
     # ----------------------------------------------------------------------------------- setup
     def _setup_factored(self, factor: GoalFactor) -> None:
@@ -292,12 +269,11 @@ class HorizonConstraints:
         pos, acc = factor.jerk_rows(self._zp["pos_u"]), factor.jerk_rows(self._zp["acc_u"])
         self._zmp_pos_u = np.stack([self._zmp_pos_u[0], pos])
         self._zmp_acc_u = np.stack([self._zmp_acc_u[0], acc])
-        self._zmp_xy_same = bool(np.array_equal(pos[0], pos[1]) and np.array_equal(acc[0], acc[1]))
         # The linear rows, once and for all; linearize rescales the foot columns of those that
         # follow the tick (_TICK_BLOCKS), the foot block of R^{-1} being diagonal.
         self.M[self._linear_rows] = factor.transform_rows(self._A_lin)
 
-    def _setup_compiled(self) -> None:
+    def _setup_kernels(self) -> None:
         """The fixed arrays of the kernels, and the evaluation's attributes as views of their output."""
         K, (S, N) = self._AM.shape[0], self._zp["pos_u"].shape
         # rows[0 or 1, k, e]: jerks of axis e -> position or acceleration, for A (k = 0) and M (k = 1).
@@ -498,7 +474,6 @@ class HorizonConstraints:
         self._A_lin[self._tick_lin_rows] = self.A[self._tick_rows]
         self._lower_lin = self.lower[self._linear_rows]
         self._upper_lin = self.upper[self._linear_rows]
-        self._lin_violation, self._l1 = None, None
         self._residual_valid = False
 
     def _set_com_height(self, horizon: HorizonInput, weights: Array, phases_moved: bool) -> None:
@@ -535,42 +510,22 @@ class HorizonConstraints:
     def evaluate(self, chi: Array) -> None:
         """Evaluate the nonlinear quantities at ``chi`` (kept for :meth:`linearize`)."""
         self._chi[:] = chi
-        self._lin_violation, self._l1 = None, None
-        if self._kernels is not None:
-            self._residual_valid = False
-            self._kernels.evaluate(
-                self._chi,
-                self._zmp_tick,
-                self._zmp_cols,
-                self._rows,
-                self._const,
-                self._foot_xyz,
-                self._ev,
-                self._foot_values,
-                self._ground_form,
-                self._ground,
-            )
-            if not self._ground_form.size:
-                fx, fy, _ = self._foot
-                self._set_terrain(fx, fy)
-            return
-        Z = self._zp
-        N = self.layout.steps
-        jerks = chi[: 3 * N].reshape(3, N)
-        self.position = self._free_position + jerks @ Z["pos_u"].T  # (3, S)
-        self.acceleration = self._free_acceleration + jerks @ Z["acc_u"].T  # (3, S)
-        self.centre = self._w_left * chi[self._col_left] + self._w_right * chi[self._col_right]  # (3, S)
-        self._a = self.position[:2] - self.centre[:2]  # (2, S)
-        self._b = self.acceleration[2] + self.gravity  # (S,); the first N are the grid steps
-        self._c = self.position[2] - self.centre[2]  # (S,)
-        self._d = self.acceleration[:2]  # (2, S)
-        self.moment = self._a * self._b - self._c * self._d  # (2, S): (zmp - centre) (zdd + g)
-        rho = self._rho
-        #: The moment in each sample's box frame (equal to ``moment`` without yaw).
-        self.moment_box = rho[:, 0] * self.moment[0] + rho[:, 1] * self.moment[1]
-        fx, fy, fz = chi[self._foot_xyz]
-        self._foot = (fx, fy, fz)
-        self._set_terrain(fx, fy)
+        self._residual_valid = False
+        self._kernels.evaluate(
+            self._chi,
+            self._zmp_tick,
+            self._zmp_cols,
+            self._rows,
+            self._const,
+            self._foot_xyz,
+            self._ev,
+            self._foot_values,
+            self._ground_form,
+            self._ground,
+        )
+        if not self._ground_form.size:
+            fx, fy, _ = self._foot
+            self._set_terrain(fx, fy)
 
     def _set_terrain(self, fx: Array, fy: Array) -> None:
         """The terrain's height [m] and gradient [m/m] under the footholds ``fx``, ``fy`` ``(2 M,)`` [m].
@@ -615,84 +570,26 @@ class HorizonConstraints:
         out[samples, self._col_right[0] - base] += self._w_right
         return out
 
-    def _write_zmp_jerk_columns(self, a_box: Array, d_box: Array) -> None:
-        """Write the jerk columns of all ZMP rows, in ``A`` and (with a factor) in ``M`` at once.
-
-        ``J[k, axis, bound, sample, jerk axis e, step]`` combines the rows ``P[k, e]``, ``Q[k, e]``
-        that map jerk axis e to the samples' position and acceleration: the prediction rows for
-        ``A`` (k = 0), those times ``R_e^{-1}`` for ``M`` (k = 1).
-        """
-        J, P, Q = self._zmp_jerk, self._zmp_pos_u, self._zmp_acc_u
-        b, c, rho = self._b[:, None], self._c[:, None], self._rho  # rho: (box axis, world axis, sample)
-        low, high = self._zmp_low[:, None], self._zmp_high[:, None]
-        dw_de = b * P[:, 0] - c * Q[:, 0]  # (k, S, N): d w_e / d jerk_e
-        J[:, :, 0, :, 0] = rho[:, 0, :, None] * dw_de[:, None]  # the box axes mix the world axes by rho
-        if not self._zmp_xy_same:
-            dw_de = b * P[:, 1] - c * Q[:, 1]
-        J[:, :, 0, :, 1] = rho[:, 1, :, None] * dw_de[:, None]
-        np.negative(J[:, :, 0, :, :2], out=J[:, :, 1, :, :2])
-        dw_dz = -d_box[:, :, None] * P[:, None, 2]  # d w / d jerk_z, the a*db term added per bound below
-        J[:, :, 0, :, 2] = dw_dz + (a_box - high)[:, :, None] * Q[:, None, 2]
-        J[:, :, 1, :, 2] = -dw_dz - (a_box - low)[:, :, None] * Q[:, None, 2]
-
     def linearize(self) -> None:
         """Write the Jacobian rows and bounds of the nonlinear constraints at the evaluated iterate."""
-        if self._kernels is not None:
-            hx, hy = self._slope
-            self._kernels.linearize(
-                self._AM,
-                self.upper,
-                self.lower,
-                self._chi,
-                self._ev,
-                self._zmp_tick,
-                self._zmp_cols,
-                self._rows,
-                self._const,
-                self._starts,
-                self._foot_values,
-                hx,
-                hy,
-                self._height,
-                self._foot_inverse,
-            )
-            return
-        A, chi = self.A, self._chi
-        a, b, d = self._a, self._b, self._d
-        low, high = self._zmp_low[:, None], self._zmp_high[:, None]
-        rho = self._rho  # (box axis, world axis, sample)
-        a_box = rho[:, 0] * a[0] + rho[:, 1] * a[1]  # (2, S)
-        d_box = rho[:, 0] * d[0] + rho[:, 1] * d[1]
-        # Jerk columns, all ZMP rows at once (in A and M).
-        self._write_zmp_jerk_columns(a_box, d_box)
-        # Foot columns: -b rho and d times each foot's weight in the support centre (sign per bound).
-        values = self._zmp_foot_values  # (axis, bound, entry, sample)
-        bl, br = b * self._w_left, b * self._w_right
-        values[:, 0, 0] = -rho[:, 0] * bl
-        values[:, 0, 1] = -rho[:, 0] * br
-        values[:, 0, 2] = -rho[:, 1] * bl
-        values[:, 0, 3] = -rho[:, 1] * br
-        values[:, 0, 4] = d_box * self._w_left
-        values[:, 0, 5] = d_box * self._w_right
-        np.negative(values[:, 0], out=values[:, 1])
-        np.put(A, self._zmp_foot_flat, values)
-        g = np.empty((2, 2, b.shape[0]))
-        g[:, 0] = self.moment_box - high * b
-        g[:, 1] = low * b - self.moment_box
-        zmp = self.blocks["zmp"]
-        self.upper[zmp.start : zmp.stop] = self._A_zmp @ chi - g.ravel()
-        fx, fy, _ = self._foot
         hx, hy = self._slope
-        rows = self._terrain_rows
-        A[rows, self._foot_xyz[0]] = -hx
-        A[rows, self._foot_xyz[1]] = -hy
-        terrain = self.blocks["terrain"].rows
-        self.lower[terrain] = self.upper[terrain] = self._height - hx * fx - hy * fy
-        if self.M is not None:
-            assert self.factor is not None
-            # Foot columns (the ZMP, terrain and tick rows changed; the others are rewritten unchanged).
-            offset = self.layout.foot_offset
-            np.multiply(A[:, offset:], self.factor.foot_inverse, out=self.M[:, offset:])
+        self._kernels.linearize(
+            self._AM,
+            self.upper,
+            self.lower,
+            self._chi,
+            self._ev,
+            self._zmp_tick,
+            self._zmp_cols,
+            self._rows,
+            self._const,
+            self._starts,
+            self._foot_values,
+            hx,
+            hy,
+            self._height,
+            self._foot_inverse,
+        )
 
     # ------------------------------------------------------------------------------ violations
     def zmp_excursion(self) -> Array:
@@ -707,41 +604,21 @@ class HorizonConstraints:
             return 0.0
         return float(self.zmp_excursion()[:, self.layout.steps :].max())
 
-    def _linear_violation(self) -> Array:
-        """How far ``A chi`` is outside its bounds, per linear row (``_LINEAR_BLOCKS`` order; <= 0 inside)."""
-        if self._lin_violation is None:
-            r = self._A_lin @ self._chi
-            self._lin_violation = np.maximum(self._lower_lin - r, r - self._upper_lin)
-        return self._lin_violation
-
     def violations(self) -> dict[str, float]:
         """Worst violation of each family at the evaluated iterate (units in ``CONSTRAINT_FAMILIES``)."""
         out = dict.fromkeys(_LINEAR_REPORTED, 0.0)
-        if self._kernels is not None:
-            r = self._compiled_residuals().tolist()
-            F = len(self._linear_present)
-            for name, index in self._reported:
-                if r[index] > 0.0:
-                    out[name] = r[index]
-            out["terrain"], out["zmp"] = r[F], r[F + 1]
-            out["contact"] = max(0.0, r[F + 2], r[F + 3])
-            return out
-        worst = np.maximum.reduceat(self._linear_violation(), self._linear_starts).tolist()
-        for name, value in zip(self._linear_present, worst, strict=True):
-            if name in out and value > 0.0:
-                out[name] = value
-        out["terrain"] = float(np.abs(self._foot[2] - self._height).max())
-        out["zmp"] = float(self.zmp_excursion().max())
-        b = self._b[: self.layout.steps]
-        top = np.inf if self.bounds.max_zdd_plus_g is None else self.bounds.max_zdd_plus_g
-        out["contact"] = float(max(0.0, (self.bounds.min_zdd_plus_g - b).max(), (b - top).max()))
+        r = self._residuals().tolist()
+        F = len(self._linear_present)
+        for name, index in self._reported:
+            if r[index] > 0.0:
+                out[name] = r[index]
+        out["terrain"], out["zmp"] = r[F], r[F + 1]
+        out["contact"] = max(0.0, r[F + 2], r[F + 3])
         return out
 
     def worst_violation(self) -> float:
         """The largest of :meth:`violations`' values (0 when all hold; NaN propagates), without the dict."""
-        if self._kernels is None:
-            return max(self.violations().values())
-        worst = float(self._compiled_residuals()[self._worst_index].max())
+        worst = float(self._residuals()[self._worst_index].max())
         return worst if worst > 0.0 or worst != worst else 0.0
 
     def l1_residual(self) -> float:
@@ -749,21 +626,11 @@ class HorizonConstraints:
 
         This is the infeasibility term of the SQP's l1 merit function (computed once per evaluation).
         """
-        if self._kernels is not None:
-            return float(self._compiled_residuals()[-1])
-        if self._l1 is None:
-            total = float(np.maximum(self._linear_violation(), 0.0).sum())
-            total += float(np.abs(self._foot[2] - self._height).sum())
-            w, b = self.moment_box, self._b
-            high, low = self._zmp_high[:, None] * b, self._zmp_low[:, None] * b
-            total += float((np.maximum(w - high, 0.0) + np.maximum(low - w, 0.0)).sum())
-            self._l1 = total
-        return self._l1
+        return float(self._residuals()[-1])
 
-    def _compiled_residuals(self) -> Array:
+    def _residuals(self) -> Array:
         """The kernel's violation checks at the evaluated iterate (computed once per evaluation)."""
         if not self._residual_valid:
-            assert self._kernels is not None
             self._kernels.residuals(
                 self._chi,
                 self._A_lin,

@@ -36,9 +36,7 @@ multiplier is the run's total. The merit function's penalty and the reported mul
 therefore those of the full QP (tests/test_elimination.py compares both with DAQP on the full QP).
 
 The per-QP work (building the reduced rows, mapping the solution and multipliers back) is one
-compiled loop each (Numba); without Numba, with ``VHWALKGEN_NUMBA=0`` or on a constraint set built
-with ``compiled=False`` (the NumPy reference path), nothing is eliminated
-(in NumPy the twenty-odd small operations would cost what the smaller QP saves).
+compiled loop each (Numba).
 
 Shapes: N preview steps, M phases, n = 3 N + 6 M, m rows; ``F = 2 M`` foot-phases, indexed
 ``q = side * M + phase``; foot coordinate ``axis * F + q`` of the foot block of chi.
@@ -52,7 +50,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from vhwalkgen.mpc import kernels as _kernels
+from vhwalkgen._compiled import KernelSet
 from vhwalkgen.qp.base import QPResult, QPStatus
 
 __all__ = ["FootElimination", "ReducedQP"]
@@ -116,20 +114,13 @@ class FootElimination:
         #: Structures of the patterns seen, most recent last (a walk cycles through a few).
         self._cache: OrderedDict[bytes, _Structure | None] = OrderedDict()
         self._structure: _Structure | None = None
-        self._kernels = _load() if constraints.compiled else None  # (the NumPy path stays pure)
-
-    @property
-    def available(self) -> bool:
-        """Whether the compiled loops are there (otherwise :meth:`reduce` always returns ``None``)."""
-        return self._kernels is not None
+        self._kernels = _KERNEL_SET.load()
 
     def reduce(self, v: Array) -> ReducedQP | None:
         """The reduced QP of the constraint set's current rows and linear term ``v`` ``(n,)``.
 
         ``None``: nothing to gain or no clean reduction (see the module docstring); pass the full QP.
         """
-        if self._kernels is None:
-            return None
         cons = self._cons
         lower, upper = cons.lower, cons.upper
         if cons.tick_count != self._tick:  # the rows' pattern is the same for the whole tick
@@ -157,7 +148,7 @@ class FootElimination:
     def _run_reduce(self, s: _Structure, v: Array) -> float:
         """The reduction kernel on structure ``s``: the constant rows' worst violation, or inf (stale)."""
         cons = self._cons
-        assert cons.M is not None and self._kernels is not None
+        assert cons.M is not None
         return float(
             self._kernels.reduce(
                 cons.M,
@@ -197,7 +188,7 @@ class FootElimination:
 
     def _expand_both(self, result: QPResult) -> tuple[QPResult, QPResult]:
         s, cons = self._structure, self._cons
-        assert s is not None and self._kernels is not None and cons.M is not None
+        assert s is not None and cons.M is not None
         solved = result.status is QPStatus.SOLVED and result.multipliers is not None
         if not solved or result.x.shape != s.v.shape:
             failed = QPResult(np.full(cons.M.shape[1], np.nan), result.status, result.iterations)
@@ -332,7 +323,7 @@ class _Structure(NamedTuple):
 
 
 # ------------------------------------------------------------------------------------ kernels
-# Plain Python written for Numba (nopython mode); jitted by _load(), never run uncompiled.
+# Plain Python written for Numba (nopython mode), jitted by _KERNEL_SET.
 
 
 def _reduce(
@@ -534,9 +525,21 @@ def _expand(
             out_lam[fix_row] = total
 
 
-_KERNEL_SET = _kernels.KernelSet({"reduce": _reduce, "expand": _expand}, "foot elimination is", "")
+def _warm_up(k: Any) -> None:
+    """Call both loops on one jerk and one foothold (one terrain row, one kept row): compiles them."""
+    M, A = np.zeros((2, 6)), np.zeros((2, 6))
+    M[0, 5] = A[0, 5] = 1.0  # the terrain row's z entry
+    bounds, f, ints = np.zeros(2), np.ones(3), np.zeros(4, dtype=np.int64)
+    kept, none = np.ones(1, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    runs = np.zeros((0, 7), dtype=np.int64)
+    y0, Q = np.zeros(3), np.zeros((3, 1))
+    out_M, out_v, out_bound = np.zeros((1, 4)), np.zeros(4), np.zeros(1)
+    k.reduce(M, A, bounds, bounds.copy(), np.zeros(6), f, ints, kept, runs, y0, Q, out_M, out_v, out_bound,
+             out_bound.copy(), none, np.zeros(6, dtype=np.bool_))
+    k.expand(out_v, out_bound, M, np.zeros(6), f, np.ones((3, 1, 1)), ints, kept, runs, y0, Q, np.zeros(6),
+             np.zeros(6), np.zeros(2))
 
 
-def _load() -> Any:
-    """The compiled loops (``reduce``, ``expand``), or ``None`` without Numba or when switched off."""
-    return _KERNEL_SET.load() if _kernels.default() else None
+_KERNEL_SET = KernelSet({"reduce": _reduce, "expand": _expand}, "the foot elimination is", _warm_up)
+
+

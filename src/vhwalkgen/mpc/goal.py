@@ -34,10 +34,8 @@ class QuadraticGoal:
         layout: Decision-vector layout.
         prediction: Prediction matrices of the preview grid.
         weights: Goal weights.
-        compiled: Compute :meth:`set_tick` and :meth:`value_and_gradient` with the Numba kernels of
-            :mod:`vhwalkgen.mpc.kernels` (``True``) or with NumPy (``False``); ``None``: the kernel
-            when Numba is installed (:func:`vhwalkgen.mpc.kernels.default`). Both agree to rounding;
-            without Numba ``True`` falls back to NumPy.
+
+    :meth:`set_tick` and :meth:`value_and_gradient` are compiled loops of :mod:`vhwalkgen.mpc.kernels`.
 
     Attributes:
         hessian: ``(n, n)`` constant Hessian H.
@@ -50,7 +48,6 @@ class QuadraticGoal:
         layout: DecisionLayout,
         prediction: PredictionMatrices,
         weights: Weights,
-        compiled: bool | None = None,
     ) -> None:
         self.layout = layout
         self.prediction = prediction
@@ -84,19 +81,12 @@ class QuadraticGoal:
         self._negative_foot_weight = -self._foot_weight
         self.linear = np.zeros(n)
         self.constant = 0.0
-        self._kernels = None
-        if compiled or (compiled is None and _kernels.default()):
-            self._kernels = _kernels.load()
+        self._kernels = _kernels.load()
         #: (3, N, N) the jerk blocks of the Hessian, for the kernel.
         self._jerk_hessian = np.stack([self.hessian[layout.jerk(e), layout.jerk(e)] for e in range(3)])
         # The tick's inputs, for the kernel.
         self._state, self._reference = np.zeros((3, 3)), np.zeros((N, 3))
         self._foot_reference = np.zeros((layout.phases, 2, 3))
-
-    @property
-    def compiled(self) -> bool:
-        """Whether the Numba kernels compute :meth:`set_tick` and :meth:`value_and_gradient`."""
-        return self._kernels is not None
 
     def set_tick(self, com_state: Array, com_reference: Array, foot_reference: Array) -> None:
         """Compute q and c for a tick.
@@ -106,36 +96,23 @@ class QuadraticGoal:
             com_reference: ``(N, 3)`` COM reference [m].
             foot_reference: ``(M, 2, 3)`` foot references [m].
         """
-        if self._kernels is not None:
-            # (copied into the kernel's buffers: one array type whatever the caller's flags and layout)
-            self._state[...], self._reference[...], self._foot_reference[...] = (
-                com_state,
-                com_reference,
-                foot_reference,
-            )
-            self.constant = self._kernels.goal_tick(
-                self._state,
-                self._reference,
-                self._foot_reference,
-                self._free_rows,
-                self._velocity_terms,
-                self._position_terms,
-                self._half_weights,
-                self._negative_foot_weight,
-                self.linear,
-            )
-            return
-        N, offset = self.layout.steps, self.layout.foot_offset
-        free = com_state @ self._free_rows  # (3, 2 N): velocity, position with zero jerk
-        free[:, N:] -= com_reference.T  # position minus reference
-        jerk_part = self.linear[:offset].reshape(3, N, 1)
-        np.matmul(self._velocity_terms, free[:, :N, None], out=jerk_part)
-        jerk_part += self._position_terms @ free[:, N:, None]
-        feet_ref = foot_reference.transpose(2, 1, 0).ravel()
-        foot_linear = np.multiply(self._negative_foot_weight, feet_ref, out=self.linear[offset:])
-        motion_cost = np.vdot(self._half_weights, free * free)
-        foot_cost = -0.5 * float(foot_linear @ feet_ref)  # 1/2 gamma |L_ref|^2
-        self.constant = float(motion_cost) + foot_cost
+        # (copied into the kernel's buffers: one array type whatever the caller's flags and layout)
+        self._state[...], self._reference[...], self._foot_reference[...] = (
+            com_state,
+            com_reference,
+            foot_reference,
+        )
+        self.constant = self._kernels.goal_tick(
+            self._state,
+            self._reference,
+            self._foot_reference,
+            self._free_rows,
+            self._velocity_terms,
+            self._position_terms,
+            self._half_weights,
+            self._negative_foot_weight,
+            self.linear,
+        )
 
     def value(self, chi: Array) -> float:
         """Goal value at ``chi``, constant terms included."""
@@ -143,15 +120,10 @@ class QuadraticGoal:
 
     def value_and_gradient(self, chi: Array) -> tuple[float, Array]:
         """Goal value at ``chi`` (as :meth:`value`) and the ``(n,)`` gradient ``H chi + q``: one ``H chi``."""
-        if self._kernels is not None:
-            value, gradient = self._kernels.goal_value_gradient(
-                chi, self._jerk_hessian, self._foot_weight, self.linear, self.constant
-            )
-            return float(value), gradient
-        gradient = self.hessian @ chi
-        value = 0.5 * float(chi @ gradient) + float(self.linear @ chi) + self.constant
-        gradient += self.linear
-        return value, gradient
+        value, gradient = self._kernels.goal_value_gradient(
+            chi, self._jerk_hessian, self._foot_weight, self.linear, self.constant
+        )
+        return float(value), gradient
 
     def gradient(self, chi: Array) -> Array:
         """``(n,)`` gradient ``H chi + q``."""

@@ -1,23 +1,16 @@
 r"""Compiled kernels (Numba) for the SQP's per-iteration work: one fused loop each.
 
 :class:`~vhwalkgen.mpc.constraints.HorizonConstraints` evaluates, linearises and checks its
-nonlinear rows at every SQP iterate. In NumPy each of these is ten to thirty small array operations
-of 1 to 5 us; here each is one loop over the ZMP samples, compiled by Numba. The NumPy code in
-``constraints.py`` stays the reference (and the path without Numba); the kernels compute the
-same quantities with the same elementwise arithmetic (only sums run in another order, so results
-agree to rounding, about 1e-16 relative; ``tests/test_kernels.py``). Likewise
-:func:`goal_value_gradient` for :meth:`vhwalkgen.mpc.goal.QuadraticGoal.value_and_gradient`
-(the line search's goal at each trial point), using the Hessian's block structure.
+nonlinear rows at every SQP iterate: each is one loop over the ZMP samples here, compiled by
+Numba. Likewise :func:`goal_tick` and :func:`goal_value_gradient` for
+:class:`vhwalkgen.mpc.goal.QuadraticGoal` (the line search's goal at each trial point), using the
+Hessian's block structure. A NumPy reference of the same quantities lives in the test suite
+(``tests/numpy_reference.py``), which checks the kernels against it to rounding
+(``tests/test_kernels.py``), and the Jacobians against finite differences.
 
-Numba is optional (the ``fast`` extra). Nothing here imports it until :func:`load`, which the
-constraint set calls when it is built, so ``import vhwalkgen`` stays cheap. :func:`load` compiles
-the kernels once per machine (``cache=True``: the machine code is kept beside this file, or in the
-user's cache directory when that is not writable, and loaded in about 0.1 s afterwards); where no
-cache location is writable it compiles them per process, silently. Numba's own warnings about
-caching never reach the user.
-
-Which path a constraint set (or goal) takes: its ``compiled`` argument, else :func:`default`: the
-kernels when Numba can be imported, unless the environment variable ``VHWALKGEN_NUMBA`` is ``0``.
+:func:`load` compiles the kernels once per machine (``cache=True``: the machine code is kept
+beside this file, or in the user's cache directory when that is not writable); where no cache
+location is writable it compiles them per process, silently (:class:`vhwalkgen._compiled.KernelSet`).
 
 Shared array layouts (S = N + K ZMP samples, N preview steps, M phases, n = 3 N + 6 M):
 
@@ -43,9 +36,9 @@ from types import SimpleNamespace
 import numpy as np
 from numpy.typing import NDArray
 
-from vhwalkgen._compiled import KernelSet, available, default
+from vhwalkgen._compiled import KernelSet
 
-__all__ = ["available", "default", "load", "KernelSet", "EV_ROWS"]
+__all__ = ["load", "EV_ROWS"]
 
 #: Rows of the evaluation buffer ``ev``: position (3), acceleration (3), support centre (3),
 #: a = x - x_sup (2), b = z'' + g (1), c = z - z_sup (1), d = x'' (2), moment w = a b - c d (2),
@@ -482,12 +475,8 @@ def goal_tick(
 # ------------------------------------------------------------------------------------ loading
 
 
-def load() -> SimpleNamespace | None:
-    """The compiled kernels (compiled or loaded from the cache on the first call), or ``None``.
-
-    ``None`` when Numba cannot be imported or compiling fails (then once a ``RuntimeWarning``
-    says so, and callers take the NumPy path).
-    """
+def load() -> SimpleNamespace:
+    """The compiled kernels (compiled or loaded from the cache on the first call)."""
     return _KERNEL_SET.load()
 
 
@@ -530,7 +519,6 @@ _KERNEL_SET = KernelSet(
         name: globals()[name]
         for name in ("evaluate", "linearize", "residuals", "goal_value_gradient", "goal_tick")
     },
-    "the Numba kernels are",
-    "; using NumPy",
+    "the constraint kernels are",
     _warm_up,
 )

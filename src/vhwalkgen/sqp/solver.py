@@ -87,7 +87,7 @@ class SQPSolver:
             least-distance problems and the constraints keep ``M`` (default); ``False`` always
             passes the general form ``(q, A)``.
         eliminate_feet: In the factored form, solve for the equality-tied foot coordinates before
-            the QP (default, when the Numba kernels are available); ``False`` passes the whole QP.
+            the QP (default); ``False`` passes the whole QP.
     """
 
     def __init__(self, goal: QuadraticGoal, constraints: HorizonConstraints, backend: QPBackend) -> None:

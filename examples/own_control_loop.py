@@ -32,7 +32,7 @@ def main(seconds: float = 6.0) -> dict[str, float]:
     )
     plan = FootstepPlan.walk(WalkCommand(steps=6), terrain)
     # The generator (prediction matrices, Hessian factorisation: once) and the ZMP-inside loop;
-    # paper_faithful=True gives the paper's loop instead.
+    # mode=LoopMode.paper() (vhwalkgen.sim.mode) gives the paper's loop instead.
     controller = WalkingController.create(config, plan, com_height=0.8, tick=0.005)
     rng = np.random.default_rng(0)
     state = np.zeros((3, 3))  # rows x, y, z; columns position [m], velocity [m/s], acceleration [m/s^2]

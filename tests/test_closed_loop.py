@@ -188,6 +188,7 @@ def test_create_sets_up_each_loop():
     from vhwalkgen import FlatTerrain, GeneratorConfig
     from vhwalkgen.footsteps.plan import FootstepPlan, WalkCommand
     from vhwalkgen.sim.controller import WalkingController
+    from vhwalkgen.sim.mode import LoopMode
 
     config = GeneratorConfig(terrain=FlatTerrain(0.0))
     plan = FootstepPlan.walk(WalkCommand(steps=2), config.terrain)
@@ -195,8 +196,12 @@ def test_create_sets_up_each_loop():
     assert inside.generator.config.zmp_sample_times == (0.004,)  # the next tick's ZMP rows
     assert inside.moving_centre and inside.clamp_next_zmp and inside._pendulum is not None
     assert config.zmp_sample_times == ()  # the caller's configuration is left alone
-    paper = WalkingController.create(config, plan, paper_faithful=True, freeze_landing=0.1)
-    assert paper.generator.config == config
+    paper = WalkingController.create(config, plan, mode=LoopMode.paper(), freeze_landing=0.1)
+    # the paper's constraint set, full steps: the library's line search and soft rows are off
+    assert config.sqp.line_search and config.sqp.soft_constraints
+    assert paper.generator.config == replace(
+        config, sqp=replace(config.sqp, line_search=False, soft_constraints=False)
+    )
     assert not paper.moving_centre and not paper.clamp_next_zmp and paper._pendulum is None
     assert paper.freeze_landing == 0.1
     # The same loop built by hand ticks identically.

@@ -247,7 +247,7 @@ def test_optional_forms(example: dict[str, Any]) -> None:
     config, horizon = problem_from_dict(example)
     assert config.weights.velocity == (1.0, 2.0, 3.0) and config.weights.foot == (7.0, 7.0, 7.0)
     assert config.weights.jerk == (1e-6,) * 3
-    assert config.sqp == SQPSettings(max_iterations=3, step_tolerance=1e-8, violation_tolerance=1e-8)
+    assert config.sqp == SQPSettings.converged(max_iterations=3, tolerance=1e-8)
     assert config.terrain == FlatTerrain(0.1)
     assert config.steps == 16 and horizon.preview_phase.tolist()[:4] == [0, 0, 0, 1]
     back = problem_to_dict(config, horizon)

@@ -277,7 +277,9 @@ def test_soft_constraints_give_the_least_violating_plan():
     committed = case.horizon.feet_committed
     gap = committed[0, 1] - committed[1, 1]  # left minus right y of the committed feet
     bounds = replace(case.config.bounds, foot_distance_y=(gap + 0.04, 0.6))  # phase 0 cannot satisfy it
-    hard = WalkingGenerator(replace(case.config, bounds=bounds, sqp=SQPSettings(max_iterations=20)))
+    hard = WalkingGenerator(
+        replace(case.config, bounds=bounds, sqp=SQPSettings(max_iterations=20, soft_constraints=False))
+    )
     assert hard.solve(case.horizon).status is SolveStatus.INFEASIBLE
     soft = WalkingGenerator(
         replace(case.config, bounds=bounds, sqp=SQPSettings(max_iterations=20, soft_constraints=True))

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from vhwalkgen import GeneratorConfig
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import Footstep
 from vhwalkgen.mpc.weights import Weights
@@ -319,7 +320,8 @@ def test_defaults_fill_an_almost_empty_file(tmp_path: Path) -> None:
     assert sc.name == "mini" and sc.duration == 2.0 and sc.tick == 0.005
     assert (sc.generator.steps, sc.generator.dt, sc.generator.phases) == (16, 0.1, 5)
     assert sc.generator.terrain == FlatTerrain(0.0)
-    assert sc.generator.backend == "daqp" and sc.generator.sqp.line_search is False
+    assert sc.generator.backend == "daqp" and sc.generator.sqp.line_search is True  # the library's default
+    assert sc.generator.sqp.soft_constraints is True and sc.generator == GeneratorConfig()
 
 
 # --------------------------------------------------------------------------------------------

@@ -68,7 +68,7 @@ class GeneratorConfig:
 
     steps: int = 16
     dt: float = 0.1
-    phases: int = 4
+    phases: int = 5
     gravity: float = 9.81
     weights: Weights = field(default_factory=Weights)
     bounds: Bounds = field(default_factory=Bounds)

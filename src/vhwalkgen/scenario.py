@@ -26,6 +26,7 @@ from vhwalkgen.generator import GeneratorConfig
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.weights import Weights
 from vhwalkgen.qp import BACKENDS
+from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sim.plant import Force, Impulse, disturbance_from_dict
 from vhwalkgen.sqp.settings import SQPSettings
 from vhwalkgen.terrain.factory import terrain_from_dict
@@ -67,7 +68,7 @@ class Scenario:
     tick: float = 0.005
     com_height: float = 0.8
     paper_faithful: bool = False
-    generator: GeneratorConfig = field(default_factory=lambda: GeneratorConfig(phases=5))
+    generator: GeneratorConfig = field(default_factory=GeneratorConfig)
     walk: WalkCommand = field(default_factory=WalkCommand)
     footsteps: tuple[Footstep, ...] = ()
     disturbances: tuple[Impulse | Force, ...] = ()
@@ -84,6 +85,11 @@ class Scenario:
         v.real("com_height", self.com_height, minimum=0.0, exclusive=True)
         if self.tick > self.generator.dt:
             raise ConfigError("tick", self.tick, f"a control period <= horizon.dt = {self.generator.dt}")
+
+    @property
+    def mode(self) -> LoopMode:
+        """The closed loop this scenario runs (``paper_faithful`` chooses it)."""
+        return LoopMode.of(self.paper_faithful)
 
     @property
     def ticks(self) -> int:

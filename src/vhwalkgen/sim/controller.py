@@ -18,7 +18,6 @@ the feet stay where they are; the status says so.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -35,6 +34,7 @@ from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
 from vhwalkgen.generator import GeneratorConfig, Plan, WalkingGenerator
 from vhwalkgen.model.zmp import clamp_next_zmp
 from vhwalkgen.mpc.horizon import HorizonInput
+from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sqp.status import SolveStatus
 
 __all__ = ["WalkingController", "TickOutcome", "FALLBACK_SETTLE"]
@@ -179,38 +179,30 @@ class WalkingController:
         config: GeneratorConfig,
         plan: FootstepPlan | OnlineFootstepPlanner,
         *,
-        paper_faithful: bool = False,
+        mode: LoopMode | None = None,
         com_height: float = 0.8,
         tick: float = 0.005,
         **options: Any,
     ) -> WalkingController:
         """A generator and its controller, set up for one of the two loops of docs/method.md.
 
-        Default (``paper_faithful=False``): the ZMP-inside loop (section 8): the moving
-        double-support centre, the pendulum COM reference, the next-tick ZMP clamp, and ZMP rows
-        at the next tick (``tick`` is added to ``config.zmp_sample_times`` when missing).
-        ``paper_faithful=True``: the paper's loop, with ``config`` as given.
-
         Args:
-            config: The generator configuration.
+            config: The generator configuration (as given; the mode makes its own copy).
             plan: A footstep plan or an online planner.
-            paper_faithful: Which loop.
+            mode: Which loop (:class:`~vhwalkgen.sim.mode.LoopMode`): ``LoopMode.zmp_inside()``
+                (the default: the ZMP kept inside its box at every tick) or ``LoopMode.paper()``.
             com_height: Nominal COM height above the support centre [m].
             tick: Control period [s].
             options: Further keyword arguments of the constructor (``freeze_landing``,
                 ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``).
         """
-        inside = not paper_faithful
-        if inside and not any(abs(s - tick) < 1e-12 for s in config.zmp_sample_times):
-            config = dataclasses.replace(config, zmp_sample_times=(*config.zmp_sample_times, tick))
+        mode = mode or LoopMode.zmp_inside()
         return cls(
-            WalkingGenerator(config),
+            WalkingGenerator(mode.generator_config(config, tick)),
             plan,
             com_height,
-            moving_centre=inside,
-            pendulum_reference=inside,
             tick=tick,
-            clamp_next_zmp=inside,
+            **mode.controller_switches(),
             **options,
         )
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import platform
 import time
 from collections import Counter
@@ -124,25 +123,13 @@ def versions() -> dict[str, str]:
 
 
 def run_config(scenario: Any) -> Any:
-    """The generator configuration a scenario runs with.
+    """The generator configuration a scenario runs with: its own, as its loop mode runs it.
 
-    Paper-faithful: exactly the paper's constraint set and full SQP steps (the scenario's COM
-    height band, vertical push limit, line search, soft constraints and capturability rows are
-    dropped). Default
-    (ZMP kept inside): the scenario's configuration plus ZMP rows at the next control tick.
+    See :class:`~vhwalkgen.sim.mode.LoopMode` (the paper-faithful mode drops the scenario's COM
+    height band, vertical push limit, line search, soft constraints and capturability rows; the
+    default mode adds ZMP rows at the next control tick).
     """
-    config = scenario.generator
-    if scenario.paper_faithful:
-        return dataclasses.replace(
-            config,
-            bounds=dataclasses.replace(config.bounds, com_height=None, max_zdd_plus_g=None),
-            sqp=dataclasses.replace(
-                config.sqp, line_search=False, extra_iterations=0, soft_constraints=False
-            ),
-            zmp_sample_times=(),
-            capture_height=None,
-        )
-    return dataclasses.replace(config, zmp_sample_times=(scenario.tick,))
+    return scenario.mode.generator_config(scenario.generator, scenario.tick)
 
 
 def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
@@ -157,9 +144,9 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
         gait = Gait.of(velocity)
         source = OnlineFootstepPlanner(scenario.generator.terrain, gait, start=(scenario.walk.start_x, 0.0))
     controller = WalkingController.create(
-        run_config(scenario),
+        scenario.generator,
         source,
-        paper_faithful=scenario.paper_faithful,
+        mode=scenario.mode,
         com_height=scenario.com_height,
         tick=scenario.tick,
         freeze_landing=scenario.freeze_landing,

@@ -24,8 +24,8 @@ class SQPSettings:
             excursion and the feet, m/s^2 for the contact margin).
         hot_start: Start from the previous call's solution when it fits this horizon.
         line_search: Globalise with a backtracking line search on the l1 merit function
-            ``f + mu * sum(violations)`` instead of the paper's full steps. Full steps can cycle or
-            diverge on aggressive horizons; the line search only ever shortens a step.
+            ``f + mu * sum(violations)`` instead of the paper's full steps (``False``). Full steps
+            can cycle or diverge on aggressive horizons; the line search only ever shortens a step.
         max_backtracks: Cap on step halvings per iteration when ``line_search`` is on.
         extra_iterations: Iterations allowed beyond ``max_iterations`` while the ZMP at the
             generator's extra sample times (the next control tick, in the closed loop) is still
@@ -40,7 +40,8 @@ class SQPSettings:
         soft_constraints: After an infeasible first QP, relax the inequality rows (ZMP, contact,
             COM height, foot distance, capturability) with slack variables at an exact l1 price
             and return the least-violating plan (status ``RELAXED``); equalities (feet committed,
-            no sliding, terrain) stay hard.
+            no sliding, terrain) stay hard. ``False``: the paper's behaviour, an ``INFEASIBLE``
+            status (and the controller's fallback to the previous plan).
         soft_penalty: The price of one unit of violation (rho of :mod:`vhwalkgen.qp.elastic`).
     """
 
@@ -48,13 +49,13 @@ class SQPSettings:
     step_tolerance: float = 1e-9
     violation_tolerance: float = 1e-9
     hot_start: bool = True
-    line_search: bool = False
+    line_search: bool = True
     max_backtracks: int = 8
     extra_iterations: int = 0
     sample_tolerance: float = 1e-4
     deadline_ms: float | None = None
     diagnose_infeasibility: bool = True
-    soft_constraints: bool = False
+    soft_constraints: bool = True
     soft_penalty: float = 1e5
 
     def __post_init__(self) -> None:
@@ -80,6 +81,22 @@ class SQPSettings:
             )
 
     @classmethod
+    def paper(cls, max_iterations: int = 2) -> SQPSettings:
+        """The paper's SQP: ``max_iterations`` full steps per call, nothing relaxed."""
+        return cls(max_iterations=max_iterations, line_search=False, soft_constraints=False)
+
+    @classmethod
     def converged(cls, max_iterations: int = 500, tolerance: float = 1e-10) -> SQPSettings:
-        """Settings that iterate to convergence (the ``solve`` command's default)."""
-        return cls(max_iterations=max_iterations, step_tolerance=tolerance, violation_tolerance=tolerance)
+        """Settings that iterate to convergence (the ``solve`` command's default).
+
+        Full SQP steps and nothing relaxed: the reference solve of one horizon, whose iterations
+        other solvers and implementations are compared with, and which reports an infeasible
+        horizon as such.
+        """
+        return cls(
+            max_iterations=max_iterations,
+            step_tolerance=tolerance,
+            violation_tolerance=tolerance,
+            line_search=False,
+            soft_constraints=False,
+        )

@@ -11,14 +11,16 @@ import click
 from vhwalkgen import __version__
 from vhwalkgen.errors import WalkingError
 
-#: command name -> module under vhwalkgen.commands defining a click command of that name.
+#: command name -> (module under vhwalkgen.commands defining a click command of that name, the
+#: one-line help ``vhwalkgen --help`` lists without importing the module).
 COMMANDS = {
-    "solve": "vhwalkgen.commands.solve",
-    "simulate": "vhwalkgen.commands.simulate",
-    "plot": "vhwalkgen.commands.plot",
-    "demo": "vhwalkgen.commands.demo",
-    "push-map": "vhwalkgen.commands.push_map",
-    "bench": "vhwalkgen.commands.bench",
+    "solve": ("vhwalkgen.commands.solve", "Solve one horizon from a JSON problem file."),
+    "simulate": ("vhwalkgen.commands.simulate", "Walk a scenario in closed loop and write its run folder."),
+    "scenarios": ("vhwalkgen.commands.scenarios", "List the shipped scenarios, or print one to edit."),
+    "plot": ("vhwalkgen.commands.plot", "Redraw the figures of a run folder."),
+    "demo": ("vhwalkgen.commands.demo", "Run the paper's two simulations: figures and Table II."),
+    "push-map": ("vhwalkgen.commands.push_map", "Map the largest push a scenario recovers from."),
+    "bench": ("vhwalkgen.commands.bench", "Time the generator and write a benchmark report."),
 }
 
 
@@ -26,13 +28,22 @@ class _LazyGroup(click.Group):
     """Imports a command's module only when that command runs (keeps ``--help`` fast)."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
-        return [name for name in COMMANDS if importlib.util.find_spec(COMMANDS[name]) is not None]
+        return [name for name, (module, _) in COMMANDS.items() if importlib.util.find_spec(module) is not None]
 
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
-        if name not in COMMANDS or importlib.util.find_spec(COMMANDS[name]) is None:
+        if name not in COMMANDS or importlib.util.find_spec(COMMANDS[name][0]) is None:
             return None
-        command: click.Command = getattr(importlib.import_module(COMMANDS[name]), name.replace("-", "_"))
+        module, short = COMMANDS[name]
+        command: click.Command = getattr(importlib.import_module(module), name.replace("-", "_"))
+        command.short_help = short
         return command
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        """The command list from :data:`COMMANDS`, each with its whole one-line help."""
+        rows = [(name, COMMANDS[name][1]) for name in self.list_commands(ctx)]
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
 
 
 @click.group(cls=_LazyGroup)

@@ -1,4 +1,11 @@
-"""A run's folder: ``trajectory.csv``, ``summary.json`` and the figures."""
+"""A run's folder: ``trajectory.csv``, ``summary.json`` and the figures.
+
+A run is written as a whole (:func:`write_run`): into a temporary sibling folder, then swapped in
+for the earlier run by renames (:func:`vhwalkgen.io.atomic.replace_folder`), so the folder never
+mixes files of two runs (no old figures beside a new ``--no-plot`` log) and a failure midway
+leaves the earlier run intact. A folder that holds anything but a run's files is refused unless
+``force``.
+"""
 
 from __future__ import annotations
 
@@ -7,25 +14,87 @@ from pathlib import Path
 from typing import Any
 
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.io.atomic import write_atomic
+from vhwalkgen.io.atomic import check_replaceable, replace_folder, write_atomic
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.run import SimulationResult
 
-__all__ = ["write_run", "load_run", "draw_run_figures"]
+__all__ = ["write_run", "load_run", "draw_run_figures", "check_run_folder", "RUN_FILES"]
+
+#: The data files of a run; besides them a run folder holds only figures (``*.png``: those of
+#: ``simulate`` and those ``vhwalkgen plot`` adds).
+RUN_FILES = ("trajectory.csv", "summary.json")
 
 
-def write_run(result: SimulationResult, out: Path, *, plot: bool = True) -> list[Path]:
-    """Write the log, the summary and (with ``plot``) the figures; return the paths written."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    result.log.write_csv(out / "trajectory.csv")
-    summary = dict(result.summary)
-    summary["plan"] = result.scenario.footstep_plan().to_dict()
-    write_atomic(out / "summary.json", json.dumps(summary, indent=2, default=_json_default) + "\n")
-    written = [out / "trajectory.csv", out / "summary.json"]
-    if plot:
-        written += draw_run_figures(out)
-    return written
+def foreign_files(folder: Path, files: tuple[str, ...], figures: bool = True) -> str | None:
+    """Why ``folder`` is not (empty or) a folder of ``files`` and figures, or ``None`` if it is.
+
+    Args:
+        folder: An existing folder.
+        files: The data files that make it such a folder (one of them at least must be there).
+        figures: Whether ``*.png`` files belong too.
+    """
+    entries = sorted(folder.iterdir())
+    if not entries:
+        return None
+    others = [
+        p.name + ("/" if p.is_dir() else "")
+        for p in entries
+        if not (
+            p.is_file()
+            and (p.name in files or (figures and p.suffix == ".png") or (p.name[0] == "." and p.suffix == ".tmp"))
+        )
+    ]
+    if others:
+        return f"it holds {others[0]}, which this command does not write"
+    if not any(p.name in files for p in entries):
+        return f"it holds none of {', '.join(files)}"
+    return None
+
+
+def _foreign_run(folder: Path) -> str | None:
+    return foreign_files(folder, RUN_FILES)
+
+
+def check_run_folder(out: Path, *, force: bool = False) -> Path:
+    """Refuse ``out`` early (before a long run) if :func:`write_run` would refuse it.
+
+    Raises:
+        ConfigError: ``out`` exists and is neither empty nor a run folder, and not ``force``.
+    """
+    return check_replaceable(out, _foreign_run, force=force)
+
+
+def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: bool = False) -> list[Path]:
+    """Write the log, the summary and (with ``plot``) the figures as one new folder ``out``.
+
+    An earlier run at ``out`` is replaced whole (atomically; it stays intact if writing fails);
+    an empty folder is filled; anything else is refused unless ``force``.
+
+    Args:
+        result: The run.
+        out: The run folder.
+        plot: Draw the figures (needs matplotlib).
+        force: Replace ``out`` even if it is not a run folder (its files are deleted).
+
+    Returns:
+        The paths written, inside ``out``.
+
+    Raises:
+        ConfigError: ``out`` holds other files (and not ``force``) or cannot be written.
+    """
+
+    def fill(folder: Path) -> list[str]:
+        result.log.write_csv(folder / "trajectory.csv")
+        summary = dict(result.summary)
+        summary["plan"] = result.scenario.footstep_plan().to_dict()
+        write_atomic(folder / "summary.json", json.dumps(summary, indent=2, default=_json_default) + "\n")
+        written = [folder / "trajectory.csv", folder / "summary.json"]
+        if plot:
+            written += draw_run_figures(folder)
+        return [p.name for p in written]
+
+    names = replace_folder(out, fill, _foreign_run, force=force)
+    return [Path(out) / name for name in names]
 
 
 def _json_default(value: Any) -> Any:

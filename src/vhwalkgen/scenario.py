@@ -1,12 +1,12 @@
 """Scenarios: a whole closed-loop run described in one TOML file.
 
-Shipped scenarios (``vhwalkgen simulate NAME``): ``paper-sim1``, ``paper-sim2``, ``flat``.
-A scenario file has top-level keys ``name``, ``description``, ``duration`` [s], ``tick`` [s],
-``com_height`` [m], ``paper_faithful`` and the tables ``horizon`` (``steps``, ``dt`` [s],
-``phases``), ``weights``, ``bounds``, ``terrain``, ``walk`` (or an array of ``footsteps``),
-``sqp`` (``max_iterations``, ``backend``) and an optional array of ``disturbance``
-(``time`` [s], ``velocity_change`` [m/s, m/s, m/s]). Every key has a default; see
-``docs/scenarios.md``.
+Shipped scenarios (``vhwalkgen scenarios`` lists them, ``vhwalkgen scenarios show NAME`` prints
+one): ``paper-sim1``, ``paper-sim2``, ``flat``, ``stairs``, ... A scenario file has top-level keys
+``name``, ``description``, ``duration`` [s], ``tick`` [s], ``com_height`` [m], ``paper_faithful``
+and the tables ``horizon``, ``weights``, ``bounds``, ``terrain``, ``walk`` (or an array of
+``footsteps``, or a ``velocity`` command), ``sqp`` and an optional array of ``disturbance``.
+Every key has a default and a plausible range (:mod:`vhwalkgen.plausible`); the reference of all
+of them is ``docs/scenarios.md``, and :func:`accepted_keys` is the loader's own list.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from vhwalkgen import _validate as v
+from vhwalkgen import plausible
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, WalkCommand
 from vhwalkgen.footsteps.velocity import VelocityCommand
@@ -28,14 +29,14 @@ from vhwalkgen.mpc.weights import Weights
 from vhwalkgen.qp import BACKENDS
 from vhwalkgen.sim.plant import Force, Impulse, disturbance_from_dict
 from vhwalkgen.sqp.settings import SQPSettings
-from vhwalkgen.terrain.factory import terrain_from_dict
+from vhwalkgen.terrain.factory import TERRAIN_KEYS, terrain_from_dict
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["Scenario", "load_scenario", "shipped_scenarios"]
+__all__ = ["Scenario", "load_scenario", "scenario_from_dict", "shipped_scenarios", "shipped_text", "accepted_keys"]
 
 
 @dataclass(frozen=True)
@@ -197,6 +198,47 @@ _TOP = {
 }
 
 
+_HORIZON = {"steps", "dt", "phases"}
+_SQP = {
+    "max_iterations",
+    "backend",
+    "step_tolerance",
+    "violation_tolerance",
+    "line_search",
+    "max_backtracks",
+    "extra_iterations",
+    "sample_tolerance",
+    "soft_constraints",
+    "soft_penalty",
+}
+_WEIGHTS = ("jerk", "velocity", "com", "foot")
+#: The keys of a ``[[disturbance]]`` table: a velocity change, an impulse on a mass or a force.
+_DISTURBANCE = ("time", "velocity_change", "impulse", "mass", "start", "end", "force")
+
+
+def accepted_keys() -> dict[str, set[str]]:
+    """Every key the loader accepts, by table.
+
+    Returns:
+        ``{"": top-level keys, "horizon": ..., "terrain.<kind>": ..., "footsteps[]": ...,
+        "disturbance[]": ...}``; a terrain kind's set includes ``kind``.
+    """
+    keys: dict[str, set[str]] = {
+        "": set(_TOP),
+        "horizon": set(_HORIZON),
+        "weights": set(_WEIGHTS),
+        "bounds": {f.name for f in dataclasses.fields(Bounds)},
+        "walk": {f.name for f in dataclasses.fields(WalkCommand)},
+        "footsteps[]": {f.name for f in dataclasses.fields(Footstep)},
+        "velocity": {f.name for f in dataclasses.fields(VelocityCommand)},
+        "sqp": set(_SQP),
+        "disturbance[]": set(_DISTURBANCE),
+    }
+    for kind, names in TERRAIN_KEYS.items():
+        keys[f"terrain.{kind}"] = {"kind", *names}
+    return keys
+
+
 def _table(data: dict[str, Any], key: str, known: set[str]) -> dict[str, Any]:
     value = data.get(key, {})
     if not isinstance(value, dict):
@@ -254,33 +296,42 @@ def _disturbance(k: int, spec: Any) -> Impulse | Force:
         raise _within(f"disturbance[{k}]", error) from None
 
 
-def scenario_from_dict(data: Any, source: str = "scenario", base: Path | None = None) -> Scenario:
+def scenario_from_dict(
+    data: Any, source: str = "scenario", base: Path | None = None, *, unsafe: bool = False
+) -> Scenario:
     """Build a scenario from parsed TOML; a relative heightmap ``terrain.file`` is read from ``base``.
+
+    Every field is checked as the dataclasses check it (finite, positive, ...), then, unless
+    ``unsafe``, against the plausible ranges of :data:`vhwalkgen.plausible.RANGES` (values a
+    child-size to adult-size biped could walk with; docs/scenarios.md).
+
+    Args:
+        data: The parsed file (a dictionary in the file's layout, as ``Scenario.to_dict`` gives).
+        source: Name of the file, for messages and the default ``name``.
+        base: Folder that a relative heightmap ``terrain.file`` is read from.
+        unsafe: Skip the plausible ranges (research runs beyond them on purpose).
 
     Raises:
         ConfigError: Unknown or invalid field (named with its table, e.g. ``bounds.zmp_x``).
+        vhwalkgen.plausible.ImplausibleValueError: (a ``ConfigError``) a value outside its
+            plausible range, with its unit and the value probably meant.
     """
+    scenario = _from_dict(data, source, base)
+    if not unsafe:
+        plausible.check(data)
+    return scenario
+
+
+def _from_dict(data: Any, source: str, base: Path | None) -> Scenario:
     if not isinstance(data, dict):
         raise ConfigError(source, data, "a TOML table")
     unknown = sorted(set(data) - _TOP)
     if unknown:
         raise ConfigError(unknown[0], data[unknown[0]], f"one of the scenario keys {sorted(_TOP)}")
-    horizon = _table(data, "horizon", {"steps", "dt", "phases"})
+    horizon = _table(data, "horizon", _HORIZON)
     bounds = _table(data, "bounds", {f.name for f in dataclasses.fields(Bounds)})
     walk = _table(data, "walk", {f.name for f in dataclasses.fields(WalkCommand)})
-    sqp_keys = {
-        "max_iterations",
-        "backend",
-        "step_tolerance",
-        "violation_tolerance",
-        "line_search",
-        "max_backtracks",
-        "extra_iterations",
-        "sample_tolerance",
-        "soft_constraints",
-        "soft_penalty",
-    }
-    sqp = dict(_table(data, "sqp", sqp_keys))  # a copy: "backend" is popped below, the caller's data stays
+    sqp = dict(_table(data, "sqp", _SQP))  # a copy: "backend" is popped below, the caller's data stays
     backend = sqp.pop("backend", "daqp") if sqp else "daqp"
     for flag in ("line_search", "soft_constraints"):
         if not isinstance(sqp.get(flag, False), bool):
@@ -350,28 +401,51 @@ def shipped_scenarios() -> list[str]:
     return sorted(p.name[:-5] for p in files.iterdir() if p.name.endswith(".toml"))
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load a shipped scenario by name, or a scenario file by path.
+def shipped_text(name: str) -> str:
+    """The text of the shipped scenario file ``name`` (comments and all).
 
     Raises:
-        ConfigError: Neither a shipped name nor a readable TOML file, or an invalid field.
+        ConfigError: ``name`` is not a shipped scenario (the message lists them).
+    """
+    if name not in shipped_scenarios():
+        raise ConfigError("scenario", name, f"the name of a shipped scenario ({', '.join(shipped_scenarios())})")
+    return resources.files("vhwalkgen.scenarios").joinpath(f"{name}.toml").read_text(encoding="utf-8")
+
+
+def load_scenario(name_or_path: str | Path, *, unsafe: bool = False) -> Scenario:
+    """Load a shipped scenario by name, or a scenario file by path.
+
+    Args:
+        name_or_path: A shipped name (``vhwalkgen scenarios`` lists them) or a TOML file.
+        unsafe: Skip the plausible ranges (see :func:`scenario_from_dict`).
+
+    Raises:
+        ConfigError: Neither a shipped name nor an existing TOML file, or an invalid field;
+            a :class:`~vhwalkgen.plausible.ImplausibleValueError` for a value outside its
+            plausible range.
     """
     text: str
     source = str(name_or_path)
     if source in shipped_scenarios():
-        shipped = resources.files("vhwalkgen.scenarios")
-        text = shipped.joinpath(f"{source}.toml").read_text()
-        base = Path(str(shipped))
+        text = shipped_text(source)
+        base = Path(str(resources.files("vhwalkgen.scenarios")))
     else:
         path = Path(source)
         if not path.is_file():
+            why = "a folder, not a file" if path.is_dir() else "file not found"
             raise ConfigError(
-                "scenario", source, f"a shipped scenario ({', '.join(shipped_scenarios())}) or a TOML file"
+                "scenario",
+                source,
+                f"a shipped scenario ({', '.join(shipped_scenarios())}) or a TOML file"
+                f" (it is neither: not a shipped name, and {why})",
             )
-        text = path.read_text()
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as error:
+            raise ConfigError("scenario", source, f"a readable UTF-8 TOML file ({error})") from None
         base = path.parent
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ConfigError("scenario", source, f"valid TOML ({error})") from None
-    return scenario_from_dict(data, source, base)
+    return scenario_from_dict(data, source, base, unsafe=unsafe)

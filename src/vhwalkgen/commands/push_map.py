@@ -36,6 +36,10 @@ import click
     help="Bisection steps (default 6; 4 with --quick).",
 )
 @click.option("--quiet", is_flag=True)
+@click.option(
+    "--unsafe", is_flag=True, help="Run values beyond the plausible ranges of docs/scenarios.md (research runs)."
+)
+@click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier push map's folder.")
 def push_map(
     scenario: str,
     out: Path,
@@ -45,16 +49,23 @@ def push_map(
     push_times: tuple[float, ...],
     iterations: int | None,
     quiet: bool,
+    unsafe: bool,
+    force: bool,
 ) -> None:
     """Bisect the largest velocity change [m/s] SCENARIO recovers from, per direction and push time."""
     import numpy as np
     from tqdm import tqdm
 
-    from vhwalkgen.io.atomic import write_atomic
+    from vhwalkgen.io.atomic import check_replaceable, replace_folder, write_atomic
+    from vhwalkgen.run_folder import foreign_files
     from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.push import push_map as compute
 
-    sc = load_scenario(scenario)
+    def foreign(folder: Path) -> str | None:
+        return foreign_files(folder, ("push_map.csv", "push_map.png"), figures=False)
+
+    sc = load_scenario(scenario, unsafe=unsafe)
+    check_replaceable(out, foreign, force=force)
     plan = sc.footstep_plan()
     # One gait cycle (two steps) from the second single support on: the walk is under way.
     singles = [p for p in plan.phases if p.support.value != "double"]
@@ -90,9 +101,12 @@ def push_map(
     )
     writer.writeheader()
     writer.writerows(rows)
-    out.mkdir(parents=True, exist_ok=True)
-    write_atomic(out / "push_map.csv", buffer.getvalue())
-    _polar(rows, out / "push_map.png", f"{sc.name}: largest recoverable push [m/s]")
+
+    def fill(folder: Path) -> None:
+        write_atomic(folder / "push_map.csv", buffer.getvalue())
+        _polar(rows, folder / "push_map.png", f"{sc.name}: largest recoverable push [m/s]")
+
+    replace_folder(out, fill, foreign, force=force)  # an earlier map at --out is replaced whole
     for row in rows:
         click.echo(
             f"{row['direction_deg']:5.0f} deg  t={row['push_time_s']:.2f} s"

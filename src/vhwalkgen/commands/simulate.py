@@ -33,6 +33,10 @@ from vhwalkgen.qp import BACKENDS
     "--plot/--no-plot", default=True, show_default=True, help="Draw the figures (needs matplotlib)."
 )
 @click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option(
+    "--unsafe", is_flag=True, help="Run values beyond the plausible ranges of docs/scenarios.md (research runs)."
+)
+@click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier run's folder.")
 def simulate(
     scenario: str,
     out: Path,
@@ -42,17 +46,20 @@ def simulate(
     duration: float | None,
     plot: bool,
     quiet: bool,
+    unsafe: bool,
+    force: bool,
 ) -> None:
     """Walk SCENARIO (a shipped name such as paper-sim1, or a TOML file) and write the run to --out."""
     import dataclasses
 
     from tqdm import tqdm
 
-    from vhwalkgen.run_folder import write_run
+    from vhwalkgen.run_folder import check_run_folder, write_run
     from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.run import simulate as run
 
-    sc = load_scenario(scenario)
+    sc = load_scenario(scenario, unsafe=unsafe)
+    check_run_folder(out, force=force)
     changes: dict[str, object] = {}
     if paper_faithful is not None:
         changes["paper_faithful"] = paper_faithful
@@ -71,7 +78,7 @@ def simulate(
             done[0] = k
 
         result = run(sc, progress=progress)
-    write_run(result, out, plot=plot)
+    write_run(result, out, plot=plot, force=force)
     s = result.summary
     tick = s["timing"]["tick"]
     exc = s["zmp_excursion"]

@@ -16,13 +16,36 @@ from vhwalkgen.terrain.sinusoid2d import Sine2DTerrain
 from vhwalkgen.terrain.slope import SlopeTerrain
 from vhwalkgen.terrain.stairs import StairsTerrain
 
-__all__ = ["terrain_from_dict"]
+__all__ = ["terrain_from_dict", "TERRAIN_KEYS"]
 
 
 def _finite(field: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ConfigError(field, value, "a finite number")
     return float(value)
+
+
+_KINDS: dict[str, tuple[type[Terrain], dict[str, float]]] = {
+    "flat": (FlatTerrain, {"height": 0.0}),
+    "sine": (SineTerrain, {"amplitude": 0.3, "wavenumber": 1.0, "offset": 0.0}),
+    "slope": (SlopeTerrain, {"grade": 0.1, "direction_deg": 0.0, "offset": 0.0}),
+    "sine2d": (
+        Sine2DTerrain,
+        {
+            "amplitude_x": 0.3,
+            "wavenumber_x": 1.0,
+            "amplitude_y": 0.05,
+            "wavenumber_y": 3.0,
+            "offset": 0.0,
+        },
+    ),
+}
+#: The keys of every terrain kind's table besides ``kind`` (what :func:`terrain_from_dict` accepts).
+TERRAIN_KEYS: dict[str, tuple[str, ...]] = {
+    **{kind: tuple(defaults) for kind, (_cls, defaults) in _KINDS.items()},
+    "stairs": ("edges", "levels", "transition", "base"),
+    "heightmap": ("file", "resolution", "origin", "scale"),
+}
 
 
 def terrain_from_dict(spec: Any, field: str = "terrain") -> Terrain:
@@ -35,23 +58,9 @@ def terrain_from_dict(spec: Any, field: str = "terrain") -> Terrain:
     Raises:
         ConfigError: Unknown kind, unknown or non-finite parameters.
     """
-    kinds: dict[str, tuple[type[Terrain], dict[str, float]]] = {
-        "flat": (FlatTerrain, {"height": 0.0}),
-        "sine": (SineTerrain, {"amplitude": 0.3, "wavenumber": 1.0, "offset": 0.0}),
-        "slope": (SlopeTerrain, {"grade": 0.1, "direction_deg": 0.0, "offset": 0.0}),
-        "sine2d": (
-            Sine2DTerrain,
-            {
-                "amplitude_x": 0.3,
-                "wavenumber_x": 1.0,
-                "amplitude_y": 0.05,
-                "wavenumber_y": 3.0,
-                "offset": 0.0,
-            },
-        ),
-    }
+    kinds = _KINDS
     if isinstance(spec, dict) and spec.get("kind") == "stairs":
-        unknown = sorted(set(spec) - {"kind", "edges", "levels", "transition", "base"})
+        unknown = sorted(set(spec) - {"kind", *TERRAIN_KEYS["stairs"]})
         if unknown:
             raise ConfigError(
                 f"{field}.{unknown[0]}", spec[unknown[0]], "one of edges, levels, transition, base"
@@ -63,7 +72,7 @@ def terrain_from_dict(spec: Any, field: str = "terrain") -> Terrain:
             tuple(spec["edges"]), tuple(spec["levels"]), spec.get("transition", 0.05), spec.get("base", 0.0)
         )
     if isinstance(spec, dict) and spec.get("kind") == "heightmap":
-        unknown = sorted(set(spec) - {"kind", "file", "resolution", "origin", "scale"})
+        unknown = sorted(set(spec) - {"kind", *TERRAIN_KEYS["heightmap"]})
         if unknown:
             raise ConfigError(
                 f"{field}.{unknown[0]}", spec[unknown[0]], "one of file, resolution, origin, scale"

@@ -32,7 +32,7 @@ from typing import Any
 
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["Plausible", "RANGES", "ImplausibleValueError", "check", "describe"]
+__all__ = ["Plausible", "RANGES", "ImplausibleValueError", "check", "check_value"]
 
 #: A unit slip: (factor, what was typed). The value divided by the factor is what was meant.
 Slip = tuple[float, str]
@@ -222,11 +222,6 @@ def _scaled(value: Any, factor: float) -> Any:
     return float(f"{value / factor:.6g}")
 
 
-def describe(plausible: Plausible) -> str:
-    """The range as the documentation writes it: ``"0.2-3 metres"``."""
-    return f"{plausible.span} {plausible.unit}"
-
-
 def check_value(field: str, value: Any, plausible: Plausible) -> None:
     """Refuse ``value`` (a number or a list of numbers) if any entry is outside ``plausible``.
 
@@ -244,7 +239,7 @@ def check_value(field: str, value: Any, plausible: Plausible) -> None:
     if suggestions:
         meant = " or ".join(f"{meant!r} ({slip})" for meant, slip in suggestions)
         allowed += f": did you mean {meant}?"
-    allowed += " (unsafe: --unsafe, or unsafe=True in Python, runs it anyway)"
+    allowed += " (--unsafe, or unsafe=True in Python, runs it anyway)"
     raise ImplausibleValueError(field, value, allowed, plausible, suggestions)
 
 

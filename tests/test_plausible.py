@@ -101,7 +101,9 @@ def test_step_length_in_millimetres_or_centimetres_is_refused(
     assert not out.exists()
 
 
-@pytest.mark.parametrize(("fixture", "field", "value"), [("com_800", "com_height", 800), ("step_25", "walk", 25)])
+@pytest.mark.parametrize(
+    ("fixture", "field", "value"), [("com_800", "com_height", 800), ("step_25", "walk", 25)]
+)
 def test_unsafe_runs_them_anyway(
     fixture: str, field: str, value: int, tmp_path: Path, request: pytest.FixtureRequest
 ) -> None:
@@ -131,12 +133,32 @@ def test_python_loaders_take_unsafe(com_800: Path) -> None:
 
 CASES = [
     # (edit of the flat scenario's data, field, start of the message, the value meant or None)
-    (("horizon", "dt", 100), "horizon.dt", "horizon.dt: got 100; expected seconds (0.005-1)", "0.1 (ms typed as s)"),
-    (("walk", "single_support", 800), "walk.single_support", "got 800; expected seconds", "0.8 (ms typed as s)"),
-    (("walk", "step_width", 200), "walk.step_width", "got 200; expected metres (0.03-1)", "0.2 (mm typed as m)"),
+    (
+        ("horizon", "dt", 100),
+        "horizon.dt",
+        "horizon.dt: got 100; expected seconds (0.005-1)",
+        "0.1 (ms typed as s)",
+    ),
+    (
+        ("walk", "single_support", 800),
+        "walk.single_support",
+        "got 800; expected seconds",
+        "0.8 (ms typed as s)",
+    ),
+    (
+        ("walk", "step_width", 200),
+        "walk.step_width",
+        "got 200; expected metres (0.03-1)",
+        "0.2 (mm typed as m)",
+    ),
     (("bounds", "zmp_x", [-100, 100]), "bounds.zmp_x", "got [-100, 100]; expected metres", "[-0.1, 0.1] (mm"),
     (("weights", "com", 1e8), "weights.com", "got 100000000.0; expected (a goal weight) (0-1e+06)", None),
-    (("terrain", "height", 800), "terrain.height", "got 800; expected metres (-10 to 10)", "0.8 (mm typed as m)"),
+    (
+        ("terrain", "height", 800),
+        "terrain.height",
+        "got 800; expected metres (-10 to 10)",
+        "0.8 (mm typed as m)",
+    ),
     (("", "duration", 15000), "duration", "got 15000; expected seconds (0.001-3600)", "15.0 (ms typed as s)"),
     (("horizon", "steps", 1600), "horizon.steps", "got 1600; expected preview steps (1-200)", None),
 ]
@@ -175,7 +197,10 @@ def test_terrain_pushes_and_velocity_commands_are_ranged() -> None:
     error = refused({"velocity": {"segments": [[0.0, 0.0, 0.0, 0.0], [1.0, 300, 0.0, 0.0]]}})
     assert error.field == "velocity.segments[1][1]"
     assert "expected m/s (-2 to 3)" in str(error) and (0.3, "mm/s typed as m/s") in error.suggestions
-    steps = [{"side": "left", "x": 0.25, "y": 0.1}, {"side": "right", "x": 0.5, "y": -0.1, "single_support": 700}]
+    steps = [
+        {"side": "left", "x": 0.25, "y": 0.1},
+        {"side": "right", "x": 0.5, "y": -0.1, "single_support": 700},
+    ]
     error = refused({"footsteps": steps})
     assert error.field == "footsteps[1].single_support" and error.suggestions == [(0.7, "ms typed as s")]
 

@@ -107,7 +107,10 @@ def test_a_disk_error_midway_is_one_line_and_the_earlier_run_stays(
     code = main(["simulate", "flat", "--duration", "0.1", "--out", str(out), "--quiet", "--no-plot"])
     err = capsys.readouterr().err
     assert code == 2
-    assert err.strip() == f"error: output folder: got '{out}'; expected a writable path (No space left on device)"
+    assert (
+        err.strip()
+        == f"error: output folder: got '{out}'; expected a writable path (No space left on device)"
+    )
     assert contents(out) == before and siblings(out) == []
 
 

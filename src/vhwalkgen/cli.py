@@ -28,7 +28,9 @@ class _LazyGroup(click.Group):
     """Imports a command's module only when that command runs (keeps ``--help`` fast)."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
-        return [name for name, (module, _) in COMMANDS.items() if importlib.util.find_spec(module) is not None]
+        return [
+            name for name, (module, _) in COMMANDS.items() if importlib.util.find_spec(module) is not None
+        ]
 
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         if name not in COMMANDS or importlib.util.find_spec(COMMANDS[name][0]) is None:

@@ -8,9 +8,10 @@ with an exit status of 0 and a meaningless log. So the scenario loader
 the file's values against :data:`RANGES` once, after the hard checks, and refuses the first one
 outside with an :class:`ImplausibleValueError` that names the field, the value, the unit and, when
 the value divided by a usual unit factor (1000 for mm as m, ...) falls in the range, the value
-meant::
+meant (one line)::
 
-    com_height: got 800; expected metres (0.2-3), a humanoid's COM height: did you mean 0.8 (mm typed as m)? ...
+    com_height: got 800; expected metres (0.2-3), a humanoid's COM height above its feet:
+    did you mean 0.8 (mm typed as m)? (--unsafe, or unsafe=True in Python, runs it anyway)
 
 ``unsafe=True`` (``vhwalkgen simulate --unsafe``) skips this check for research runs that go past
 the ranges on purpose. Scenarios built in Python (``Scenario(...)``, ``Scenario.replace``) are not
@@ -134,7 +135,9 @@ RANGES: dict[str, Plausible] = {
     "footsteps[].double_support": Plausible(0.005, 10.0, "seconds", _DS, TIME),
     # [velocity]
     "velocity.segments[][0]": Plausible(0.0, 3600.0, "seconds", "a command's start time", TIME),
-    "velocity.segments[][1]": Plausible(-2.0, 3.0, "m/s", "a biped's forward speed, backwards to a run", SPEED),
+    "velocity.segments[][1]": Plausible(
+        -2.0, 3.0, "m/s", "a biped's forward speed, backwards to a run", SPEED
+    ),
     "velocity.segments[][2]": Plausible(-1.5, 1.5, "m/s", "a biped's sideways speed", SPEED),
     "velocity.segments[][3]": Plausible(-3.0, 3.0, "rad/s", "a biped's turning rate", TURN_RATE),
     "velocity.duration": Plausible(0.001, 3600.0, "seconds", _RUN, TIME),
@@ -172,7 +175,9 @@ class ImplausibleValueError(ConfigError):
             where that lies in the range.
     """
 
-    def __init__(self, field: str, value: Any, allowed: str, range: Plausible, suggestions: list[tuple[Any, str]]):
+    def __init__(
+        self, field: str, value: Any, allowed: str, range: Plausible, suggestions: list[tuple[Any, str]]
+    ):
         super().__init__(field, value, allowed)
         self.range = range
         self.suggestions = suggestions

@@ -41,7 +41,11 @@ def foreign_files(folder: Path, files: tuple[str, ...], figures: bool = True) ->
         for p in entries
         if not (
             p.is_file()
-            and (p.name in files or (figures and p.suffix == ".png") or (p.name[0] == "." and p.suffix == ".tmp"))
+            and (
+                p.name in files
+                or (figures and p.suffix == ".png")
+                or (p.name[0] == "." and p.suffix == ".tmp")
+            )
         )
     ]
     if others:

@@ -36,7 +36,14 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["Scenario", "load_scenario", "scenario_from_dict", "shipped_scenarios", "shipped_text", "accepted_keys"]
+__all__ = [
+    "Scenario",
+    "load_scenario",
+    "scenario_from_dict",
+    "shipped_scenarios",
+    "shipped_text",
+    "accepted_keys",
+]
 
 
 @dataclass(frozen=True)
@@ -408,7 +415,9 @@ def shipped_text(name: str) -> str:
         ConfigError: ``name`` is not a shipped scenario (the message lists them).
     """
     if name not in shipped_scenarios():
-        raise ConfigError("scenario", name, f"the name of a shipped scenario ({', '.join(shipped_scenarios())})")
+        raise ConfigError(
+            "scenario", name, f"the name of a shipped scenario ({', '.join(shipped_scenarios())})"
+        )
     return resources.files("vhwalkgen.scenarios").joinpath(f"{name}.toml").read_text(encoding="utf-8")
 
 

@@ -37,7 +37,9 @@ import click
 )
 @click.option("--quiet", is_flag=True)
 @click.option(
-    "--unsafe", is_flag=True, help="Run values beyond the plausible ranges of docs/scenarios.md (research runs)."
+    "--unsafe",
+    is_flag=True,
+    help="Run values beyond the plausible ranges of docs/scenarios.md (research runs).",
 )
 @click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier push map's folder.")
 def push_map(

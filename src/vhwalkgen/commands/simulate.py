@@ -34,7 +34,9 @@ from vhwalkgen.qp import BACKENDS
 )
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @click.option(
-    "--unsafe", is_flag=True, help="Run values beyond the plausible ranges of docs/scenarios.md (research runs)."
+    "--unsafe",
+    is_flag=True,
+    help="Run values beyond the plausible ranges of docs/scenarios.md (research runs).",
 )
 @click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier run's folder.")
 def simulate(

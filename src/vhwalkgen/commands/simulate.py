@@ -1,4 +1,10 @@
-"""``vhwalkgen simulate SCENARIO|FILE --out DIR``: one closed-loop run."""
+"""``vhwalkgen simulate SCENARIO|FILE --out DIR``: one closed-loop run.
+
+The last line on stdout is the run's verdict (``verdict: completed``, or ``verdict: fell at T s
+(criterion): reason``; :mod:`vhwalkgen.sim.verdict`). Exit status 0 when the robot completed the
+run, 1 when it fell (with ``fell: ...`` on one line of stderr; the run folder is written either
+way), 2 for bad input.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +13,16 @@ from pathlib import Path
 import click
 
 from vhwalkgen.qp import BACKENDS
+
+
+class Fell(click.ClickException):
+    """The robot fell: exit status 1, the reason on one line of stderr."""
+
+    exit_code = 1
+
+    def show(self, file: object = None) -> None:
+        """Print ``fell: <reason>`` on stderr."""
+        click.echo(f"fell: {self.message}", err=True)
 
 
 @click.command()
@@ -43,7 +59,10 @@ def simulate(
     plot: bool,
     quiet: bool,
 ) -> None:
-    """Walk SCENARIO (a shipped name such as paper-sim1, or a TOML file) and write the run to --out."""
+    """Walk SCENARIO (a shipped name such as paper-sim1, or a TOML file) and write the run to --out.
+
+    The last line printed is the verdict; the exit status is 1 when the robot fell.
+    """
     import dataclasses
 
     from tqdm import tqdm
@@ -51,6 +70,7 @@ def simulate(
     from vhwalkgen.run_folder import write_run
     from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.run import simulate as run
+    from vhwalkgen.sim.verdict import Verdict
 
     sc = load_scenario(scenario)
     changes: dict[str, object] = {}
@@ -80,3 +100,8 @@ def simulate(
         f"{tick['mean_ms']:.3f} ms mean, {tick['max_ms']:.3f} ms max; ZMP worst excursion "
         f"{1e3 * exc['worst_m']:.2f} mm ({exc['ticks_out']} ticks > 1 mm); wrote {out}"
     )
+    verdict = Verdict.of_summary(s)
+    assert verdict is not None
+    click.echo(f"verdict: {verdict.line()}")
+    if verdict.fell:
+        raise Fell(verdict.line())

@@ -3,14 +3,13 @@ r"""Push recovery: when a walk counts as recovered, and the largest push it reco
 **Recovery criterion** (computed from the logged trajectory only, against an unpushed run of the
 same scenario):
 
-1. every tick from the push on returns a plan from successful QP solves (no fallback, no failed
-   status);
-2. the ZMP recomputed by eq. 2 from the logged COM state stays within its box (the scenario's
-   bounds around the logged support centre) plus ``ZMP_TOLERANCE`` (1 mm) at every tick;
-3. in double support, left minus right foot (in the frame of the feet's mean yaw) stays within
-   the foot-distance limits (+1 mm);
-4. the COM height above the support centre stays within [0.5, 1.1] m;
-5. from ``RECOVERY_TIME`` (2 s) after the push to the end of the run, the horizontal COM velocity
+1. from the push on, the robot does not fall: the fall criterion of
+   :mod:`vhwalkgen.sim.verdict` (no exhausted fallback, no stretch of failed solves over 0.25 s,
+   ZMP by eq. 2 within its box + 30 mm, COM height above the support within [0.5, 1.1] m, the
+   divergent component of motion within 0.3 m of the support polygon, feet within their
+   distance limits + 1 mm in double support), the same one that ``vhwalkgen simulate`` reports;
+2. the run reaches the unpushed run's end (:func:`pushed_run` stops a run once it has fallen);
+3. from ``RECOVERY_TIME`` (2 s) after the push to the end of the run, the horizontal COM velocity
    is within ``SPEED_TOLERANCE`` (0.15 m/s) of the unpushed run's at the same time: the walk is back
    to its nominal speed.
 
@@ -34,83 +33,58 @@ import numpy as np
 
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plant import Impulse
-from vhwalkgen.sim.run import foot_distance, simulate, zmp_excursion
+from vhwalkgen.sim.run import simulate
+from vhwalkgen.sim.verdict import FallMonitor, Verdict, run_verdict
 
 __all__ = [
     "RecoveryVerdict",
     "recovery_verdict",
     "max_recoverable_push",
-    "ZMP_TOLERANCE",
     "RECOVERY_TIME",
     "SPEED_TOLERANCE",
     "lip_push_limit",
 ]
 
-ZMP_TOLERANCE = 1e-3  # [m]
 RECOVERY_TIME = 2.0  # [s]
 SPEED_TOLERANCE = 0.15  # [m/s]
-HEIGHT_BAND = (0.5, 1.1)  # [m]
 
 
 @dataclass(frozen=True)
 class RecoveryVerdict:
-    """Whether a pushed run recovered, and the first criterion that failed (``""`` when none)."""
+    """Whether a pushed run recovered, and the first criterion that failed (``""`` when none).
+
+    Attributes:
+        recovered: Criteria 1-3 of the module docstring hold.
+        reason: One line; ``""`` when recovered.
+        fall: The fall verdict from the push on (criterion 1).
+    """
 
     recovered: bool
     reason: str = ""
-
-
-def _early_failure(push_tick: int):
-    """A ``stop`` callback for :func:`simulate` that ends a run at the first tick criteria 1-4 fail."""
-
-    def stop(i: int, log: TrajectoryLog) -> bool:
-        if i < push_tick:
-            return False
-        if log["status"][i] not in ("converged", "iteration_limit"):
-            return True
-        height = log["com_z"][i] - log["support_z"][i]
-        if not HEIGHT_BAND[0] <= height <= HEIGHT_BAND[1]:
-            return True
-        return bool(zmp_excursion(log, i)[0] > ZMP_TOLERANCE)
-
-    return stop
+    fall: Verdict | None = None
 
 
 def recovery_verdict(
     pushed: TrajectoryLog, nominal: TrajectoryLog, push_time: float, scenario: Any
 ) -> RecoveryVerdict:
     """Apply the recovery criterion (module docstring) to a pushed run's log."""
-    if pushed.size < nominal.size:
-        after = pushed["t"] >= push_time - 1e-12
-        if not after.any():
-            return RecoveryVerdict(False, "run ended before the push")
     after = pushed["t"] >= push_time - 1e-12
-    status = pushed["status"][after]
-    if np.any((status != "converged") & (status != "iteration_limit")):
-        return RecoveryVerdict(False, "a tick failed after the push")
-    if np.max(zmp_excursion(pushed)[after], initial=0.0) > ZMP_TOLERANCE:
-        return RecoveryVerdict(False, "ZMP left its box")
-    height = (pushed["com_z"] - pushed["support_z"])[after]
-    if height.min() < HEIGHT_BAND[0] or height.max() > HEIGHT_BAND[1]:
-        return RecoveryVerdict(False, "COM height left its band")
-    bounds = scenario.generator.bounds
-    ds = after & (pushed["support"] == "double")
-    distance = foot_distance(pushed)
-    for axis, (low, high) in enumerate(bounds.foot_distance):
-        d = distance[axis][ds]
-        if d.size and (d.min() < low - 1e-3 or d.max() > high + 1e-3):
-            return RecoveryVerdict(False, "feet beyond their distance limits")
+    if not after.any():
+        return RecoveryVerdict(False, "run ended before the push")
+    fall = run_verdict(pushed, scenario, since=push_time)
+    if fall.fell:
+        return RecoveryVerdict(False, fall.line(), fall)
     if pushed.size < nominal.size:
-        return RecoveryVerdict(False, "run stopped early")
+        return RecoveryVerdict(False, "run stopped early", fall)
     late = pushed["t"] >= push_time + RECOVERY_TIME
     if not late.any():
-        return RecoveryVerdict(False, "run too short to see the recovery")
+        return RecoveryVerdict(False, "run too short to see the recovery", fall)
     speed = np.hypot(
         pushed["com_vx"][late] - nominal["com_vx"][late], pushed["com_vy"][late] - nominal["com_vy"][late]
     )
     if speed.max() > SPEED_TOLERANCE:
-        return RecoveryVerdict(False, "not back to nominal speed")
-    return RecoveryVerdict(True)
+        return RecoveryVerdict(False, "not back to nominal speed", fall)
+    return RecoveryVerdict(True, "", fall)
 
 
 def lip_push_limit(nominal: TrajectoryLog, scenario: Any, direction_deg: float, push_time: float) -> float:
@@ -153,8 +127,7 @@ def pushed_run(scenario: Any, velocity_change: tuple[float, float, float], push_
     pushed = scenario.replace(
         disturbances=tuple(scenario.disturbances) + (Impulse(push_time, velocity_change),)
     )
-    push_tick = int(round(push_time / scenario.tick))
-    return simulate(pushed, stop=_early_failure(push_tick)).log
+    return simulate(pushed, stop=FallMonitor(pushed, since=push_time)).log
 
 
 def max_recoverable_push(

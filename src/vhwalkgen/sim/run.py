@@ -13,11 +13,12 @@ from typing import Any
 import numpy as np
 
 from vhwalkgen.footsteps.online import Gait, OnlineFootstepPlanner
-from vhwalkgen.footsteps.plan import FootstepPlan, mean_yaw
+from vhwalkgen.footsteps.plan import FootstepPlan
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plant import PendulumCart
+from vhwalkgen.sim.verdict import FALL_TOLERANCES, in_frame, run_verdict, worst_values
 
 __all__ = ["simulate", "closed_loop", "SimulationResult", "zmp_excursion", "excursion_stats"]
 
@@ -48,7 +49,7 @@ def zmp_excursion(log: TrajectoryLog, tick: int | None = None) -> np.ndarray:
     def column(name: str) -> np.ndarray:
         return np.asarray(log[name][rows])
 
-    offset = _turned(
+    offset = in_frame(
         column("support_yaw"), column("zmp_x") - column("support_x"), column("zmp_y") - column("support_y")
     )
     out = np.zeros(offset.shape[1])
@@ -56,21 +57,6 @@ def zmp_excursion(log: TrajectoryLog, tick: int | None = None) -> np.ndarray:
         high, low = column(f"zmp_{axis}_max"), column(f"zmp_{axis}_min")
         out = np.maximum(out, np.maximum(along - high, low - along))
     return np.maximum(out, 0.0)
-
-
-def foot_distance(log: TrajectoryLog) -> np.ndarray:
-    """``(2, ticks)`` left minus right foot [m] along x and y of the feet's mean-yaw frame.
-
-    The frame of the generator's foot-distance limits (the world frame when the feet do not turn).
-    """
-    mean = mean_yaw(log["left_yaw"], log["right_yaw"])
-    return _turned(mean, log["left_x"] - log["right_x"], log["left_y"] - log["right_y"])
-
-
-def _turned(yaw: np.ndarray, dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
-    """``(2, ticks)`` world offsets ``dx``, ``dy`` [m] seen in frames turned by ``yaw`` [rad]."""
-    cos, sin = np.cos(yaw), np.sin(yaw)
-    return np.stack([cos * dx + sin * dy, -sin * dx + cos * dy])
 
 
 def excursion_stats(excursion: np.ndarray, tick: float, tolerance: float = 1e-3) -> dict[str, float]:
@@ -186,7 +172,9 @@ def simulate(
             (the log is cut to the ticks done).
 
     Returns:
-        The log and its summary. Solver failures are logged per tick, never raised.
+        The log and its summary. Solver failures are logged per tick, never raised; the
+        summary's ``outcome`` (``"completed"`` or ``"fell"``, with a ``fall`` object when fell)
+        is the fall criterion of :mod:`vhwalkgen.sim.verdict` applied to the log.
     """
     controller, plant = closed_loop(scenario)
     joystick = _joystick(scenario, controller)
@@ -251,7 +239,10 @@ def simulate(
         end = log.size * scenario.tick
         ahead = controller.footsteps.phases
         planned = landed + sum(1 for ph in ahead if ph.support.value == "double" and ph.start > end)
-    summary = {
+    verdict = run_verdict(log, scenario)
+    summary: dict[str, Any] = {
+        "outcome": verdict.outcome,
+        **({"fall": verdict.to_dict()} if verdict.fell else {}),
         "scenario": scenario.to_dict(),
         "versions": versions(),
         "ticks": log.size,
@@ -267,6 +258,7 @@ def simulate(
         "zmp_excursion": excursion_stats(zmp_excursion(log), scenario.tick),
         "status_counts": dict(Counter(log.text["status"])),
         "sqp_iterations": {"mean": float(n["iterations"].mean()), "max": int(n["iterations"].max())},
+        "fall_checks": {"tolerances": FALL_TOLERANCES.to_dict(), "worst": worst_values(log, scenario)},
     }
     return SimulationResult(scenario, log, summary)
 

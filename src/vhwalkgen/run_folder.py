@@ -52,7 +52,7 @@ def load_run(folder: Path) -> tuple[TrajectoryLog, dict[str, Any]]:
 def draw_run_figures(folder: Path) -> list[Path]:
     """Redraw Fig. 2 and Fig. 3 of a run folder."""
     from vhwalkgen.terrain.factory import terrain_from_dict
-    from vhwalkgen.viz.figures import figure_feet, figure_top_view, figure_tracking
+    from vhwalkgen.viz.figures import RunMarks, figure_feet, figure_top_view, figure_tracking
 
     folder = Path(folder)
     log, summary = load_run(folder)
@@ -60,9 +60,11 @@ def draw_run_figures(folder: Path) -> list[Path]:
     name = scenario["name"]
     terrain = terrain_from_dict(scenario["terrain"])
     mode = "paper-faithful" if scenario["paper_faithful"] else "ZMP kept inside"
+    marks = RunMarks.of_summary(summary)  # pushes and verdict
     fig2, fig3 = folder / "fig2_feet.png", folder / "fig3_tracking.png"
-    figure_feet(log, summary["plan"], terrain, fig2, f"{name} ({mode}): left foot, reference vs result")
-    figure_tracking(log, fig3, f"{name} ({mode}): COM tracking and ZMP")
+    title = f"{name} ({mode}): left foot, reference vs result"
+    figure_feet(log, summary["plan"], terrain, fig2, title, marks)
+    figure_tracking(log, fig3, f"{name} ({mode}): COM tracking and ZMP", marks)
     top = folder / "top_view.png"
-    figure_top_view(log, top, f"{name} ({mode}): footprints, COM and ZMP from above")
+    figure_top_view(log, top, f"{name} ({mode}): footprints, COM and ZMP from above", marks)
     return [fig2, fig3, top]

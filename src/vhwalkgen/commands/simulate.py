@@ -2,7 +2,7 @@
 
 The last line on stdout is the run's verdict (``verdict: completed``, or ``verdict: fell at T s
 (criterion): reason``; :mod:`vhwalkgen.sim.verdict`). Exit status 0 when the robot completed the
-run, 1 when it fell (with ``fell: ...`` on one line of stderr; the run folder is written either
+run, 1 when it fell (with ``fell at ...`` on one line of stderr too; the run folder is written either
 way), 2 for bad input.
 """
 
@@ -16,13 +16,13 @@ from vhwalkgen.qp import BACKENDS
 
 
 class Fell(click.ClickException):
-    """The robot fell: exit status 1, the reason on one line of stderr."""
+    """The robot fell: exit status 1, the verdict on one line of stderr."""
 
     exit_code = 1
 
     def show(self, file: object = None) -> None:
-        """Print ``fell: <reason>`` on stderr."""
-        click.echo(f"fell: {self.message}", err=True)
+        """Print the verdict (``fell at T s (criterion): reason``) on stderr."""
+        click.echo(self.message, err=True)
 
 
 @click.command()

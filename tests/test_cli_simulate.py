@@ -103,6 +103,7 @@ def test_simulate_writes_the_summary(flat_run: Path) -> None:
     assert s["scenario"]["name"] == "flat" and s["scenario"]["duration"] == 2.0
     assert s["scenario"]["terrain"] == {"kind": "flat", "height": 0.0}
     assert s["scenario"]["paper_faithful"] is False
+    assert s["outcome"] == "completed" and "fall" not in s  # the verdict (tests/test_verdict.py)
     assert {"vhwalkgen", "python", "numpy", "scipy", "daqp"} <= set(s["versions"])
     for part in ("tick", "build", "solve", "qp"):
         t = s["timing"][part]

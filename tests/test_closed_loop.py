@@ -145,6 +145,8 @@ def test_walk_completes_all_planned_steps(runs, key):
     log = result.log
     plan = result.scenario.footstep_plan()
     assert result.summary["steps_landed"] == result.summary["steps_planned"] == result.scenario.walk.steps
+    # ... and did not fall on the way (sim/verdict.py), in either mode.
+    assert result.summary["outcome"] == "completed" and "fall" not in result.summary
     # Every landing recorded in the log: the number of single->double switches equals the steps.
     support = log["support"]
     pairs = zip(support[:-1], support[1:], strict=True)

@@ -31,6 +31,7 @@ def test_stairs_walk_keeps_zmp_inside_and_lands_on_treads(stairs):
         assert all(min(abs(h - level) for level in levels) < 1e-6 for h in np.unique(np.round(heights, 9)))
     assert log["com_z"].max() - log["com_z"].min() > 0.25  # the COM climbed with the stairs
     assert stairs.summary["steps_landed"] == 13
+    assert stairs.summary["outcome"] == "completed"
 
 
 def test_heightmap_walk_feet_on_the_map_and_zmp_inside():
@@ -54,3 +55,4 @@ def test_heightmap_walk_feet_on_the_map_and_zmp_inside():
     assert np.max(np.maximum(np.abs(zx - log["support_x"]), np.abs(zy - log["support_y"])) - 0.1) <= 1e-3
     height = log["com_z"] - log["support_z"]
     assert 0.6 <= height.min() and height.max() <= 1.0
+    assert result.summary["outcome"] == "completed"

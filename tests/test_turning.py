@@ -192,7 +192,9 @@ def _check_turning_log(log, bound=0.1):
 
 
 def test_turning_on_the_spot_turns_and_stays_inside():
-    log = simulate(load_scenario("turn-in-place")).log
+    result = simulate(load_scenario("turn-in-place"))
+    assert result.summary["outcome"] == "completed"
+    log = result.log
     _check_turning_log(log)
     t = log["t"]
     heading = 0.5 * (log["left_yaw"] + log["right_yaw"])
@@ -235,6 +237,7 @@ def test_joystick_scenario_replays_its_commands_online():
     scenario = load_scenario("joystick")
     assert scenario.velocity is not None and scenario.velocity.online
     result = simulate(scenario)
+    assert result.summary["outcome"] == "completed"
     log = result.log
     _check_turning_log(log)
     x, y, heading = VelocityCommand(segments=scenario.velocity.segments, duration=30.0).pose(22.0)

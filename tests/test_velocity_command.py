@@ -40,6 +40,7 @@ def test_bad_segments_name_the_field():
 
 def test_start_stop_reverse_walk_follows_the_command():
     result = simulate(load_scenario("start-stop"))
+    assert result.summary["outcome"] == "completed"
     log = result.log
     lever = (log["com_z"] - log["support_z"]) / (log["com_az"] + G)
     zx = log["com_x"] - lever * log["com_ax"]

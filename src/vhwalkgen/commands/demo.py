@@ -1,4 +1,8 @@
-"""``vhwalkgen demo --out DIR``: the paper's two simulations, figures 2-4 and Table II."""
+"""``vhwalkgen demo --out DIR``: the paper's two simulations, figures 2-4 and Table II.
+
+Each run's verdict (:mod:`vhwalkgen.sim.verdict`) is printed as it ends and shown in its
+figures' titles; the exit status is 1 when any run fell (everything is written first).
+"""
 
 from __future__ import annotations
 
@@ -14,18 +18,23 @@ import click
 @click.option("--plot/--no-plot", default=True, show_default=True)
 @click.option("--quiet", is_flag=True, help="No progress bars.")
 def demo(out: Path, plot: bool, quiet: bool) -> None:
-    """Run paper-sim1 and paper-sim2 in both modes; write figures and the Table II timing table."""
+    """Run paper-sim1 and paper-sim2 in both modes; write figures and the Table II timing table.
+
+    Prints each run's verdict; exits 1 when any run fell.
+    """
     from tqdm import tqdm
 
     from vhwalkgen.io.atomic import write_atomic
     from vhwalkgen.run_folder import write_run
     from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.run import simulate
+    from vhwalkgen.sim.verdict import Verdict
     from vhwalkgen.viz.table import timing_table
 
     modes = (("paper", True), ("inside", False))
     rows = []
     results = {}
+    verdicts: dict[tuple[str, str], Verdict] = {}
     for mode, faithful in modes:
         for name in ("paper-sim1", "paper-sim2"):
             sc = load_scenario(name).replace(paper_faithful=faithful)
@@ -40,6 +49,10 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
             folder = out / f"{name}-{mode}"
             write_run(result, folder, plot=plot)
             results[(name, mode)] = folder
+            verdict = Verdict.of_summary(result.summary)
+            assert verdict is not None
+            verdicts[(name, mode)] = verdict
+            click.echo(f"{name} ({mode}): {verdict.line()}")
             mode_label = "paper-faithful" if faithful else "ZMP inside"
             label = f"{'Sim 1' if name.endswith('1') else 'Sim 2'} ({mode_label})"
             rows.append((label, result.summary))
@@ -54,7 +67,8 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
                 tight,
                 loose,
                 out / f"fig4_bounds_{mode}.png",
-                f"Fig. 4 ({mode}): ZMP with 0.04 m bounds over the 0.1 m run",
+                f"Fig. 4 ({mode}): ZMP with 0.04 m bounds over the 0.1 m run; Sim 2 "
+                f"{verdicts[('paper-sim2', mode)].outcome}, Sim 1 {verdicts[('paper-sim1', mode)].outcome}",
             )
     table = timing_table(rows)
     write_atomic(
@@ -63,3 +77,6 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
     )
     click.echo(table)
     click.echo(f"wrote {out}/ (runs, figures, table_ii.md)")
+    fell = [f"{name} ({mode})" for (name, mode), v in verdicts.items() if v.fell]
+    if fell:
+        raise click.ClickException(f"the robot fell in {', '.join(fell)}")

@@ -185,7 +185,7 @@ def outside_support(log: Columns, point: NDArray[Any], *, feet_hull: bool = Fals
     ``support_yaw``) around ``support_{x,y}`` in single support; in double support (or always,
     with ``feet_hull``) that box swept along the segment from the left foot to the right foot. It
     is convex, so the distance is a convex function of the position along the segment, minimised
-    by a ternary search (to 1e-7 of the segment). Non-finite points give inf.
+    by a ternary search (to 1e-10 of the segment). Non-finite points give inf.
     """
     yaw = log["support_yaw"]
     low = np.stack([log["zmp_x_min"], log["zmp_y_min"]])
@@ -198,7 +198,7 @@ def outside_support(log: Columns, point: NDArray[Any], *, feet_hull: bool = Fals
         q = in_frame(yaw, point[0] - start[0], point[1] - start[1])
         d = in_frame(yaw, end[0] - start[0], end[1] - start[1])
         a, b = np.zeros(yaw.shape), np.ones(yaw.shape)
-        for _ in range(40):
+        for _ in range(60):
             s1, s2 = a + (b - a) / 3.0, b - (b - a) / 3.0
             closer = _box_distance(q - s1 * d, low, high) <= _box_distance(q - s2 * d, low, high)
             b = np.where(closer, s2, b)

@@ -19,13 +19,13 @@ the right foot in double support.
     ``zmp_m`` = 20 mm outside the support polygon for longer than ``zmp_s`` = 0.3 s in a row, or
     is undefined at any tick (``z'' + g <= 0``: the feet carry no load). The ZMP-inside mode keeps
     it inside at every tick (0.00 mm on every shipped scenario). The paper-faithful mode bounds it
-    only at the preview's grid points and at the plan's phase times, not at the ticks where the
-    support switches, and it leaves the polygon for a while after a switch: on the shipped
-    scenarios by up to 292 mm (paper-sim2, 0.215 s beyond 20 mm; every other one at most
-    0.075 s beyond 20 mm). A foot may tip that briefly; longer, the walk is lost.
+    only at the preview's grid points, and it stays out of the polygon for a while after the
+    support switches: on the shipped scenarios by up to 292 mm (paper-sim2, 0.215 s beyond
+    20 mm; every other one at most 0.075 s beyond 20 mm). A foot may tip that briefly; longer,
+    the walk is lost.
 ``com_height``
     The COM height above the support centre, ``com_z - support_z``, leaves ``com_height_m`` =
-    [0.5, 1.1] m (the shipped walks stay within [0.71, 0.88] m in both modes).
+    [0.5, 1.1] m (the shipped walks stay within [0.715, 0.873] m in both modes).
 ``dcm``
     The divergent component of motion :math:`\xi = c + \dot c/\omega`,
     :math:`\omega = \sqrt{g/(c_z - z_{sup})}`, is more than ``dcm_m`` = 0.25 m outside both feet's

@@ -46,7 +46,11 @@ def push_map(
     iterations: int | None,
     quiet: bool,
 ) -> None:
-    """Bisect the largest velocity change [m/s] SCENARIO recovers from, per direction and push time."""
+    """Bisect the largest velocity change [m/s] SCENARIO recovers from, per direction and push time.
+
+    Recovered: no fall from the push on (the verdict of `vhwalkgen simulate`) and back to the
+    unpushed walk's speed 2 s after it.
+    """
     import numpy as np
     from tqdm import tqdm
 

@@ -413,8 +413,8 @@ class FallMonitor:
     """A ``stop`` callback for :func:`vhwalkgen.sim.run.simulate`: ``True`` once the run has fallen.
 
     It applies :func:`run_verdict` every ``every`` ticks to the rows since its last look (and
-    enough rows before them for the ``failed_solves`` stretch), so a run is stopped at most
-    ``every`` ticks after its fall; the verdict of the cut log is the full run's.
+    enough rows before them for the stretches of failed solves and of the ZMP out), so a run is
+    stopped at most ``every`` ticks after its fall; the verdict of the cut log is the full run's.
 
     Args:
         scenario: The run's scenario (gravity, foot-distance limits, tick).

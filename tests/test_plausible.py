@@ -110,11 +110,12 @@ def test_unsafe_runs_them_anyway(
     path = request.getfixturevalue(fixture)
     out = tmp_path / "run"
     args = ["simulate", str(path), "--out", str(out), "--quiet", "--no-plot", "--duration", "0.05"]
-    assert main([*args, "--unsafe"]) == 0
+    code = main([*args, "--unsafe"])
     summary = json.loads((out / "summary.json").read_text())
     ran = summary["scenario"][field]
     assert (ran if field == "com_height" else ran["step_length"]) == value
     assert summary["ticks"] == 10
+    assert code == (1 if summary["outcome"] == "fell" else 0)  # run as asked, and judged
 
 
 def test_python_loaders_take_unsafe(com_800: Path) -> None:

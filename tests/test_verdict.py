@@ -125,6 +125,20 @@ def test_com_height_band():
     assert verdict.reason == "COM 0.490 m above its support (band [0.5, 1.1] m)"
 
 
+def test_com_height_band_scales_with_the_scenarios_nominal_height():
+    from types import SimpleNamespace
+
+    from vhwalkgen.sim.verdict import tolerances_for
+
+    assert tolerances_for(SimpleNamespace(com_height=0.8)).com_height_m == (0.5, 1.1)
+    small = tolerances_for(SimpleNamespace(com_height=0.4))  # a child-size humanoid
+    assert small.com_height_m == pytest.approx((0.25, 0.55))
+    log = standing()
+    log.numeric["com_z"][:] = 0.4
+    assert fall_verdict(log, tolerances=small).outcome == "completed"
+    assert fall_verdict(log).criterion == "com_height"  # (the 0.8 m robot's band)
+
+
 def test_dcm_beyond_both_feet():
     assert FALL_TOLERANCES.dcm_m == 0.25
     omega = np.sqrt(G / 0.8)

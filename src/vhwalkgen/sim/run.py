@@ -17,7 +17,7 @@ from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plant import PendulumCart
-from vhwalkgen.sim.verdict import FALL_TOLERANCES, in_frame, run_verdict, worst_values
+from vhwalkgen.sim.verdict import in_frame, run_verdict, tolerances_for, worst_values
 
 __all__ = ["simulate", "closed_loop", "SimulationResult", "zmp_excursion", "excursion_stats"]
 
@@ -245,7 +245,10 @@ def simulate(
         "zmp_excursion": excursion_stats(zmp_excursion(log), scenario.tick),
         "status_counts": dict(Counter(log.text["status"])),
         "sqp_iterations": {"mean": float(n["iterations"].mean()), "max": int(n["iterations"].max())},
-        "fall_checks": {"tolerances": FALL_TOLERANCES.to_dict(), "worst": worst_values(log, scenario)},
+        "fall_checks": {
+            "tolerances": tolerances_for(scenario).to_dict(),
+            "worst": worst_values(log, scenario),
+        },
     }
     return SimulationResult(scenario, log, summary)
 

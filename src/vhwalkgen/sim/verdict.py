@@ -25,7 +25,9 @@ the right foot in double support.
     the walk is lost.
 ``com_height``
     The COM height above the support centre, ``com_z - support_z``, leaves ``com_height_m`` =
-    [0.5, 1.1] m (the shipped walks stay within [0.715, 0.873] m in both modes).
+    [0.5, 1.1] m for the shipped 0.8 m nominal height (the shipped walks stay within
+    [0.715, 0.873] m in both modes); for a scenario of another nominal height the band scales
+    with it, to [0.625, 1.375] times it (:func:`tolerances_for`).
 ``dcm``
     The divergent component of motion :math:`\xi = c + \dot c/\omega`,
     :math:`\omega = \sqrt{g/(c_z - z_{sup})}`, is more than ``dcm_m`` = 0.25 m outside both feet's
@@ -50,7 +52,7 @@ both modes (``summary.json`` records each run's as ``fall_checks``).
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any, NamedTuple, Protocol
 
 import numpy as np
@@ -62,6 +64,7 @@ __all__ = [
     "Verdict",
     "FallTolerances",
     "FALL_TOLERANCES",
+    "tolerances_for",
     "CRITERIA",
     "Check",
     "fall_checks",
@@ -120,6 +123,16 @@ class FallTolerances:
 
 
 FALL_TOLERANCES = FallTolerances()
+
+#: The nominal COM height [m] that :data:`FALL_TOLERANCES`' height band is set for.
+NOMINAL_COM_HEIGHT = 0.8
+
+
+def tolerances_for(scenario: Any) -> FallTolerances:
+    """:data:`FALL_TOLERANCES` with the COM-height band scaled to ``scenario.com_height``."""
+    scale = float(scenario.com_height) / NOMINAL_COM_HEIGHT
+    low, high = FALL_TOLERANCES.com_height_m
+    return replace(FALL_TOLERANCES, com_height_m=(low * scale, high * scale))
 
 
 @dataclass(frozen=True)
@@ -397,15 +410,26 @@ def fall_verdict(
 
 
 def run_verdict(log: Columns, scenario: Any, *, since: float = -np.inf) -> Verdict:
-    """:func:`fall_verdict` with the gravity and foot-distance limits of ``scenario``."""
+    """:func:`fall_verdict` with the gravity, foot-distance limits and tolerances of ``scenario``."""
     config = scenario.generator
-    return fall_verdict(log, gravity=config.gravity, foot_distance=config.bounds.foot_distance, since=since)
+    return fall_verdict(
+        log,
+        gravity=config.gravity,
+        foot_distance=config.bounds.foot_distance,
+        since=since,
+        tolerances=tolerances_for(scenario),
+    )
 
 
 def worst_values(log: Columns, scenario: Any) -> dict[str, dict[str, Any]]:
     """Per check, its worst values over the run and its limits (``fall_checks`` in ``summary.json``)."""
     config = scenario.generator
-    checks = fall_checks(log, gravity=config.gravity, foot_distance=config.bounds.foot_distance)
+    checks = fall_checks(
+        log,
+        gravity=config.gravity,
+        foot_distance=config.bounds.foot_distance,
+        tolerances=tolerances_for(scenario),
+    )
     return {name: check.worst for name, check in checks.items()}
 
 

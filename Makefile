@@ -5,34 +5,50 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
 
-.PHONY: help venv demo test lint bench clean
+.PHONY: help venv demo test lint docs dist-check bench clean
 
 help:
-	@echo "make demo   - set up, then run the paper's simulations (figures + timing table in $(OUT)/)"
-	@echo "make test   - set up, then lint (ruff, mypy) and run the whole test suite"
-	@echo "make lint   - ruff and mypy only"
-	@echo "make bench  - benchmarks (writes benchmarks/results/)"
+	@echo "make demo       - set up, then run the paper's simulations (figures + timing table in $(OUT)/)"
+	@echo "make test       - set up, then lint (ruff, mypy) and run the whole test suite"
+	@echo "make lint       - ruff and mypy only"
+	@echo "make docs       - the documentation site with the API reference (mkdocs --strict, in site/)"
+	@echo "make dist-check - build the wheel and sdist, install the wheel in a fresh venv, smoke-test it"
+	@echo "make bench      - benchmarks (writes benchmarks/results/)"
 
-$(BIN)/.installed: pyproject.toml
+$(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,plot,proxsuite,fast]'
+
+# One stamp per set of extras, all in the one venv: each target installs what it needs and no more
+# (`make demo` the core dependencies alone, `make test` the test tools, `make docs` mkdocs).
+$(BIN)/.installed-core: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e .
 	touch $@
 
-venv: $(BIN)/.installed
+$(BIN)/.installed-%: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[$*]'
+	touch $@
 
-demo: venv
+venv: $(BIN)/.installed-test
+
+demo: $(BIN)/.installed-core
 	$(BIN)/vhwalkgen demo --out $(OUT)
 
-test: venv lint
+test: lint
 	$(BIN)/python -m pytest -q
 
-lint: venv
-	$(BIN)/ruff check src tests examples
+lint: $(BIN)/.installed-test
+	$(BIN)/ruff check src tests examples .ci
 	$(BIN)/mypy
 
-bench: venv
+docs: $(BIN)/.installed-docs
+	$(BIN)/mkdocs build --strict --site-dir site
+
+dist-check: $(BIN)/.installed-dist
+	$(BIN)/python .ci/dist_check.py --python $(PYTHON)
+
+bench: $(BIN)/.installed-test
 	$(BIN)/vhwalkgen bench --out benchmarks/results
 
 clean:
-	rm -rf $(VENV) $(OUT) build *.egg-info src/*.egg-info .pytest_cache
+	rm -rf $(VENV) $(OUT) build dist site *.egg-info src/*.egg-info .pytest_cache

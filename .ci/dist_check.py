@@ -4,8 +4,8 @@ Run by ``make dist-check`` (and so by CI). Steps:
 
 1. ``python -m build``: the sdist, then the wheel built from the unpacked sdist (so a file missing
    from the sdist breaks the wheel's build too), into ``dist/``.
-2. The sdist holds every tracked file under ``src/``, ``tests/``, ``docs/`` and ``examples/`` and the
-   top-level project files; the wheel holds every module, the shipped scenarios and data, the
+2. The sdist holds every tracked file under ``src/``, ``tests/``, ``docs/``, ``examples/`` and
+   ``benchmarks/`` and the top-level project files; the wheel holds every module, the shipped scenarios and data, the
    license, and no tests; both carry the version of ``vhwalkgen/__init__.py``.
 3. A fresh venv gets the wheel WITHOUT extras (what ``pip install vhwalkgen`` gives), then, from a
    folder outside the checkout: ``vhwalkgen --version``, and ``vhwalkgen simulate paper-sim1
@@ -28,8 +28,16 @@ import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-TOP_LEVEL = ("pyproject.toml", "README.md", "LICENSE", "CHANGELOG.md", "mkdocs.yml", "Makefile", "MANIFEST.in")
-SDIST_TREES = ("src", "tests", "docs", "examples")
+TOP_LEVEL = (
+    "pyproject.toml",
+    "README.md",
+    "LICENSE",
+    "CHANGELOG.md",
+    "mkdocs.yml",
+    "Makefile",
+    "MANIFEST.in",
+)
+SDIST_TREES = ("src", "tests", "docs", "examples", "benchmarks")
 WHEEL_DATA = (
     "vhwalkgen/py.typed",
     "vhwalkgen/data/example_problem.json",
@@ -49,10 +57,12 @@ def fail(message: str) -> None:
 def run(*args: str | Path, cwd: Path | None = None) -> str:
     """Run a command, echo it, return its standard output; stop if it fails."""
     print("+", " ".join(str(a) for a in args), flush=True)
+    start = time.monotonic()
     done = subprocess.run([str(a) for a in args], cwd=cwd, capture_output=True, text=True)
     if done.returncode != 0:
         sys.stderr.write(done.stdout + done.stderr)
         fail(f"{args[0]} exited {done.returncode}")
+    print(f"  ({time.monotonic() - start:.1f} s)", flush=True)
     return done.stdout
 
 
@@ -106,9 +116,15 @@ def check_wheel(wheel: Path, version: str) -> None:
         names = set(zf.namelist())
         metadata = zf.read(f"vhwalkgen-{version}.dist-info/METADATA").decode()
     modules = {
-        str(p.relative_to(ROOT / "src")) for p in (ROOT / "src/vhwalkgen").rglob("*.py") if "__pycache__" not in p.parts
+        str(p.relative_to(ROOT / "src"))
+        for p in (ROOT / "src/vhwalkgen").rglob("*.py")
+        if "__pycache__" not in p.parts
     }
-    scenarios = {str(p.relative_to(ROOT / "src")) for p in (ROOT / "src/vhwalkgen/scenarios").iterdir() if p.suffix in (".toml", ".npy")}
+    scenarios = {
+        str(p.relative_to(ROOT / "src"))
+        for p in (ROOT / "src/vhwalkgen/scenarios").iterdir()
+        if p.suffix in (".toml", ".npy")
+    }
     missing = sorted((modules | scenarios | set(WHEEL_DATA)) - names)
     if missing:
         fail(f"{wheel.name} lacks {', '.join(missing[:10])}")
@@ -163,7 +179,9 @@ def main() -> None:
     wheels = list(args.outdir.glob("*.whl"))
     if len(sdists) != 1 or len(wheels) != 1:
         fail(f"expected one sdist and one wheel in {args.outdir}, found {sorted(os.listdir(args.outdir))}")
-    if sdists[0].name != f"vhwalkgen-{version}.tar.gz" or not wheels[0].name.startswith(f"vhwalkgen-{version}-"):
+    if sdists[0].name != f"vhwalkgen-{version}.tar.gz" or not wheels[0].name.startswith(
+        f"vhwalkgen-{version}-"
+    ):
         fail(f"archives not of version {version}: {sdists[0].name}, {wheels[0].name}")
     check_sdist(sdists[0], version)
     check_wheel(wheels[0], version)

@@ -5,8 +5,9 @@ Run by ``make dist-check`` (and so by CI). Steps:
 1. ``python -m build``: the sdist, then the wheel built from the unpacked sdist (so a file missing
    from the sdist breaks the wheel's build too), into ``dist/``.
 2. The sdist holds every tracked file under ``src/``, ``tests/``, ``docs/``, ``examples/`` and
-   ``benchmarks/`` and the top-level project files; the wheel holds every module, the shipped scenarios and data, the
-   license, and no tests; both carry the version of ``vhwalkgen/__init__.py``.
+   ``benchmarks/`` and the top-level project files; the wheel holds every module, the shipped
+   scenarios and data, the license, and no tests; both carry the version of
+   ``vhwalkgen/__init__.py``.
 3. A fresh venv gets the wheel WITHOUT extras (what ``pip install vhwalkgen`` gives), then, from a
    folder outside the checkout: ``vhwalkgen --version``, and ``vhwalkgen simulate paper-sim1
    --duration 2`` with its figures, whose files must be there and not empty.

@@ -7,6 +7,7 @@ figures' titles; the exit status is 1 when any run fell (everything is written f
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -17,11 +18,49 @@ import click
 )
 @click.option("--plot/--no-plot", default=True, show_default=True)
 @click.option("--quiet", is_flag=True, help="No progress bars.")
-def demo(out: Path, plot: bool, quiet: bool) -> None:
+@click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier demo's folder.")
+@click.option(
+    "--duration",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=None,
+    help="Simulated time of each run [s] (default: the scenarios' 15 s).",
+)
+def demo(out: Path, plot: bool, quiet: bool, force: bool, duration: float | None) -> None:
     """Run paper-sim1 and paper-sim2 in both modes; write figures and the Table II timing table.
 
-    Prints each run's verdict; exits 1 when any run fell.
+    Prints each run's verdict; exits 1 when any run fell. The whole of --out is written anew and
+    swapped in at the end (an earlier demo there is replaced whole, never mixed with this one).
     """
+    from vhwalkgen.io.atomic import check_replaceable, replace_folder
+
+    check_replaceable(out, _foreign_demo, force=force)
+    verdicts = replace_folder(
+        out, lambda folder: _write_demo(folder, plot, quiet, duration), _foreign_demo, force=force
+    )
+    click.echo(f"wrote {out}/ (runs, figures, table_ii.md)")
+    fell = [f"{name} ({mode})" for (name, mode), v in verdicts.items() if v.fell]
+    if fell:
+        raise click.ClickException(f"the robot fell in {', '.join(fell)}")
+
+
+_MODES = (("paper", True), ("inside", False))
+_RUNS = ("paper-sim1", "paper-sim2")
+
+
+def _foreign_demo(folder: Path) -> str | None:
+    """Why ``folder`` is not (empty or) an earlier demo's folder, or ``None`` if it is."""
+    runs = {f"{name}-{mode}" for name in _RUNS for mode, _ in _MODES}
+    for path in sorted(folder.iterdir()):
+        if path.name == "table_ii.md" or path.suffix == ".png" or (path.is_dir() and path.name in runs):
+            continue
+        if path.name.startswith(".") and path.suffix == ".tmp":
+            continue
+        return f"it holds {path.name}, which the demo does not write"
+    return None
+
+
+def _write_demo(out: Path, plot: bool, quiet: bool, duration: float | None) -> dict[tuple[str, str], Any]:
+    """The demo's runs, figures and table, written into ``out``; each run's verdict."""
     from tqdm import tqdm
 
     from vhwalkgen.io.atomic import write_atomic
@@ -31,13 +70,15 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
     from vhwalkgen.sim.verdict import Verdict
     from vhwalkgen.viz.table import timing_table
 
-    modes = (("paper", True), ("inside", False))
+    modes = _MODES
     rows = []
     results = {}
     verdicts: dict[tuple[str, str], Verdict] = {}
     for mode, faithful in modes:
-        for name in ("paper-sim1", "paper-sim2"):
+        for name in _RUNS:
             sc = load_scenario(name).replace(paper_faithful=faithful)
+            if duration is not None:
+                sc = sc.replace(duration=duration)
             with tqdm(
                 total=sc.ticks, desc=f"{name} ({mode})", unit="tick", disable=quiet, leave=False
             ) as bar:
@@ -76,7 +117,4 @@ def demo(out: Path, plot: bool, quiet: bool) -> None:
         "# Table II: ZMP bound and calculation time (building + solving, per tick)\n\n" + table,
     )
     click.echo(table)
-    click.echo(f"wrote {out}/ (runs, figures, table_ii.md)")
-    fell = [f"{name} ({mode})" for (name, mode), v in verdicts.items() if v.fell]
-    if fell:
-        raise click.ClickException(f"the robot fell in {', '.join(fell)}")
+    return verdicts

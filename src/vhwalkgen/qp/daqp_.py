@@ -10,8 +10,7 @@ dominates its time on our problems. Two entry points:
   ``v = R^{-T} g`` (the SQP builds them from the rows' structure in O(m n)). DAQP gets the
   identity as Hessian; its Python model has no identity-Hessian mode (``H = None`` means an LP
   there), so an update still multiplies the rows by ``R^{-1} = I``: it grows with n^2, though at
-  about a third of the cost with a dense R (11 of the 17 us of an update at 108 x 52, measured by
-  ``python benchmarks/daqp_split.py``).
+  a fraction of the cost with a dense R (``python benchmarks/daqp_split.py`` splits the time).
 
 Both keep a workspace each and warm-start from the previous working set of the same rows.
 
@@ -69,8 +68,8 @@ class _Workspace:
     The set of rows passed changes at a change of support phase; a walk cycles through a few such
     patterns (left stance, double support, right stance, ...), so one model is kept per pattern
     (the most recent ``_CACHED_PATTERNS``): returning to a pattern updates its model, warm-started
-    from that pattern's last working set, instead of setting one up cold (about 40 instead of 150
-    us at N = 16; the same solutions).
+    from that pattern's last working set, instead of setting one up cold (several times cheaper;
+    the same solutions).
 
     Args:
         daqp: The ``daqp`` module.

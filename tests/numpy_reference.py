@@ -69,7 +69,7 @@ class NumpyConstraints(HorizonConstraints):
     def linearize(self) -> None:
         A, chi = self.A, self._chi
         a, b, c, d = self._a, self._b, self._c, self._d
-        low, high = self._zmp_low[:, None], self._zmp_high[:, None]
+        low, high = self._zmp.low[:, None], self._zmp.high[:, None]
         rho = self._rho  # (box axis, world axis, sample)
         a_box = rho[:, 0] * a[0] + rho[:, 1] * a[1]  # (2, S)
         d_box = rho[:, 0] * d[0] + rho[:, 1] * d[1]
@@ -118,9 +118,7 @@ class NumpyConstraints(HorizonConstraints):
         return np.maximum(self._lower_lin - r, r - self._upper_lin)
 
     def violations(self) -> dict[str, float]:
-        from vhwalkgen.mpc.constraints import _LINEAR_REPORTED
-
-        out = dict.fromkeys(_LINEAR_REPORTED, 0.0)
+        out = dict.fromkeys(self._reported_names, 0.0)
         worst = np.maximum.reduceat(self._linear_violation(), self._linear_starts).tolist()
         for name, value in zip(self._linear_present, worst, strict=True):
             if name in out and value > 0.0:
@@ -139,7 +137,7 @@ class NumpyConstraints(HorizonConstraints):
         total = float(np.maximum(self._linear_violation(), 0.0).sum())
         total += float(np.abs(self._foot[2] - self._height).sum())
         w, b = self.moment_box, self._b
-        high, low = self._zmp_high[:, None] * b, self._zmp_low[:, None] * b
+        high, low = self._zmp.high[:, None] * b, self._zmp.low[:, None] * b
         total += float((np.maximum(w - high, 0.0) + np.maximum(low - w, 0.0)).sum())
         return total
 

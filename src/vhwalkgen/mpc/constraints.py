@@ -1,45 +1,14 @@
-r"""All constraint rows of one horizon, kept in preallocated arrays and linearised in place.
+r"""The constraint rows of one horizon: the families stacked in preallocated arrays, linearised in place.
 
-Every row reads ``lower <= A chi <= upper``. Linear rows are written once (structure) or once
-per tick (bounds); the nonlinear rows (ZMP, terrain) are re-linearised at each SQP iterate
-:math:`\chi_k` as ``g(chi_k) + J (chi - chi_k) <= 0``, i.e. ``J chi <= J chi_k - g(chi_k)``, so
-that the QP's unknown is the next iterate itself and its linear cost term stays that of the goal.
-
-Row blocks, in order (N preview steps, M phases):
-
-===================  ===========  =====================================================
-block                rows         meaning
-===================  ===========  =====================================================
-``committed``        4            x, y of both feet in phase 0 equal the committed feet (eq. 28)
-``no_slide``         4 (M - 1)    a foot in contact in phase k keeps x, y in phase k+1 (eq. 25-27)
-``terrain``          2 M          foot z = terrain height at the foot's x, y (eq. 29, an equality)
-``pinned``           4 M          x, y of chosen feet in chosen phases fixed (``feet_pinned``; others off)
-``constant_height``  N or 0       z jerk = 0 (only with ``constant_height``)
-``zmp``              4 (N + K)    ZMP box at N grid steps and K extra sample times, x upper,
-                                 x lower, y upper, y lower (eq. 3-4, 19-24)
-``contact``          N            margin :math:`\le \ddot z_j + g \le` optional maximum (unilateral contact)
-``com_height``       N or 0       COM height above the support centre within limits (leg length)
-``foot_distance``    2 M          left minus right in x and y within limits (eq. 30), in the
-                                 frame of the feet's mean yaw when ``foot_yaw`` is given
-``capture``          2 or 0       DCM at step N within the ZMP box around its target
-===================  ===========  =====================================================
-
-The ``capture`` rows (only with ``capture_omega``) bound the divergent component of motion
-:math:`\xi_N = p_N + v_N / \omega` of the last preview step: ``min <= xi_N - target <= max``
-with the ZMP bounds, where the target is the support centre at step N or a given point (the DCM
-of the plan's tail). They make the horizon's end recoverable, which the paper's formulation
-lacks and tight bounds need.
-
-The ZMP rows use the bilinear structure of eq. 3 rather than dense n-by-n matrices. With the
-affine forms :math:`a_j = x_j - x^{sup}_j`, :math:`b_j = \ddot z_j + g`,
-:math:`c_j = z_j - z^{sup}_j`, :math:`d_j = \ddot x_j`, eq. 3 reads
-
-.. math::
-    w_j = a_j b_j - c_j d_j, \qquad x_{min} b_j \le w_j \le x_{max} b_j ,
-
-and :math:`\nabla w_j = b_j \nabla a_j + a_j \nabla b_j - d_j \nabla c_j - c_j \nabla d_j`, each
-gradient of an affine form being one row of a prediction matrix or of the support-centre map.
-Divided by :math:`b_j > 0` this is exactly eq. 1 with eq. 2.
+Every row reads ``lower <= A chi <= upper``. Each family of rows is one module of
+:mod:`vhwalkgen.mpc.families` (its size, structure and per-tick update; the table there lists
+them in row order); :class:`HorizonConstraints` stacks them, owns the buffers and runs them. The
+linear rows are written once (structure) or once per tick (bounds, and the foot columns of the
+families that follow the tick); the nonlinear rows (ZMP, terrain) are re-linearised at each SQP
+iterate :math:`\chi_k` as ``g(chi_k) + J (chi - chi_k) <= 0``, i.e.
+``J chi <= J chi_k - g(chi_k)``, so that the QP's unknown is the next iterate itself and its
+linear cost term stays that of the goal; their values, Jacobian and violation checks are the
+compiled loops of :mod:`vhwalkgen.mpc.kernels`.
 
 **Rows in the goal's factored coordinates.** Given the goal's factor :math:`H = R^T R`
 (:class:`~vhwalkgen.mpc.factor.GoalFactor`), the same rows are also kept as ``M = A R^{-1}``,
@@ -61,12 +30,12 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from vhwalkgen.footsteps.plan import mean_yaw
-from vhwalkgen.footsteps.support import Support
 from vhwalkgen.model.integrator import PredictionMatrices
 from vhwalkgen.mpc import kernels as _kernels
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.factor import GoalFactor
+from vhwalkgen.mpc.families import FAMILY_NAMES, RowFamily, Rows, Tick, build_families
+from vhwalkgen.mpc.families.zmp import Zmp
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
 from vhwalkgen.terrain.base import Terrain, trusted_closed_form
@@ -77,18 +46,7 @@ Array = NDArray[np.float64]
 
 #: Names of the row blocks, in row order. ``max_violation`` reports each in its own unit:
 #: metres for all but ``contact`` [m/s^2]; ``zmp`` is the ZMP excursion from its box [m].
-CONSTRAINT_FAMILIES = (
-    "committed",
-    "no_slide",
-    "terrain",
-    "pinned",
-    "constant_height",
-    "zmp",
-    "contact",
-    "com_height",
-    "foot_distance",
-    "capture",
-)
+CONSTRAINT_FAMILIES = FAMILY_NAMES
 
 
 class RowBlock(NamedTuple):
@@ -121,14 +79,14 @@ class HorizonConstraints:
         capture_omega: Natural frequency [1/s] of the capturability rows; ``None`` for none.
         factor: The goal's factor ``H = R^T R``; when given, :attr:`M` keeps ``A R^{-1}`` too.
 
-    The nonlinear rows are evaluated, linearised and checked by the compiled loops of
-    :mod:`vhwalkgen.mpc.kernels`.
-
     Attributes:
+        families: The row families (:mod:`vhwalkgen.mpc.families`), in row order.
+        blocks: Each family's rows, by name.
         A: ``(m, n)`` constraint matrix; ``lower``, ``upper`` ``(m,)`` its bounds, ``equality``
             ``(m,)`` the rows with ``lower == upper``.
         M: ``(m, n)`` ``A R^{-1}``, the rows in the goal's factored coordinates ``y = R chi``, or
             ``None`` without a factor. Valid after :meth:`set_tick` and :meth:`linearize`, like ``A``.
+        soft_families: The families elastic mode may relax.
         tick_count: Number of :meth:`set_tick` calls so far (what users of the rows' per-tick
             pattern, such as :class:`~vhwalkgen.mpc.elimination.FootElimination`, cache on).
     """
@@ -150,6 +108,8 @@ class HorizonConstraints:
         N, M = layout.steps, layout.phases
         K = 0 if samples is None else samples.pos_u.shape[0]
         self.extra_samples = K
+        self.capture_omega = capture_omega
+        self.factor = factor
 
         # ZMP sample rows: the N grid steps, then the K extra times.
         def stack(name: str) -> Array:
@@ -157,76 +117,6 @@ class HorizonConstraints:
 
         self._zp = {name: stack(name) for name in ("pos_s", "acc_s", "pos_u", "acc_u")}
         S = N + K
-        sizes = {
-            "committed": 4,
-            "no_slide": 4 * (M - 1),
-            "terrain": 2 * M,
-            "pinned": 4 * M,
-            "constant_height": N if constant_height else 0,
-            "zmp": 4 * S,
-            "contact": N,
-            "com_height": 0 if bounds.com_height is None else N,
-            "foot_distance": 2 * M,
-            "capture": 0 if capture_omega is None else 2,
-        }
-        self.capture_omega = capture_omega
-        self.blocks: dict[str, RowBlock] = {}
-        start = 0
-        for name in CONSTRAINT_FAMILIES:
-            self.blocks[name] = RowBlock(start, start + sizes[name])
-            start += sizes[name]
-        m, n = start, layout.size
-        self._slices = {name: block.rows for name, block in self.blocks.items()}
-        # A, and M = A R^{-1} with a factor, in one buffer: the ZMP Jacobian is written into both at once.
-        self._AM = np.zeros((1 if factor is None else 2, m, n))
-        self.A = self._AM[0]
-        self.lower = np.full(m, -np.inf)
-        self.upper = np.full(m, np.inf)
-        self.equality = np.zeros(m, dtype=bool)
-        self.tick_count = 0
-        self._write_linear_structure()
-        # Foot coordinates in the order of the foot block of chi: axis, side, phase.
-        sides, phases = np.meshgrid(np.arange(2), np.arange(M), indexing="ij")
-        self._foot_xyz = np.stack(
-            [layout.foot(a, sides.ravel(), phases.ravel()) for a in range(3)]
-        )  # (3, 2M)
-        self._zmp_rows = np.arange(*self.blocks["zmp"]).reshape(2, 2, S)  # axis, (upper, lower), sample
-        self._chi = np.zeros(n)
-        # Fixed views and indices of the hot path (nothing below depends on the tick).
-        #: The rows that map jerk axis e to the samples' position and acceleration, (A or M, e, S, N):
-        #: the prediction rows for A (extended by the factored ones for M in _setup_factored).
-        self._zmp_pos_u = np.broadcast_to(self._zp["pos_u"], (1, 3, S, N))
-        self._zmp_acc_u = np.broadcast_to(self._zp["acc_u"], (1, 3, S, N))
-        self._zmp_low = np.array([bounds.zmp_x[0], bounds.zmp_y[0]])
-        self._zmp_high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
-        #: Column of coordinate a of foot side in phase 0 (add the phase index for later phases).
-        self._foot_base = np.array([[layout.foot(a, side, 0) for side in range(2)] for a in range(3)])
-        # Rows linear in chi: the same in A for a whole tick, kept apart for the violation checks.
-        linear = [self.blocks[name] for name in _LINEAR_BLOCKS]
-        self._linear_rows = np.concatenate([np.arange(b.start, b.stop) for b in linear])
-        starts, offset = {}, 0
-        for name, b in zip(_LINEAR_BLOCKS, linear, strict=True):
-            starts[name] = (offset, offset + b.stop - b.start)
-            offset += b.stop - b.start
-        #: The linear rows whose entries follow the tick (_TICK_BLOCKS): rows of A, and of A_lin.
-        first = _TICK_BLOCKS[0]
-        self._tick_rows = slice(self.blocks[first].start, m)
-        self._tick_lin_rows = slice(starts[first][0], len(self._linear_rows))
-        assert np.array_equal(self._linear_rows[self._tick_lin_rows], np.arange(m)[self._tick_rows])
-        #: The linear rows of A (their tick rows refreshed by set_tick), and their bounds.
-        self._A_lin = self.A[self._linear_rows]
-        self._lower_lin, self._upper_lin = self.lower[self._linear_rows], self.upper[self._linear_rows]
-        # The linear families that have rows, and where each starts in the linear rows.
-        self._linear_present = [name for name in _LINEAR_BLOCKS if starts[name][1] > starts[name][0]]
-        self._linear_starts = np.array([starts[name][0] for name in self._linear_present], dtype=np.int64)
-        # Flat indices into A of the foot entries of the ZMP rows (axis, bound, entry, sample) in
-        # phase 0; add the sample's phase. Entries: x of left, right; y of left, right; z of left,
-        # right (a box turned by a yaw involves both horizontal coordinates).
-        base = self._foot_base
-        entry_columns = np.array(
-            [[base[0, 0], base[0, 1], base[1, 0], base[1, 1], base[2, 0], base[2, 1]]] * 2
-        )
-        self._zmp_flat_base = self._zmp_rows[:, :, None, :] * n + entry_columns[:, None, :, None]
         # The tick's per-sample data, in one buffer (the kernels' ``tick`` layout): zero-jerk
         # position and acceleration, the feet's weights in the support centre, the box rotation.
         self._zmp_tick = np.zeros((12, S))
@@ -236,26 +126,76 @@ class HorizonConstraints:
         #: (2, 3, S): the state's weights in the samples' position and acceleration (state @ rows).
         self._free_rows = np.stack([self._zp["pos_s"].T, self._zp["acc_s"].T])
         self._w_left, self._w_right = self._zmp_tick[6], self._zmp_tick[7]
-        #: Rotation of each ZMP sample's box: rho[box axis, world axis, sample] (identity: no yaw).
+        #: Rotation of each ZMP sample's box: rho[box axis, world axis, sample] (written by the ZMP family).
         self._rho = self._zmp_tick[8:12].reshape(2, 2, S)
         assert np.shares_memory(self._rho, self._zmp_tick)
-        self._rho_identity = np.broadcast_to(np.eye(2)[:, :, None], (2, 2, S)).copy()
-        self._rho[:] = self._rho_identity
-        self._rho_turned = False
+        self.families: list[RowFamily] = build_families(
+            layout,
+            prediction,
+            bounds,
+            gravity,
+            constant_height=constant_height,
+            samples=S,
+            rho=self._rho,
+            capture_omega=capture_omega,
+        )
+        self.soft_families = tuple(f.name for f in self.families if f.soft)
+        self.blocks: dict[str, RowBlock] = {}
+        start = 0
+        for family in self.families:
+            self.blocks[family.name] = RowBlock(start, start + family.size)
+            start += family.size
+        m, n = start, layout.size
+        # A, and M = A R^{-1} with a factor, in one buffer: the ZMP Jacobian is written into both at once.
+        self._AM = np.zeros((1 if factor is None else 2, m, n))
+        self.A = self._AM[0]
+        self.lower = np.full(m, -np.inf)
+        self.upper = np.full(m, np.inf)
+        self.equality = np.zeros(m, dtype=bool)
+        self._views = [
+            Rows(self.A[b.rows], self.lower[b.rows], self.upper[b.rows], b.start)
+            for b in self.blocks.values()
+        ]
+        for family, rows in zip(self.families, self._views, strict=True):
+            if family.size:  # (a family of no rows is off for this generator)
+                family.write_structure(rows)
+        zmp = self.families[FAMILY_NAMES.index("zmp")]
+        assert isinstance(zmp, Zmp)
+        self._zmp = zmp
+        self._zmp_start = self.blocks["zmp"].start
+        self.tick_count = 0
+        # Foot coordinates in the order of the foot block of chi: axis, side, phase.
+        sides, phases = np.meshgrid(np.arange(2), np.arange(M), indexing="ij")
+        self._foot_xyz = np.stack(
+            [layout.foot(a, sides.ravel(), phases.ravel()) for a in range(3)]
+        )  # (3, 2M)
+        self._chi = np.zeros(n)
+        #: Column of coordinate a of foot side in phase 0 (add the phase index for later phases).
+        self._foot_base = np.array([[layout.foot(a, side, 0) for side in range(2)] for a in range(3)])
         #: Column in chi of each foot coordinate at each sample (left x, y, z; right x, y, z), (6, S).
         self._zmp_cols = np.zeros((6, S), dtype=np.int64)
         self._col_left, self._col_right = self._zmp_cols[0:3], self._zmp_cols[3:6]
-        self._zmp_foot_flat = np.zeros(0, dtype=np.int64)  # this tick's (filled by set_tick)
-        rows = self.blocks["com_height"]
-        self._com_height_flat_base = np.arange(rows.start, rows.stop)[None, :] * n + base[2][:, None]
-        self._com_height_flat = np.zeros(0, dtype=np.int64)
         self._phase_key = b""  # the phase of each ZMP sample at the last set_tick, as bytes
-        self._no_slide_support: tuple[Support, ...] | None = None  # and its support sequence
-        #: No-slide bounds (lower, upper) per support sequence seen.
-        self._no_slide_bounds: dict[tuple[Support, ...], tuple[Array, Array]] = {}
-        self._pinned: Array | None = None  # and its pins (the pinned rows start switched off)
-        self.factor = factor
+        # Rows linear in chi: the same in A for a whole tick, kept apart for the violation checks.
+        linear = [f for f in self.families if f.linear]
+        self._linear_rows = np.concatenate([np.arange(*self.blocks[f.name]) for f in linear])
+        #: The linear families that have rows, and where each starts in the linear rows.
+        self._linear_present = [f.name for f in linear if f.size]
+        sizes = [f.size for f in linear if f.size]
+        self._linear_starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        #: The rows whose entries follow the tick: the last ones, of A and of A_lin.
+        ticking = [f for f in self.families if f.follows_tick]
+        first = self.blocks[ticking[0].name].start
+        assert all(f.follows_tick for f in self.families[self.families.index(ticking[0]) :])
+        self._tick_rows = slice(first, m)
+        self._tick_lin_rows = slice(len(self._linear_rows) - (m - first), len(self._linear_rows))
+        assert np.array_equal(self._linear_rows[self._tick_lin_rows], np.arange(m)[self._tick_rows])
+        #: The linear rows of A (their tick rows refreshed by set_tick), and their bounds.
+        self._A_lin = self.A[self._linear_rows]
+        self._lower_lin, self._upper_lin = self.lower[self._linear_rows], self.upper[self._linear_rows]
         self.M: Array | None = None
+        self._zmp_pos_u = np.broadcast_to(self._zp["pos_u"], (1, 3, S, N))
+        self._zmp_acc_u = np.broadcast_to(self._zp["acc_u"], (1, 3, S, N))
         if factor is not None:
             self._setup_factored(factor)
         self._kernels = _kernels.load()
@@ -270,7 +210,7 @@ class HorizonConstraints:
         self._zmp_pos_u = np.stack([self._zmp_pos_u[0], pos])
         self._zmp_acc_u = np.stack([self._zmp_acc_u[0], acc])
         # The linear rows, once and for all; linearize rescales the foot columns of those that
-        # follow the tick (_TICK_BLOCKS), the foot block of R^{-1} being diagonal.
+        # follow the tick, the foot block of R^{-1} being diagonal.
         self.M[self._linear_rows] = factor.transform_rows(self._A_lin)
 
     def _setup_kernels(self) -> None:
@@ -283,7 +223,7 @@ class HorizonConstraints:
         )
         top = np.inf if self.bounds.max_zdd_plus_g is None else self.bounds.max_zdd_plus_g
         self._const = np.array(
-            [self.gravity, *self._zmp_low, *self._zmp_high, self.bounds.min_zdd_plus_g, top], dtype=float
+            [self.gravity, *self._zmp.low, *self._zmp.high, self.bounds.min_zdd_plus_g, top], dtype=float
         )
         zmp, terrain, tick = self.blocks["zmp"], self.blocks["terrain"], self._tick_rows
         self._starts = np.array(
@@ -315,122 +255,22 @@ class HorizonConstraints:
         if form is not None:
             self._height, self._slope = self._ground[0], (self._ground[1], self._ground[2])
         self._residual = np.zeros(len(self._linear_present) + 5)
-        #: (family, index into the residuals) of the linear families that violations() reports.
+        #: The families violations() reports from their rows (linear, in row order; zero-size ones too),
+        #: and (family, index into the residuals) of those that have rows.
+        self._reported_names = tuple(f.name for f in self.families if f.linear and f.reported)
         present = self._linear_present
-        self._reported = [(name, i) for i, name in enumerate(present) if name in _LINEAR_REPORTED]
+        self._reported = [(name, i) for i, name in enumerate(present) if name in self._reported_names]
         #: The residuals whose maximum is the worst reported violation (terrain, ZMP, contact after them).
         F = len(present)
         self._worst_index = np.array([i for _, i in self._reported] + [F, F + 1, F + 2, F + 3], dtype=np.intp)
         self._residual_valid = False
 
-    def _write_linear_structure(self) -> None:
-        L, P, A = self.layout, self.prediction, self.A
-        N, M = L.steps, L.phases
-        r = self.blocks["committed"].start
-        for side in range(2):
-            for axis in range(2):
-                A[r, L.foot(axis, side, 0)] = 1.0
-                r += 1
-        r = self.blocks["no_slide"].start
-        for k in range(M - 1):
-            for side in range(2):
-                for axis in range(2):
-                    A[r, L.foot(axis, side, k + 1)] = 1.0
-                    A[r, L.foot(axis, side, k)] = -1.0
-                    r += 1
-        r = self.blocks["pinned"].start
-        for k in range(M):
-            for side in range(2):
-                for axis in range(2):
-                    A[r, L.foot(axis, side, k)] = 1.0
-                    r += 1
-        for t, row in enumerate(range(*self.blocks["terrain"])):
-            A[row, L.foot(2, t // M, t % M)] = 1.0
-        rows = self.blocks["com_height"].rows
-        if rows.stop > rows.start:
-            A[rows, L.jerk(2)] = P.pos_u
-        rows = self.blocks["constant_height"].rows
-        A[rows, L.jerk(2)] = np.eye(N)[: rows.stop - rows.start]
-        self.lower[rows] = self.upper[rows] = 0.0
-        A[self.blocks["contact"].rows, L.jerk(2)] = P.acc_u
-        if self.capture_omega is not None:  # the DCM at step N: jerk part here, feet per tick
-            dcm = P.pos_u[-1] + P.vel_u[-1] / self.capture_omega
-            for axis in range(2):
-                A[self.blocks["capture"].start + axis, L.jerk(axis)] = dcm
-        block = self.blocks["foot_distance"]
-        for axis in range(2):
-            axis_rows = slice(block.start + axis * M, block.start + (axis + 1) * M)
-            self.lower[axis_rows], self.upper[axis_rows] = self.bounds.foot_distance[axis]
-        self._foot_distance_frame = np.full(M, np.nan)  # the frames the rows are written in [rad]
-        self._no_turn = np.zeros(M)
-        self._write_foot_distance(np.zeros(M))
-
-    def _write_foot_distance(self, frame_yaw: Array) -> None:
-        """Foot-distance rows (row axis, phase) in the frames turned by ``frame_yaw`` ``(M,)`` [rad].
-
-        Row e of phase k bounds ``R(frame_yaw[k])^T (left - right)`` along axis e: linear in the
-        feet, with coefficients (cos, sin) for e = x and (-sin, cos) for e = y. Nothing is written
-        when the frames are those already in place (within a phase they do not change).
-        """
-        if (frame_yaw == self._foot_distance_frame).all():
-            return
-        self._foot_distance_frame = np.array(frame_yaw, dtype=float)
-        L, A = self.layout, self.A
-        M = L.phases
-        cos, sin = np.cos(frame_yaw), np.sin(frame_yaw)
-        start = self.blocks["foot_distance"].start
-        coefficients = ((cos, sin), (-sin, cos))  # [box axis][world axis]
-        phases = np.arange(M)
-        for axis in range(2):
-            rows = start + axis * M + phases
-            for world in range(2):
-                value = coefficients[axis][world]
-                A[rows, L.foot(world, 0, phases)] = value
-                A[rows, L.foot(world, 1, phases)] = -value
-
     def set_tick(self, horizon: HorizonInput) -> None:
         """Write the rows and bounds that depend on this tick's support sequence and state."""
-        L, slices = self.layout, self._slices
-        N = L.steps
         self.tick_count += 1
-        self._state = horizon.com_state
         # The ZMP samples' position and acceleration with zero jerk (fixed for the tick), (2, 3, S).
-        np.matmul(self._state, self._free_rows, out=self._free_state)
-        # Committed feet (eq. 28): left x, left y, right x, right y.
-        rows = slices["committed"]
-        self.lower[rows] = self.upper[rows] = horizon.feet_committed.ravel()
-        # No sliding (eq. 25-27): active for the feet in contact during phase k (rows: phase, side, axis).
-        # Their bounds are rewritten only when the support sequence changes (it stays for many ticks).
-        rows = slices["no_slide"]
-        if horizon.support != self._no_slide_support:
-            bounds = self._no_slide_bounds.get(horizon.support)
-            if bounds is None:  # (a walk cycles through a few support sequences)
-                contact = np.array([s.contact for s in horizon.support[: L.phases - 1]], dtype=bool)
-                held = np.repeat(contact.ravel(), 2)
-                bounds = np.where(held, 0.0, -np.inf), np.where(held, 0.0, np.inf)
-                if len(self._no_slide_bounds) < _CACHED_SUPPORTS:
-                    self._no_slide_bounds[horizon.support] = bounds
-            self.lower[rows], self.upper[rows] = bounds
-            self._no_slide_support = horizon.support
-        # Pinned feet: equality where a value is given, the row switched off elsewhere (as they are
-        # already when the last tick had no pins either).
-        rows = slices["pinned"]
-        if horizon.feet_pinned is None:
-            if self._pinned is not None:
-                self.lower[rows], self.upper[rows] = -np.inf, np.inf
-        else:
-            pins = horizon.feet_pinned.ravel()
-            given = np.isfinite(pins)
-            self.lower[rows] = np.where(given, pins, -np.inf)
-            self.upper[rows] = np.where(given, pins, np.inf)
-        self._pinned = horizon.feet_pinned
-        # Unilateral contact: P_as z0 + P_au u_z + g >= margin (the grid steps are the first N samples).
-        rows = slices["contact"]
-        free_acc = self.gravity + self._free_acceleration[2, :N]
-        self.lower[rows] = self.bounds.min_zdd_plus_g - free_acc
-        if self.bounds.max_zdd_plus_g is not None:
-            self.upper[rows] = self.bounds.max_zdd_plus_g - free_acc
-        # Support centre at each ZMP sample (eq. 19-21): weights and foot columns.
+        np.matmul(horizon.com_state, self._free_rows, out=self._free_state)
+        # Support centre at each ZMP sample (eq. 19-21): the feet's weights and columns.
         if len(horizon.sample_phase) != self.extra_samples:
             raise ValueError(
                 f"horizon has {len(horizon.sample_phase)} sample phases, generator {self.extra_samples}"
@@ -441,70 +281,27 @@ class HorizonConstraints:
         else:
             weights = horizon.centre_weights
         self._zmp_tick[6:8] = weights.T  # the left and right foot's weights (_w_left, _w_right)
-        if horizon.zmp_yaw is None:
-            if self._rho_turned:
-                self._rho[:] = self._rho_identity
-                self._rho_turned = False
-        else:
-            cos, sin = np.cos(horizon.zmp_yaw), np.sin(horizon.zmp_yaw)
-            rho = self._rho  # world offset -> box frame
-            rho[0, 0], rho[0, 1], rho[1, 0], rho[1, 1] = cos, sin, -sin, cos
-            self._rho_turned = True
         phases_moved = phase_of.tobytes() != self._phase_key  # (the same phases for several ticks)
         if phases_moved:
             self._phase_key = phase_of.tobytes()
             np.add(self._foot_base[:, 0, None], phase_of, out=self._col_left)  # (3, S): columns
             np.add(self._foot_base[:, 1, None], phase_of, out=self._col_right)
-            # The foot entries of the ZMP rows: clear last tick's, index this tick's.
-            np.put(self.A, self._zmp_foot_flat, 0.0)
-            self._zmp_foot_flat = (self._zmp_flat_base + phase_of).ravel()
-        if self.bounds.com_height is not None:
-            self._set_com_height(horizon, weights[:N], phases_moved)
-        if self.capture_omega is not None:
-            self._set_capture(horizon, weights[L.steps - 1])
-        if horizon.foot_yaw is not None:
-            self._write_foot_distance(mean_yaw(horizon.foot_yaw[:, 0], horizon.foot_yaw[:, 1]))
-        else:
-            self._write_foot_distance(self._no_turn)
-        self.support: tuple[Support, ...] = horizon.support
-        self.preview_phase = horizon.preview_phase
+        tick = Tick(horizon, self._free_position, self._free_acceleration, weights, phase_of, phases_moved)
+        for family, rows in zip(self.families, self._views, strict=True):
+            if family.size:
+                family.set_tick(rows, tick)
         np.equal(self.lower, self.upper, out=self.equality)
-        self.equality[slices["terrain"]] = True
+        self.equality[self.blocks["terrain"].rows] = True
         # The linear rows do not change until the next tick: their copy for the violation checks.
         self._A_lin[self._tick_lin_rows] = self.A[self._tick_rows]
         self._lower_lin = self.lower[self._linear_rows]
         self._upper_lin = self.upper[self._linear_rows]
         self._residual_valid = False
 
-    def _set_com_height(self, horizon: HorizonInput, weights: Array, phases_moved: bool) -> None:
-        assert self.bounds.com_height is not None
-        rows = self._slices["com_height"]
-        # z jerk columns: P_pu, written once (_write_linear_structure); foot z columns: -weights.
-        if phases_moved:
-            np.put(self.A, self._com_height_flat, 0.0)
-            self._com_height_flat = (self._com_height_flat_base + horizon.preview_phase).ravel()
-        np.put(self.A, self._com_height_flat, -weights.T)
-        free = self._free_position[2, : self.layout.steps]  # the grid steps: the first N samples
-        low, high = self.bounds.com_height
-        self.lower[rows], self.upper[rows] = low - free, high - free
-
-    def _set_capture(self, horizon: HorizonInput, weights_n: Array) -> None:
-        L, P, omega = self.layout, self.prediction, self.capture_omega
-        assert omega is not None
-        start = self.blocks["capture"].start
-        self.A[start : start + 2, L.foot_offset :] = 0.0
-        phase = int(horizon.preview_phase[-1])
-        for axis in range(2):
-            row = start + axis  # its jerk columns are structure (_write_linear_structure)
-            free = (P.pos_s[-1] + P.vel_s[-1] / omega) @ horizon.com_state[axis]
-            low, high = self.bounds.zmp[axis]
-            if horizon.capture_point is None:
-                self.A[row, L.foot(axis, 0, phase)] = -weights_n[0]
-                self.A[row, L.foot(axis, 1, phase)] = -weights_n[1]
-                target = 0.0
-            else:
-                target = float(horizon.capture_point[axis])
-            self.lower[row], self.upper[row] = low + target - free, high + target - free
+    @property
+    def _zmp_foot_flat(self) -> NDArray[np.int64]:
+        """Flat indices into ``A`` of this tick's foot entries of the ZMP rows (see the ZMP family)."""
+        return self._zmp.foot_entries + self._zmp_start * self.A.shape[1]
 
     # ------------------------------------------------------------------------------ evaluation
     def evaluate(self, chi: Array) -> None:
@@ -551,7 +348,7 @@ class HorizonConstraints:
         b = acceleration[2] + self.gravity
         w = (position[:2] - centre[:2]) * b - (position[2] - centre[2]) * acceleration[:2]
         w = self._rho[:, 0] * w[0] + self._rho[:, 1] * w[1]  # in the box frame
-        zmp = np.stack([w - self._zmp_high[:, None] * b, self._zmp_low[:, None] * b - w], axis=1)
+        zmp = np.stack([w - self._zmp.high[:, None] * b, self._zmp.low[:, None] * b - w], axis=1)
         fx, fy, fz = chi[self._foot_xyz]
         return np.concatenate([zmp.ravel(), fz - self.terrain.height(fx, fy)])
 
@@ -596,7 +393,7 @@ class HorizonConstraints:
         """``(2, N + K)`` distance [m] by which the ZMP leaves its box at each sample (0 inside)."""
         b = np.maximum(self._b, 1e-12)
         offset = self.moment_box / b  # ZMP minus support centre (eq. 2), in the box frame
-        return np.maximum(np.maximum(offset - self._zmp_high[:, None], self._zmp_low[:, None] - offset), 0.0)
+        return np.maximum(np.maximum(offset - self._zmp.high[:, None], self._zmp.low[:, None] - offset), 0.0)
 
     def sample_excursion(self) -> float:
         """Worst ZMP excursion [m] at the extra sample times only (0 when there are none)."""
@@ -606,7 +403,7 @@ class HorizonConstraints:
 
     def violations(self) -> dict[str, float]:
         """Worst violation of each family at the evaluated iterate (units in ``CONSTRAINT_FAMILIES``)."""
-        out = dict.fromkeys(_LINEAR_REPORTED, 0.0)
+        out = dict.fromkeys(self._reported_names, 0.0)
         r = self._residuals().tolist()
         F = len(self._linear_present)
         for name, index in self._reported:
@@ -646,38 +443,3 @@ class HorizonConstraints:
             )
             self._residual_valid = True
         return self._residual
-
-
-#: Support sequences whose no-slide bounds a constraint set keeps (a walk uses a handful).
-_CACHED_SUPPORTS = 64
-
-#: Inequality families that elastic mode may relax (``SQPSettings.soft_constraints``).
-SOFT_FAMILIES = ("zmp", "contact", "com_height", "foot_distance", "capture")
-
-#: Linear families that :meth:`HorizonConstraints.violations` reports from the linear rows, in order.
-_LINEAR_REPORTED = (
-    "committed",
-    "no_slide",
-    "pinned",
-    "constant_height",
-    "com_height",
-    "foot_distance",
-    "capture",
-)
-
-#: Blocks whose rows are linear in chi (their rows in A never change within a tick).
-_LINEAR_BLOCKS = (
-    "committed",
-    "no_slide",
-    "pinned",
-    "constant_height",
-    "contact",
-    "com_height",
-    "foot_distance",
-    "capture",
-)
-
-#: The linear blocks whose entries in A follow the tick (foot columns: the support centre's weights,
-#: the feet's frames, the capture target's phase); the others' entries are structure. They are the
-#: last rows of A, in this order.
-_TICK_BLOCKS = ("com_height", "foot_distance", "capture")

@@ -261,7 +261,6 @@ class SQPSolver:
         """
         if self._elastic_backend is None or self._elastic_penalty != penalty:
             from vhwalkgen.errors import SolverError
-            from vhwalkgen.mpc.constraints import SOFT_FAMILIES
             from vhwalkgen.qp import make_backend
             from vhwalkgen.qp.elastic import ElasticBackend
 
@@ -270,7 +269,7 @@ class SQPSolver:
             except SolverError:
                 return None
             soft = np.zeros(self.constraints.A.shape[0], dtype=bool)
-            for name in SOFT_FAMILIES:
+            for name in self.constraints.soft_families:
                 soft[self.constraints.blocks[name].rows] = True
             self._elastic_backend = ElasticBackend(inner, soft, penalty)
             self._elastic_backend.setup(self.goal.hessian)

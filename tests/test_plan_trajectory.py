@@ -44,3 +44,18 @@ def test_plan_trajectory_and_zmp_follow_from_its_jerks() -> None:
         again = replace(plan, status=plan.status)
         np.testing.assert_array_equal(again.com_position, plan.com_position)
         np.testing.assert_array_equal(again.zmp, plan.zmp)
+
+
+def test_support_centre_from_the_decision_and_horizon_alone():
+    """The plan's support centre, computed from its feet and its horizon's weights, is the one its
+    constraint rows were evaluated with (turned boxes, moving weights and extra samples included)."""
+    from test_least_distance import RICH
+
+    for case in RICH:
+        generator = WalkingGenerator(case.config)
+        plan = generator.solve(case.horizon)
+        cons = generator.constraints
+        cons.evaluate(plan.decision)
+        N = case.config.steps
+        np.testing.assert_allclose(plan.support_centre, cons.centre[:, :N].T, rtol=0, atol=1e-15)
+        assert plan.support_centre.shape == (N, 3)

@@ -127,7 +127,8 @@ class Plan:
         com_velocity: ``(N, 3)`` [m/s].
         com_acceleration: ``(N, 3)`` [m/s^2].
         zmp: ``(N, 2)`` ZMP at steps 1..N by eq. 2 [m].
-        support_centre: ``(N, 3)`` support-polygon centre at steps 1..N [m].
+        support_centre: ``(N, 3)`` support-polygon centre at steps 1..N [m]: each step's phase's
+            feet (``feet``) weighted by the horizon's centre weights.
         feet: ``(M, 2, 3)`` position of each foot (left, right) in each phase [m].
         decision: ``(n,)`` the decision vector chi (for hot starts).
         stats: One row per SQP iteration.
@@ -137,11 +138,13 @@ class Plan:
         infeasible_families: When ``status`` is ``INFEASIBLE``: the constraint families whose rows,
             dropped alone, make the first QP feasible (the ones at fault), e.g. ``("zmp",)``.
         com_state: ``(3, 3)`` the COM state the plan starts from (rows x, y, z; columns p, v, a).
+        horizon: The horizon planned (its phases and centre weights place the support centre).
         motion_maps: ``(3, 3 N)`` and ``(N, 3 N)`` matrices taking ``com_state`` and ``jerk`` to the
             positions, velocities and accelerations at steps 1..N.
         gravity: [m/s^2], for ``zmp``.
 
-    The COM trajectory and the ZMP are computed on first use (a control loop rarely reads them).
+    The COM trajectory, the support centre and the ZMP are computed on first use (a control loop
+    rarely reads them), from the decision vector and the horizon alone.
     """
 
     status: SolveStatus
@@ -150,7 +153,6 @@ class Plan:
     max_violation: float
     violations: dict[str, float]
     jerk: Array
-    support_centre: Array
     feet: Array
     decision: Array
     stats: tuple[IterationStats, ...]
@@ -159,6 +161,7 @@ class Plan:
     qp_ms: float
     com_state: Array
     motion_maps: tuple[Array, Array] = field(repr=False, compare=False)
+    horizon: HorizonInput | None = field(default=None, repr=False, compare=False)
     infeasible_families: tuple[str, ...] = ()
     gravity: float = 9.81
 
@@ -183,6 +186,19 @@ class Plan:
     def com_acceleration(self) -> Array:
         """``(N, 3)`` COM acceleration at preview steps 1..N [m/s^2]."""
         return self._motion[:, 2 * self.jerk.shape[0] :].T
+
+    @cached_property
+    def support_centre(self) -> Array:
+        """``(N, 3)`` support-polygon centre at steps 1..N [m]."""
+        h = self.horizon
+        assert h is not None
+        N = self.jerk.shape[0]
+        if h.centre_weights is None:
+            weights = np.array([s.centre_weights for s in h.support])[h.preview_phase]
+        else:
+            weights = h.centre_weights[:N]
+        feet = self.feet[h.preview_phase]  # (N, 2, 3): each step's phase's feet
+        return weights[:, 0, None] * feet[:, 0] + weights[:, 1, None] * feet[:, 1]
 
     @cached_property
     def zmp(self) -> Array:
@@ -343,11 +359,7 @@ class WalkingGenerator:
     ) -> Plan:
         L, chi = self.layout, result.chi
         jerks = L.jerks_of(chi)
-        N = L.steps
         feet = L.feet_of(chi)
-        # The support centre at the grid steps (the first N samples): the SQP leaves the constraints
-        # evaluated at chi.
-        centre = self.constraints.centre[:, :N].T.copy()
         return Plan(
             status=result.status,
             iterations=result.iterations,
@@ -355,7 +367,6 @@ class WalkingGenerator:
             max_violation=result.max_violation,
             violations=result.violations,
             jerk=jerks.copy(),
-            support_centre=centre,
             feet=feet.copy(),
             decision=chi.copy(),
             stats=tuple(result.stats),
@@ -364,6 +375,7 @@ class WalkingGenerator:
             qp_ms=result.qp_ms,
             com_state=horizon.com_state,
             motion_maps=(self._plan_free, self._plan_forced),
+            horizon=horizon,
             infeasible_families=families,
             gravity=self.config.gravity,
         )

@@ -48,7 +48,7 @@ dist-check: $(BIN)/.installed-dist
 	$(BIN)/python .ci/dist_check.py --python $(PYTHON)
 
 bench: $(BIN)/.installed-test
-	$(BIN)/vhwalkgen bench --out benchmarks/results
+	$(BIN)/python benchmarks/bench.py --out benchmarks/results
 
 clean:
 	rm -rf $(VENV) $(OUT) build dist site *.egg-info src/*.egg-info .pytest_cache

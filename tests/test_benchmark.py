@@ -7,6 +7,8 @@ difference and peer solves solve the problems they claim to, and that the report
 from __future__ import annotations
 
 import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,6 +21,9 @@ from vhwalkgen.benchmark.stats import fit_growth, summarise
 from vhwalkgen.generator import WalkingGenerator
 from vhwalkgen.scenario import load_scenario
 from vhwalkgen.sim.run import run_config
+
+# The developers' tools of the checkout (compare.py, instructions.py) are imported from there.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
 
 @pytest.fixture(scope="module")
@@ -138,7 +143,6 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
         preview_ticks=lambda N: (3, 1),
         step_counts=(2, 3),
         step_ticks=(3, 1),
-        instructions=False,
     )
     result = run_benchmarks(settings)
     # (valgrind takes minutes: its section is filled in by hand, to check how it is reported)
@@ -180,7 +184,7 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
 
 def test_instruction_count_is_the_difference_of_two_runs(monkeypatch):
     """The per-tick count from two valgrind runs, after a run that fills Numba's cache."""
-    from vhwalkgen.benchmark import instructions
+    import instructions  # (benchmarks/, a developer tool of the checkout)
 
     calls = []
 
@@ -197,10 +201,9 @@ def test_instruction_count_is_the_difference_of_two_runs(monkeypatch):
 
 
 def test_before_after_comparison_runs_both_trees():
-    from pathlib import Path
+    from compare import compare_trees  # (benchmarks/)
 
     import vhwalkgen
-    from vhwalkgen.benchmark.compare import compare_trees
 
     here = Path(vhwalkgen.__file__).resolve().parents[1]
     (row,) = compare_trees(here, here, cases=[("flat", "inside")], duration=0.1, rounds=1)

@@ -11,10 +11,11 @@ module               measures
 ``peers``            the same horizons by CasADi + IPOPT and by SciPy SLSQP
 ``convergence``      converged (KKT 1e-6) versus the 2-iteration real-time setting
 ``scaling``          tick time over the preview length N and the number of previewed steps
-``instructions``     instruction counts per tick under valgrind (noise-free cost)
 ``suite``            runs all of the above and writes the report (``report``)
 ===================  ==================================================================
 
 Timings are wall-clock (``time.perf_counter``) and per-thread CPU time; on a shared machine the
-wall-clock maxima belong to the host, which is why the instruction counts are there.
+wall-clock maxima belong to the host. The developers' tools that need a checkout (instruction
+counts under valgrind, before/after against a git revision) live in the repository's
+``benchmarks/`` folder, whose ``bench.py`` runs this suite and adds them to the same report.
 """

@@ -14,8 +14,9 @@ Markdown and CSV from it):
    SciPy SLSQP, next to our 2-iteration solve of each;
 5. ``convergence``: converged (KKT 1e-6) against 2 iterations on a subset of the horizons;
 6. ``scaling``: preview length N and previewed steps;
-7. ``instructions``: callgrind instructions per tick (optional);
-8. ``compare``: this tree against another git revision, walk by walk (optional).
+7. ``instructions`` and 8. ``compare`` (instructions per tick under valgrind, this tree against
+   another git revision) are developer tools of the repository's ``benchmarks/bench.py``, which
+   runs this suite and adds them.
 """
 
 from __future__ import annotations
@@ -33,7 +34,6 @@ from vhwalkgen.benchmark.closed_loop import LoopTiming, RecordedTick, time_close
 from vhwalkgen.benchmark.convergence import compare_convergence, converged_settings
 from vhwalkgen.benchmark.environment import environment
 from vhwalkgen.benchmark.finite_difference import use_finite_differences
-from vhwalkgen.benchmark.instructions import instructions_per_tick, valgrind_available
 from vhwalkgen.benchmark.peers import IpoptPeer, SlsqpPeer
 from vhwalkgen.benchmark.replay import ReplayTiming, replay
 from vhwalkgen.benchmark.scaling import growth_of, preview_scaling, step_scaling
@@ -72,9 +72,6 @@ class BenchSettings:
         preview_ticks: ``(ticks, warmup)`` per N.
         step_counts: Previewed steps of the scaling run.
         step_ticks: ``(ticks, warmup)`` of each step count.
-        instructions: Count instructions with valgrind.
-        against: A git revision to time side by side with this tree (section ``compare``).
-        compare_rounds: Alternating rounds of that comparison.
     """
 
     duration: float = 15.0
@@ -90,9 +87,6 @@ class BenchSettings:
     )
     step_counts: tuple[int, ...] = (2, 3, 4, 5, 6, 7, 8)
     step_ticks: tuple[int, int] = (300, 40)
-    instructions: bool = True
-    against: str | None = None
-    compare_rounds: int = 3
 
     @classmethod
     def quick(cls) -> BenchSettings:
@@ -107,7 +101,6 @@ class BenchSettings:
             convergence_horizons=60,
             preview_ticks=lambda N: (40, 20) if N <= 64 else (2, 1),
             step_ticks=(40, 20),
-            instructions=False,
         )
 
 
@@ -461,36 +454,6 @@ def run_benchmarks(
             }
         )
     sections["growth"] = fits
-
-    # 7. Instructions.
-    if s.instructions and valgrind_available():
-        rows = []
-        for name, mode in (("paper-sim1", "inside"), ("paper-sim2", "paper")):
-            say(f"instructions: {name} ({mode}) under callgrind")
-            label = "default" if mode == "inside" else "paper-faithful"
-            measured: dict[str, Any] = {"scenario": name, "mode": label}
-            try:
-                measured["instructions_per_tick"] = instructions_per_tick(name, mode)
-            except (RuntimeError, OSError) as error:
-                measured.update(instructions_per_tick=float("nan"), error=str(error))
-            rows.append(measured)
-        sections["instructions"] = rows
-
-    # 8. Before/after against another revision.
-    if s.against:
-        import tempfile
-        from pathlib import Path
-
-        import vhwalkgen
-        from vhwalkgen.benchmark.compare import compare_trees, export_revision
-
-        here = Path(vhwalkgen.__file__).resolve().parents[1]  # this tree's src
-        with tempfile.TemporaryDirectory() as folder:
-            before = export_revision(s.against, here.parent, Path(folder))
-            rows = compare_trees(before, here, duration=s.duration, rounds=s.compare_rounds, progress=say)
-        for row in rows:
-            row["against"] = s.against
-        sections["compare"] = rows
 
     settings_dict = {k: v for k, v in s.__dict__.items() if not callable(v)}
     settings_dict["preview_ticks"] = {N: s.preview_ticks(N) for N in s.preview_sizes}

@@ -16,30 +16,18 @@ import click
     help="Folder for report.md, results.csv and ticks.csv.",
 )
 @click.option("--quick", is_flag=True, help="Shorter walks and fewer horizons: well under a minute.")
-@click.option(
-    "--instructions/--no-instructions",
-    default=None,
-    help="Count instructions per tick under valgrind (default: on, off with --quick).",
-)
-@click.option(
-    "--against",
-    metavar="REV",
-    default=None,
-    help="Also time the walks of git revision REV side by side with this tree (before/after).",
-)
-def bench(out: Path, quick: bool, instructions: bool | None, against: str | None) -> None:
-    """Time the generator: per-tick cost, QP backends, gradients, IPOPT and SLSQP, convergence, scaling."""
-    import dataclasses
+def bench(out: Path, quick: bool) -> None:
+    """Time the generator: per-tick cost, QP backends, gradients, IPOPT and SLSQP, convergence, scaling.
+
+    From a checkout, ``python benchmarks/bench.py`` runs the same suite and adds the developers'
+    sections: instructions per tick under valgrind and a before/after against a git revision.
+    """
     import time
 
     from vhwalkgen.benchmark.report import targets, write_report
     from vhwalkgen.benchmark.suite import BenchSettings, run_benchmarks
 
     settings = BenchSettings.quick() if quick else BenchSettings()
-    if instructions is not None:
-        settings = dataclasses.replace(settings, instructions=instructions)
-    if against:
-        settings = dataclasses.replace(settings, against=against)
     start = time.perf_counter()
 
     def progress(line: str) -> None:

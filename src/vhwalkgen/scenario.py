@@ -24,13 +24,13 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, WalkCommand
 from vhwalkgen.footsteps.velocity import VelocityCommand
 from vhwalkgen.generator import GeneratorConfig
+from vhwalkgen.mapping import Key, Table
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.weights import Weights
-from vhwalkgen.qp import BACKENDS
 from vhwalkgen.sim.mode import LoopMode
-from vhwalkgen.sim.plant import Force, Impulse, disturbance_from_dict
+from vhwalkgen.sim.plant import DISTURBANCES, Force, Impulse
 from vhwalkgen.sqp.settings import SQPSettings
-from vhwalkgen.terrain.factory import TERRAIN_KEYS, terrain_from_dict
+from vhwalkgen.terrain.factory import TERRAIN_KEYS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -44,6 +44,7 @@ __all__ = [
     "shipped_scenarios",
     "shipped_text",
     "accepted_keys",
+    "SCENARIO_FILE",
 ]
 
 
@@ -137,96 +138,38 @@ class Scenario:
         return out
 
     def to_dict(self) -> dict[str, Any]:
-        """The scenario as plain data, in the file's layout."""
-        g = self.generator
-        return {
-            "name": self.name,
-            "description": self.description,
-            "duration": self.duration,
-            "tick": self.tick,
-            "com_height": self.com_height,
-            "paper_faithful": self.paper_faithful,
-            "reactive_stepping": self.reactive_stepping,
-            "freeze_landing": self.freeze_landing,
-            "horizon": {"steps": g.steps, "dt": g.dt, "phases": g.phases},
-            "gravity": g.gravity,
-            "weights": g.weights.to_dict(),
-            "bounds": {
-                "zmp_x": list(g.bounds.zmp_x),
-                "zmp_y": list(g.bounds.zmp_y),
-                "foot_distance_x": list(g.bounds.foot_distance_x),
-                "foot_distance_y": list(g.bounds.foot_distance_y),
-                "min_zdd_plus_g": g.bounds.min_zdd_plus_g,
-                "max_zdd_plus_g": g.bounds.max_zdd_plus_g,
-                "com_height": None if g.bounds.com_height is None else list(g.bounds.com_height),
+        """The scenario as plain data, in the file's layout (:data:`SCENARIO_FILE`)."""
+        data: dict[str, Any] = SCENARIO_FILE.encode(self)
+        return data
+
+
+#: SQP settings a scenario file does not have (the closed loop sets them).
+_SQP_NOT_IN_FILE = ("hot_start", "deadline_ms", "diagnose_infeasibility")
+
+#: Where each field of a :class:`Scenario` stands in its file: every field under its own name
+#: (``walk``, ``velocity``, a new field ``robot`` too), but the generator's, which are spread
+#: over ``[horizon]``, ``[sqp]`` and top-level keys.
+SCENARIO_FILE = Table(
+    Scenario,
+    {
+        "horizon": {name: f"generator.{name}" for name in ("steps", "dt", "phases")},
+        "gravity": "generator.gravity",
+        "weights": "generator.weights",
+        "bounds": "generator.bounds",
+        "terrain": "generator.terrain",
+        "sqp": {
+            **{
+                f.name: f"generator.sqp.{f.name}"
+                for f in dataclasses.fields(SQPSettings)
+                if f.name not in _SQP_NOT_IN_FILE
             },
-            "terrain": g.terrain.to_dict(),
-            "walk": dataclasses.asdict(self.walk),
-            "footsteps": [dataclasses.asdict(s) for s in self.footsteps],
-            "sqp": {
-                "max_iterations": g.sqp.max_iterations,
-                "backend": g.backend,
-                "line_search": g.sqp.line_search,
-                "step_tolerance": g.sqp.step_tolerance,
-                "violation_tolerance": g.sqp.violation_tolerance,
-                "max_backtracks": g.sqp.max_backtracks,
-                "extra_iterations": g.sqp.extra_iterations,
-                "sample_tolerance": g.sqp.sample_tolerance,
-                "soft_constraints": g.sqp.soft_constraints,
-                "soft_penalty": g.sqp.soft_penalty,
-            },
-            "disturbance": [d.to_dict() for d in self.disturbances],
-            **(
-                {}
-                if self.velocity is None
-                else {
-                    "velocity": {
-                        **dataclasses.asdict(self.velocity),
-                        "segments": [list(s) for s in self.velocity.segments],
-                    }
-                }
-            ),
-        }
-
-
-_TOP = {
-    "name",
-    "description",
-    "duration",
-    "tick",
-    "com_height",
-    "paper_faithful",
-    "reactive_stepping",
-    "freeze_landing",
-    "horizon",
-    "gravity",
-    "weights",
-    "bounds",
-    "terrain",
-    "walk",
-    "footsteps",
-    "sqp",
-    "disturbance",
-    "velocity",
-}
-
-
-_HORIZON = {"steps", "dt", "phases"}
-_SQP = {
-    "max_iterations",
-    "backend",
-    "step_tolerance",
-    "violation_tolerance",
-    "line_search",
-    "max_backtracks",
-    "extra_iterations",
-    "sample_tolerance",
-    "soft_constraints",
-    "soft_penalty",
-}
-_WEIGHTS = ("jerk", "velocity", "com", "foot")
-#: The keys of a ``[[disturbance]]`` table: a velocity change, an impulse on a mass or a force.
-_DISTURBANCE = ("time", "velocity_change", "impulse", "mass", "start", "end", "force")
+            "backend": "generator.backend",
+        },
+        "disturbance": "disturbances",
+        "velocity": Key("velocity", write="set"),
+    },
+    what="a TOML table",
+)
 
 
 def accepted_keys() -> dict[str, set[str]]:
@@ -236,77 +179,14 @@ def accepted_keys() -> dict[str, set[str]]:
         ``{"": top-level keys, "horizon": ..., "terrain.<kind>": ..., "footsteps[]": ...,
         "disturbance[]": ...}``; a terrain kind's set includes ``kind``.
     """
-    keys: dict[str, set[str]] = {
-        "": set(_TOP),
-        "horizon": set(_HORIZON),
-        "weights": set(_WEIGHTS),
-        "bounds": {f.name for f in dataclasses.fields(Bounds)},
-        "walk": {f.name for f in dataclasses.fields(WalkCommand)},
-        "footsteps[]": {f.name for f in dataclasses.fields(Footstep)},
-        "velocity": {f.name for f in dataclasses.fields(VelocityCommand)},
-        "sqp": set(_SQP),
-        "disturbance[]": set(_DISTURBANCE),
-    }
+    keys = SCENARIO_FILE.keys()
+    for name, table in (("weights", Weights), ("bounds", Bounds), ("walk", WalkCommand), ("velocity", VelocityCommand)):
+        keys[name] = set(Table(table).layout)
+    keys["footsteps[]"] = set(Table(Footstep).layout)
+    keys["disturbance[]"] = {key for form in DISTURBANCES.tables for key in form.layout}
     for kind, names in TERRAIN_KEYS.items():
         keys[f"terrain.{kind}"] = {"kind", *names}
     return keys
-
-
-def _table(data: dict[str, Any], key: str, known: set[str]) -> dict[str, Any]:
-    value = data.get(key, {})
-    if not isinstance(value, dict):
-        raise ConfigError(key, value, "a table")
-    unknown = sorted(set(value) - known)
-    if unknown:
-        raise ConfigError(f"{key}.{unknown[0]}", value[unknown[0]], f"one of {sorted(known)}")
-    return value
-
-
-def _within(table: str, error: ConfigError) -> ConfigError:
-    """``error`` with its field named inside ``table``.
-
-    ``zmp_x`` becomes ``bounds.zmp_x`` and ``footstep.side`` becomes ``footsteps[1].side``.
-    """
-    name = error.field
-    if name == table or name.startswith(table + "."):
-        return error
-    leaf = name.split(".", 1)[1] if "." in name else name
-    return ConfigError(f"{table}.{leaf}", error.value, error.allowed)
-
-
-def _build(cls: Any, field_name: str, kwargs: dict[str, Any]) -> Any:
-    try:
-        return cls(**kwargs)
-    except TypeError as error:
-        raise ConfigError(field_name, kwargs, f"valid keys ({error})") from None
-    except ConfigError as error:
-        raise _within(field_name, error) from None
-
-
-def _velocity(spec: Any) -> VelocityCommand | None:
-    if spec is None:
-        return None
-    if not isinstance(spec, dict):
-        raise ConfigError("velocity", spec, "a table with segments = [[time, vx, vy, yaw_rate], ...]")
-    known = {f.name for f in dataclasses.fields(VelocityCommand)}
-    unknown = sorted(set(spec) - known)
-    if unknown:
-        raise ConfigError(f"velocity.{unknown[0]}", spec[unknown[0]], f"one of {sorted(known)}")
-    segments = spec.get("segments", [[0.0, 0.25, 0.0, 0.0]])
-    if not isinstance(segments, list) or not all(isinstance(s, list) for s in segments):
-        raise ConfigError("velocity.segments", segments, "a list of [time, vx, vy, yaw_rate] rows")
-    return _build(VelocityCommand, "velocity", {**spec, "segments": tuple(tuple(s) for s in segments)})
-
-
-def _disturbance(k: int, spec: Any) -> Impulse | Force:
-    if not isinstance(spec, dict):
-        raise ConfigError(f"disturbance[{k}]", spec, "a table")
-    try:
-        return disturbance_from_dict(spec)
-    except ConfigError as error:
-        if error.field == "disturbance":
-            raise ConfigError(f"disturbance[{k}]", error.value, error.allowed) from None
-        raise _within(f"disturbance[{k}]", error) from None
 
 
 def scenario_from_dict(
@@ -329,83 +209,16 @@ def scenario_from_dict(
         vhwalkgen.plausible.ImplausibleValueError: (a ``ConfigError``) a value outside its
             plausible range, with its unit and the value probably meant.
     """
-    scenario = _from_dict(data, source, base)
+    if not isinstance(data, dict):
+        raise ConfigError(source, data, "a TOML table")
+    given = {"name": source, **data}
+    terrain = data.get("terrain")
+    if base is not None and isinstance(terrain, dict) and isinstance(terrain.get("file"), str):
+        given["terrain"] = {**terrain, "file": str(base / terrain["file"])}  # absolute stays absolute
+    scenario: Scenario = SCENARIO_FILE.decode(given, "")
     if not unsafe:
         plausible.check(data)
     return scenario
-
-
-def _from_dict(data: Any, source: str, base: Path | None) -> Scenario:
-    if not isinstance(data, dict):
-        raise ConfigError(source, data, "a TOML table")
-    unknown = sorted(set(data) - _TOP)
-    if unknown:
-        raise ConfigError(unknown[0], data[unknown[0]], f"one of the scenario keys {sorted(_TOP)}")
-    horizon = _table(data, "horizon", _HORIZON)
-    bounds = _table(data, "bounds", {f.name for f in dataclasses.fields(Bounds)})
-    walk = _table(data, "walk", {f.name for f in dataclasses.fields(WalkCommand)})
-    sqp = dict(_table(data, "sqp", _SQP))  # a copy: "backend" is popped below, the caller's data stays
-    backend = sqp.pop("backend", "daqp") if sqp else "daqp"
-    for flag in ("line_search", "soft_constraints"):
-        if not isinstance(sqp.get(flag, False), bool):
-            raise ConfigError(f"sqp.{flag}", sqp[flag], "true or false")
-    if not isinstance(backend, str) or backend not in BACKENDS:
-        raise ConfigError("sqp.backend", backend, f"one of {sorted(BACKENDS)}")
-    terrain_spec = data.get("terrain", {"kind": "flat"})
-    if (
-        base is not None
-        and isinstance(terrain_spec, dict)
-        and isinstance(terrain_spec.get("file"), str)
-        and not Path(terrain_spec["file"]).is_absolute()
-    ):
-        terrain_spec = {**terrain_spec, "file": str(base / terrain_spec["file"])}
-    terrain = terrain_from_dict(terrain_spec)
-    weights = Weights.from_dict(data.get("weights", {}))
-    phases = v.integer("horizon.phases", horizon.get("phases", 5), minimum=1)
-    generator = GeneratorConfig(
-        steps=horizon.get("steps", 16),
-        dt=horizon.get("dt", 0.1),
-        phases=phases,
-        gravity=data.get("gravity", 9.81),
-        weights=weights,
-        bounds=_build(Bounds, "bounds", bounds),
-        terrain=terrain,
-        sqp=_build(SQPSettings, "sqp", sqp),
-        backend=backend,
-    )
-    steps = data.get("footsteps", [])
-    if not isinstance(steps, list):
-        raise ConfigError(
-            "footsteps", steps, "an array of tables {side, x, y, single_support, double_support}"
-        )
-    footsteps = tuple(
-        _build(Footstep, f"footsteps[{k}]", dict(s))
-        if isinstance(s, dict)
-        else _build(Footstep, f"footsteps[{k}]", {"side": s})
-        for k, s in enumerate(steps)
-    )
-    pushes = data.get("disturbance", [])
-    if not isinstance(pushes, list):
-        raise ConfigError("disturbance", pushes, "an array of tables {time, velocity_change}")
-    disturbances = tuple(_disturbance(k, p) for k, p in enumerate(pushes))
-    paper = data.get("paper_faithful", False)
-    if not isinstance(paper, bool):
-        raise ConfigError("paper_faithful", paper, "true or false")
-    return Scenario(
-        name=str(data.get("name", source)),
-        description=str(data.get("description", "")),
-        duration=data.get("duration", 15.0),
-        tick=data.get("tick", 0.005),
-        com_height=data.get("com_height", 0.8),
-        paper_faithful=paper,
-        reactive_stepping=data.get("reactive_stepping", True),
-        freeze_landing=data.get("freeze_landing", 0.0),
-        generator=generator,
-        walk=_build(WalkCommand, "walk", walk),
-        footsteps=footsteps,
-        velocity=_velocity(data.get("velocity")),
-        disturbances=disturbances,
-    )
 
 
 def shipped_scenarios() -> list[str]:

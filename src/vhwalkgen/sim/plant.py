@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
+from vhwalkgen.mapping import Forms, Table, register
 from vhwalkgen.model.integrator import transition
 
 __all__ = ["PendulumCart", "Impulse", "Force", "disturbance_from_dict"]
@@ -42,8 +43,8 @@ class Impulse:
         return cls(time, (float(j[0] / m), float(j[1] / m), float(j[2] / m)))
 
     def to_dict(self) -> dict[str, object]:
-        """``{"time": .., "velocity_change": [..]}``."""
-        return {"time": self.time, "velocity_change": list(self.velocity_change)}
+        """``{"time": .., "velocity_change": [..]}``, the file's form."""
+        return dict(DISTURBANCES.encode(self))
 
 
 @dataclass(frozen=True)
@@ -79,25 +80,25 @@ class Force:
         return np.array(self.force) / self.mass
 
     def to_dict(self) -> dict[str, object]:
-        """``{"start": .., "end": .., "force": [..], "mass": ..}``."""
-        return {"start": self.start, "end": self.end, "force": list(self.force), "mass": self.mass}
+        """``{"start": .., "end": .., "force": [..], "mass": ..}``, the file's form."""
+        return dict(DISTURBANCES.encode(self))
+
+
+#: A disturbance in a file: ``{time, velocity_change}``, ``{time, impulse, mass}`` or
+#: ``{start, end, force, mass}``, each read by the constructor whose keys it has.
+DISTURBANCES = Forms(
+    Table(Impulse),
+    Table(Impulse.from_impulse),
+    Table(Force),
+    what="{time, velocity_change [m/s]}, {time, impulse [N s], mass [kg]} or {start, end [s], force [N], mass [kg]}",
+)
+register(Impulse | Force, DISTURBANCES)
 
 
 def disturbance_from_dict(data: dict[str, object]) -> Impulse | Force:
     """``{time, velocity_change}``, ``{time, impulse, mass}`` or ``{start, end, force, mass}``."""
-    keys = set(data)
-    if keys == {"time", "velocity_change"}:
-        return Impulse(data["time"], data["velocity_change"])  # type: ignore[arg-type]
-    if keys == {"time", "impulse", "mass"}:
-        return Impulse.from_impulse(data["time"], data["impulse"], data["mass"])  # type: ignore[arg-type]
-    if keys == {"start", "end", "force", "mass"}:
-        return Force(data["start"], data["end"], data["force"], data["mass"])  # type: ignore[arg-type]
-    raise ConfigError(
-        "disturbance",
-        data,
-        "{time, velocity_change [m/s]}, {time, impulse [N s], mass [kg]}"
-        " or {start, end [s], force [N], mass [kg]}",
-    )
+    disturbance: Impulse | Force = DISTURBANCES.decode(data, "disturbance")
+    return disturbance
 
 
 class PendulumCart:

@@ -739,11 +739,11 @@ def test_bad_optional_per_tick_keys_name_the_field(
 
 
 def test_every_sqp_setting_has_a_key_in_the_file_format() -> None:
-    """The file's sqp keys are listed by kind in problem_file.py; a new SQPSettings field needs one."""
+    """The file's sqp keys are SQPSettings' fields (read from the dataclass), plus the shorthand."""
     from dataclasses import fields
 
     from vhwalkgen.io import problem_file
     from vhwalkgen.sqp.settings import SQPSettings
 
-    listed = problem_file._SQP_FLAGS + problem_file._SQP_WHOLE + problem_file._SQP_NUMBERS
-    assert sorted(listed) == sorted(f.name for f in fields(SQPSettings))
+    keys = set(problem_file.SQP_TABLE.layout)
+    assert keys == {f.name for f in fields(SQPSettings)} | {"tolerance"}

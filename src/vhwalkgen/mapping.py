@@ -28,12 +28,13 @@ import numpy as np
 
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["Key", "Numbers", "Table", "Tagged", "Choice", "decode", "encode", "form_of"]
+__all__ = ["Key", "Numbers", "Table", "Tagged", "Forms", "Choice", "codec_for", "register", "join", "whole"]
 
 _EMPTY = inspect.Parameter.empty
 
 
-def _join(path: str, key: str) -> str:
+def join(path: str, key: str) -> str:
+    """``path.key`` (``key`` at the top level)."""
     return f"{path}.{key}" if path else key
 
 
@@ -161,7 +162,12 @@ class Numbers(Codec):
 
     def _rows(self, value: Any, path: str, depth: int) -> Any:
         if depth == len(self.shape):
-            return whole(value, path) if self.dtype is not float else _real(value, path)
+            if self.dtype is float:
+                return _real(value, path)
+            number = whole(value, path)
+            if abs(number) >= 2**62:  # beyond an int64 index
+                raise ConfigError(path, value, "a whole number of magnitude < 2**62")
+            return number
         size = self.shape[depth]
         what = Numbers(*self.shape[depth:], names=self.names).what
         if not _is_list(value):
@@ -294,7 +300,7 @@ class Table(Codec):
         codecs: Mapping[Any, Codec] | None = None,
     ) -> None:
         self.build, self.form, self.base, self.codecs = build, form_of(build), base, codecs or {}
-        named = {_root(t) for k in _keys(layout or {}) for t in k.targets}
+        named = {_root(k.target) for k in _keys(layout or {}) if isinstance(k.target, str)}
         own = {n: n for n in self.form.params if n not in named and n not in set(skip)}
         self.layout: dict[str, Any] = {**own, **(layout or {})}
         self.what = what or "a table with keys " + ", ".join(self.layout)
@@ -312,10 +318,16 @@ class Table(Codec):
             for name, entry in layout.items():
                 out[at].add(name)
                 if isinstance(entry, Mapping):
-                    visit(entry, _join(at, name))
+                    visit(entry, join(at, name))
 
         visit(self.layout, "")
         return out
+
+    def required(self, name: str) -> bool:
+        """Whether the key ``name`` (or a key of the table ``name``) must be given."""
+        entry = self.layout[name]
+        keys = _keys(entry) if isinstance(entry, Mapping) else [self._key(entry)]
+        return any(k.required or not all(self._has_default(t) for t in k.targets) for k in keys)
 
     def codec(self, target: str) -> Codec:
         """The codec of a dotted target, from the type hints along the way."""
@@ -342,9 +354,9 @@ class Table(Codec):
             raise ConfigError(path or "file", value, what)
         for name in value:
             if name not in layout:
-                raise ConfigError(_join(path, str(name)), value[name], "one of the keys " + ", ".join(layout))
+                raise ConfigError(join(path, str(name)), value[name], "one of the keys " + ", ".join(layout))
         for name, entry in layout.items():
-            where = _join(path, name)
+            where = join(path, name)
             if isinstance(entry, Mapping):
                 if name in value:
                     self._collect(entry, value[name], where, given, "a table with keys " + ", ".join(entry))
@@ -358,7 +370,7 @@ class Table(Codec):
                 continue
             for other in key.excludes:
                 if other in value:
-                    raise ConfigError(_join(path, other), value[other], f"to be left out when {where} is given")
+                    raise ConfigError(join(path, other), value[other], f"to be left out when {where} is given")
             for t in key.targets:
                 codec = key.codec or self.codec(t)
                 given[t] = (codec.decode(value[name], where), where)
@@ -371,14 +383,13 @@ class Table(Codec):
                     given[t] = (key.default(decoded), self._paths[t])
 
     def _has_default(self, target: str) -> bool:
-        form = self.form
+        """Whether a left-out ``target`` has a value: its own default (a dataclass on the way is built)."""
+        form, has = self.form, False
         for part in target.split("."):
             hint, has = form.params[part]
-            if not has:
-                return False
             if dataclasses.is_dataclass(hint):
                 form = form_of(hint)  # type: ignore[arg-type]
-        return True
+        return has
 
     def _make(self, build: Callable[..., Any], prefix: str, given: dict[str, tuple[Any, str]], path: str) -> Any:
         form = form_of(build)
@@ -387,7 +398,9 @@ class Table(Codec):
             target = prefix + name
             if target in given:
                 kwargs[name] = given[target][0]
-            elif any(t.startswith(target + ".") for t in given):
+            elif any(t.startswith(target + ".") for t in given) or (
+                not _has and any(t.startswith(target + ".") for t in self._paths)
+            ):
                 kwargs[name] = self._make(hint, target + ".", given, path)
         if self.base is not None and not prefix:
             start = self.base()
@@ -418,7 +431,7 @@ class Table(Codec):
                 out[name] = self._encode(entry, value, defaults)
                 continue
             key = self._key(entry)
-            if key.default is not None and len(key.targets) > 1:
+            if len(key.targets) > 1:
                 continue  # a shorthand: its targets are written under their own keys
             target = key.targets[0]
             item = _get(value, target)
@@ -452,9 +465,9 @@ def _walk(layout: Mapping[str, Any], at: str) -> list[tuple[str, Key]]:
     out: list[tuple[str, Key]] = []
     for name, entry in layout.items():
         if isinstance(entry, Mapping):
-            out += _walk(entry, _join(at, name))
+            out += _walk(entry, join(at, name))
         else:
-            out.append((_join(at, name), entry if isinstance(entry, Key) else Key(entry)))
+            out.append((join(at, name), entry if isinstance(entry, Key) else Key(entry)))
     return out
 
 
@@ -470,13 +483,13 @@ class Tagged(Codec):
             raise ConfigError(path, value, self.what)
         name = value.get(self.tag, self.default)
         if not isinstance(name, str) or name not in self.tables:
-            raise ConfigError(_join(path, self.tag), name, f"one of {sorted(self.tables)}")
+            raise ConfigError(join(path, self.tag), name, f"one of {sorted(self.tables)}")
         table = self.tables[name]
         rest = {k: x for k, x in value.items() if k != self.tag}
         unknown = sorted(set(rest) - set(table.layout))
         if unknown:
             raise ConfigError(
-                _join(path, unknown[0]), rest[unknown[0]], f"one of the {name} keys {sorted(table.layout)}"
+                join(path, unknown[0]), rest[unknown[0]], f"one of the {name} keys {sorted(table.layout)}"
             )
         return table.decode(rest, path)
 
@@ -542,13 +555,3 @@ def codec_for(hint: Any, codecs: Mapping[Any, Codec] | None = None) -> Codec:
 def register(hint: Any, codec: Codec) -> None:
     """Read values of type ``hint`` with ``codec`` everywhere (a polymorphic type such as Terrain)."""
     _TABLES[hint] = codec
-
-
-def decode(codec: Codec, value: Any, path: str = "") -> Any:
-    """``codec.decode``: one :class:`ConfigError` naming the dotted path, or the object."""
-    return codec.decode(value, path)
-
-
-def encode(codec: Codec, value: Any) -> Any:
-    """Plain data (dicts, lists, numbers, text) in the file's layout."""
-    return codec.encode(value)

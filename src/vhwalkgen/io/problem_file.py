@@ -21,27 +21,27 @@ import json
 import math
 import os
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from vhwalkgen import _validate as v
+import vhwalkgen.terrain.factory  # noqa: F401  (registers the terrain table)
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.footsteps.support import FOOT_NAMES, Support
+from vhwalkgen.footsteps.support import Support
 from vhwalkgen.generator import GeneratorConfig, Plan
 from vhwalkgen.io.atomic import write_atomic
-from vhwalkgen.mpc.bounds import Bounds
+from vhwalkgen.mapping import Key, Numbers, Table, join, register
 from vhwalkgen.mpc.horizon import HorizonInput
-from vhwalkgen.mpc.weights import Weights
-from vhwalkgen.qp import BACKENDS, DEFAULT_BACKEND
 from vhwalkgen.sqp.settings import SQPSettings
-from vhwalkgen.terrain.factory import terrain_from_dict
 
 __all__ = [
     "Problem",
+    "PROBLEM_FILE",
     "REQUIRED_KEYS",
     "OPTIONAL_KEYS",
     "DEFAULT_SQP",
@@ -59,42 +59,8 @@ __all__ = [
     "load_example_problem",
 ]
 
-#: Top-level keys a problem must have.
-REQUIRED_KEYS = (
-    "horizon",
-    "com_initial",
-    "com_reference",
-    "phases",
-    "preview_phase",
-    "feet_committed",
-    "zmp_bounds",
-    "foot_distance",
-    "terrain",
-)
-#: Top-level keys a problem may have (defaults in ``docs/problem-format.md``).
-OPTIONAL_KEYS = (
-    "gravity",
-    "weights",
-    "min_zdd_plus_g",
-    "max_zdd_plus_g",
-    "com_height_bounds",
-    "zmp_yaw",
-    "zmp_sample_times",
-    "sample_phase",
-    "centre_weights",
-    "capture_height",
-    "capture_point",
-    "sqp",
-    "backend",
-    "constant_height",
-)
-_KNOWN = REQUIRED_KEYS + OPTIONAL_KEYS
-
 #: SQP settings of a problem without an ``"sqp"`` key: iterate to convergence.
 DEFAULT_SQP = SQPSettings.converged()
-
-_AXES = ("x", "y", "z")
-_SUPPORTS = '"left", "right" or "double"'
 
 
 class Problem(NamedTuple):
@@ -105,83 +71,201 @@ class Problem(NamedTuple):
 
 
 # --------------------------------------------------------------------------------------------
-# structural checks, each raising one ConfigError with the field's path
+# the file's own records: objects of the file that no dataclass of the library is shaped like
 
 
-def _join(parent: str, key: str) -> str:
-    return f"{parent}.{key}" if parent else key
+@dataclass(frozen=True)
+class _Axes:
+    """``com_initial``: ``[position, velocity, acceleration]`` along each axis."""
+
+    x: tuple[float, float, float]
+    y: tuple[float, float, float]
+    z: tuple[float, float, float]
 
 
-def _table(
-    field: str, value: Any, required: Sequence[str], optional: Sequence[str] = (), *, what: str = ""
-) -> Mapping[str, Any]:
-    """``value`` is an object with all of ``required``, maybe some of ``optional``, nothing else."""
-    known = list(required) + list(optional)
-    if not isinstance(value, Mapping):
-        described = what or "an object with keys " + ", ".join(known)
-        raise ConfigError(field or "problem", value, described)
-    for key in value:
-        if key not in known:
-            allowed = "one of the known keys: " + ", ".join(known)
-            raise ConfigError(_join(field, str(key)), value[key], allowed)
-    for key in required:
-        if key not in value:
-            raise ConfigError(_join(field, key), None, "a value (the key is missing and it is required)")
-    return value
+@dataclass(frozen=True)
+class _FeetXY:
+    left: tuple[float, float]
+    right: tuple[float, float]
 
 
-def _is_list(value: Any) -> bool:
-    return isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim >= 1)
+@dataclass(frozen=True)
+class _FeetXYZ:
+    left: tuple[float, float, float]
+    right: tuple[float, float, float]
 
 
-def _list(field: str, value: Any, what: str, length: int | None = None) -> Sequence[Any]:
-    """A JSON array, of exactly ``length`` entries when given."""
-    if not _is_list(value):
-        raise ConfigError(field, value, what)
-    if length is not None and len(value) != length:
-        raise ConfigError(field, value, f"{what}, not {len(value)}")
-    return value
+@dataclass(frozen=True)
+class _FeetYaw:
+    left: float
+    right: float
 
 
-def _number(field: str, value: Any, *, minimum: float | None = None, exclusive: bool = False) -> float:
-    return v.real(field, value, minimum=minimum, exclusive=exclusive)
+@dataclass(frozen=True)
+class _Pins:
+    left: tuple[float, float] | None = None
+    right: tuple[float, float] | None = None
 
 
-def _vector(field: str, value: Any, names: str) -> list[float]:
-    """``len(names.split(", "))`` finite numbers, e.g. ``names = "x, y, z"``."""
-    count = len(names.split(", "))
-    items = _list(field, value, f"a list of {count} numbers [{names}]", count)
-    return [_number(f"{field}[{i}]", item) for i, item in enumerate(items)]
+@dataclass(frozen=True)
+class _Phase:
+    support: Support
+    foot_reference: _FeetXYZ
+    foot_yaw: _FeetYaw | None = None
+    pinned: _Pins | None = None
 
 
-def _interval(field: str, value: Any) -> tuple[float, float]:
-    low, high = _vector(field, value, "min, max")
-    if low > high:
-        raise ConfigError(field, value, "[min, max] with min <= max")
-    return low, high
+register(_Phase, Table(_Phase, {name: Key(name, write="set") for name in ("foot_yaw", "pinned")}))
 
 
-def _whole(field: str, value: Any, *, minimum: int, maximum: int | None = None) -> int:
-    """A whole number; ``3.0`` is accepted as ``3`` (same value), ``3.5`` and ``true`` are not."""
-    allowed = f"a whole number >= {minimum}" if maximum is None else f"a whole number in {minimum}..{maximum}"
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ConfigError(field, value, allowed)
-    if isinstance(value, (float, np.floating)) and not (math.isfinite(value) and float(value).is_integer()):
-        raise ConfigError(field, value, allowed)
-    number = int(value)
-    if number < minimum or (maximum is not None and number > maximum):
-        raise ConfigError(field, value, allowed)
-    return number
+def _indices(field: str, values: Any, phases: int, *, monotone: bool) -> None:
+    lowest = 0
+    for j, number in enumerate(values.tolist()):
+        if not 0 <= number < phases:
+            raise ConfigError(f"{field}[{j}]", number, f"a whole number in 0..{phases - 1}")
+        if number < lowest:
+            raise ConfigError(
+                f"{field}[{j}]", number, f"a phase index >= {lowest} (the previous step's; non-decreasing)"
+            )
+        lowest = number if monotone else 0
 
 
-def _flag(field: str, value: Any) -> bool:
-    if not isinstance(value, bool):
-        raise ConfigError(field, value, "true or false")
-    return value
+def _problem(
+    config: GeneratorConfig,
+    com_initial: _Axes,
+    com_reference: Any,
+    phases: tuple[_Phase, ...],
+    preview_phase: Any,
+    feet_committed: _FeetXY,
+    sample_phase: Any = None,
+    zmp_yaw: Any = None,
+    centre_weights: Any = None,
+    capture_point: Any = None,
+) -> Problem:
+    """The generator's inputs from the file's parts (the checks across keys are here)."""
+    steps = config.steps
+    for key, items, unit in (("com_reference", com_reference, "rows"), ("preview_phase", preview_phase, "entries")):
+        if len(items) != steps:
+            raise ConfigError(
+                key, f"{len(items)} {unit}", f"{steps} {unit}, one per preview step (horizon.steps = {steps})"
+            )
+    if not phases:
+        raise ConfigError("phases", [], "a non-empty list of phases (phases[0] is the current one)")
+    _indices("preview_phase", preview_phase, len(phases), monotone=True)
+    samples = len(config.zmp_sample_times)
+    if samples or sample_phase is not None:
+        what = f"{samples} phase indices, one per zmp_sample_times entry"
+        if sample_phase is None or len(sample_phase) != samples:
+            raise ConfigError("sample_phase", None if sample_phase is None else sample_phase.tolist(), what)
+        _indices("sample_phase", sample_phase, len(phases), monotone=False)
+    pins = np.array(
+        [[np.nan * np.ones(2) if pin is None else pin for pin in (p.pinned.left, p.pinned.right)]
+         if p.pinned else np.full((2, 2), np.nan) for p in phases]
+    )
+    yaws = [(0.0, 0.0) if p.foot_yaw is None else (p.foot_yaw.left, p.foot_yaw.right) for p in phases]
+    horizon = HorizonInput(
+        com_state=np.array([com_initial.x, com_initial.y, com_initial.z]),
+        com_reference=com_reference,
+        support=tuple(p.support for p in phases),
+        preview_phase=preview_phase,
+        foot_reference=np.array([[p.foot_reference.left, p.foot_reference.right] for p in phases]),
+        feet_committed=np.array([feet_committed.left, feet_committed.right]),
+        sample_phase=np.zeros(0, dtype=np.int64) if sample_phase is None else sample_phase,
+        centre_weights=centre_weights,
+        capture_point=capture_point,
+        feet_pinned=pins if np.isfinite(pins).any() else None,
+        zmp_yaw=zmp_yaw,
+        foot_yaw=None if all(p.foot_yaw is None for p in phases) else np.array(yaws),
+    )
+    return Problem(dataclasses.replace(config, phases=len(phases)), horizon)
 
 
-# --------------------------------------------------------------------------------------------
-# dict -> (GeneratorConfig, HorizonInput)
+def _parts(config: GeneratorConfig, horizon: HorizonInput) -> SimpleNamespace:
+    """The inverse of :func:`_problem`: the file's parts of ``config`` and ``horizon``."""
+
+    def pins(k: int) -> _Pins | None:
+        if horizon.feet_pinned is None or not np.isfinite(horizon.feet_pinned[k]).any():
+            return None
+        left, right = (tuple(p.tolist()) if np.isfinite(p).all() else None for p in horizon.feet_pinned[k])
+        return _Pins(left, right)  # type: ignore[arg-type]
+
+    reference, yaw = horizon.foot_reference.tolist(), horizon.foot_yaw
+    phases = tuple(
+        _Phase(
+            support,
+            _FeetXYZ(*map(tuple, reference[k])),  # type: ignore[arg-type]
+            None if yaw is None else _FeetYaw(*yaw[k].tolist()),
+            pins(k),
+        )
+        for k, support in enumerate(horizon.support)
+    )
+    return SimpleNamespace(
+        config=config,
+        com_initial=_Axes(*map(tuple, horizon.com_state.tolist())),
+        com_reference=horizon.com_reference,
+        phases=phases,
+        preview_phase=horizon.preview_phase,
+        feet_committed=_FeetXY(*map(tuple, horizon.feet_committed.tolist())),
+        sample_phase=horizon.sample_phase if len(horizon.sample_phase) else None,
+        zmp_yaw=horizon.zmp_yaw,
+        centre_weights=horizon.centre_weights,
+        capture_point=horizon.capture_point,
+    )
+
+
+#: SQP settings written even when they are the default (the others only when changed).
+_SQP_ALWAYS = ("max_iterations", "step_tolerance", "violation_tolerance", "hot_start")
+_TOLERANCES = ("step_tolerance", "violation_tolerance")
+#: The ``sqp`` object: every SQPSettings field, over SQPSettings.converged(); ``tolerance`` sets both.
+SQP_TABLE = Table(
+    SQPSettings,
+    {
+        **{f.name: Key(f.name, write="changed") for f in dataclasses.fields(SQPSettings) if f.name not in _SQP_ALWAYS},
+        "tolerance": Key(_TOLERANCES, excludes=_TOLERANCES),
+    },
+    base=SQPSettings.converged,
+)
+_INDICES = Numbers(None, dtype=int)
+
+#: Where each part of a problem stands in the file (docs/problem-format.md).
+PROBLEM_FILE = Table(
+    _problem,
+    {
+        "horizon": {name: Key(f"config.{name}", required=True) for name in ("steps", "dt")},
+        "gravity": "config.gravity",
+        "weights": "config.weights",
+        "com_initial": "com_initial",
+        "com_reference": Key("com_reference", Numbers(None, 3, names="x, y, z")),
+        "phases": "phases",
+        "preview_phase": Key("preview_phase", _INDICES),
+        "feet_committed": "feet_committed",
+        "zmp_bounds": {axis: Key(f"config.bounds.zmp_{axis}", required=True) for axis in "xy"},
+        "foot_distance": {axis: Key(f"config.bounds.foot_distance_{axis}", required=True) for axis in "xy"},
+        "min_zdd_plus_g": Key(
+            "config.bounds.min_zdd_plus_g",
+            default=lambda given: 0.1 * given.get("config.gravity", GeneratorConfig.gravity),
+        ),
+        "max_zdd_plus_g": Key("config.bounds.max_zdd_plus_g", write="set"),
+        "com_height_bounds": Key("config.bounds.com_height", write="set"),
+        "zmp_yaw": Key("zmp_yaw", Numbers(None), write="set"),
+        "zmp_sample_times": Key("config.zmp_sample_times", write="set"),
+        "sample_phase": Key("sample_phase", _INDICES, write="set"),
+        "centre_weights": Key("centre_weights", Numbers(None, 2, names="left, right"), write="set"),
+        "capture_height": Key("config.capture_height", write="set"),
+        "capture_point": Key("capture_point", Numbers(2, names="x, y"), write="set"),
+        "terrain": Key("config.terrain", required=True),
+        "sqp": Key("config.sqp", SQP_TABLE, default=lambda given: SQPSettings.converged()),
+        "backend": "config.backend",
+        "constant_height": "config.constant_height",
+    },
+    skip=("config",),
+)
+
+
+#: Top-level keys a problem must have.
+REQUIRED_KEYS = tuple(name for name in PROBLEM_FILE.layout if PROBLEM_FILE.required(name))
+#: Top-level keys a problem may have (defaults in ``docs/problem-format.md``).
+OPTIONAL_KEYS = tuple(name for name in PROBLEM_FILE.layout if not PROBLEM_FILE.required(name))
 
 
 def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
@@ -198,234 +282,13 @@ def problem_from_dict(data: Any, *, source: str = "problem") -> Problem:
         ConfigError: The first problem found, naming its field.
     """
     if not isinstance(data, Mapping):
-        raise ConfigError(source, data, "a JSON object with keys " + ", ".join(_KNOWN))
-    top = _table("", data, REQUIRED_KEYS, OPTIONAL_KEYS)
-
-    horizon = _table("horizon", top["horizon"], ("steps", "dt"))
-    steps = _whole("horizon.steps", horizon["steps"], minimum=1)
-    dt = _number("horizon.dt", horizon["dt"], minimum=0.0, exclusive=True)
-    gravity = _number("gravity", top.get("gravity", 9.81), minimum=0.0, exclusive=True)
-
-    weights_spec = _table("weights", top.get("weights", {}), (), ("jerk", "velocity", "com", "foot"))
-    for name, value in weights_spec.items():
-        if _is_list(value):
-            _vector(f"weights.{name}", value, "x, y, z")
-        elif isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise ConfigError(f"weights.{name}", value, "a number, or three [x, y, z]")
-        else:
-            _number(f"weights.{name}", value)
-    weights = Weights.from_dict(dict(weights_spec))
-
-    initial = _table("com_initial", top["com_initial"], _AXES)
-    com_state = [
-        _vector(f"com_initial.{axis}", initial[axis], "position, velocity, acceleration") for axis in _AXES
-    ]
-
-    rows = _list("com_reference", top["com_reference"], "a list of [x, y, z] rows, one per preview step")
-    if len(rows) != steps:
-        raise ConfigError(
-            "com_reference",
-            f"{len(rows)} rows",
-            f"{steps} rows, one per preview step (horizon.steps = {steps})",
-        )
-    com_reference = [_vector(f"com_reference[{j}]", row, "x, y, z") for j, row in enumerate(rows)]
-
-    phase_list = _list("phases", top["phases"], "a non-empty list of phases")
-    if len(phase_list) == 0:
-        raise ConfigError("phases", phase_list, "a non-empty list of phases (phases[0] is the current one)")
-    supports: list[Support] = []
-    foot_reference: list[list[list[float]]] = []
-    foot_yaw = np.zeros((len(phase_list), 2))
-    pins = np.full((len(phase_list), 2, 2), np.nan)
-    for k, phase in enumerate(phase_list):
-        name = f"phases[{k}]"
-        _table(
-            name,
-            phase,
-            ("support", "foot_reference"),
-            ("foot_yaw", "pinned"),
-            what='an object {"support": ..., "foot_reference": ...} (optional: "foot_yaw", "pinned")',
-        )
-        if "foot_yaw" in phase:
-            yaws = _table(f"{name}.foot_yaw", phase["foot_yaw"], FOOT_NAMES)
-            foot_yaw[k] = [_number(f"{name}.foot_yaw.{foot}", yaws[foot]) for foot in FOOT_NAMES]
-        if "pinned" in phase:
-            pinned = _table(f"{name}.pinned", phase["pinned"], (), FOOT_NAMES)
-            for f, foot in enumerate(FOOT_NAMES):
-                if pinned.get(foot) is not None:
-                    pins[k, f] = _vector(f"{name}.pinned.{foot}", pinned[foot], "x, y")
-        support = phase["support"]
-        if not isinstance(support, str) or support not in {s.value for s in Support}:
-            raise ConfigError(f"{name}.support", support, f"one of {_SUPPORTS}")
-        supports.append(Support(support))
-        feet = _table(f"{name}.foot_reference", phase["foot_reference"], FOOT_NAMES)
-        foot_reference.append(
-            [_vector(f"{name}.foot_reference.{foot}", feet[foot], "x, y, z") for foot in FOOT_NAMES]
-        )
-    phases = len(supports)
-
-    indices = _list("preview_phase", top["preview_phase"], "a list of phase indices, one per preview step")
-    if len(indices) != steps:
-        raise ConfigError(
-            "preview_phase",
-            f"{len(indices)} entries",
-            f"{steps} entries, one per preview step (horizon.steps = {steps})",
-        )
-    preview_phase: list[int] = []
-    for j, index in enumerate(indices):
-        lowest = preview_phase[-1] if preview_phase else 0
-        number = _whole(f"preview_phase[{j}]", index, minimum=0, maximum=phases - 1)
-        if number < lowest:
-            raise ConfigError(
-                f"preview_phase[{j}]",
-                index,
-                f"a phase index >= {lowest} (the previous step's; non-decreasing)",
-            )
-        preview_phase.append(number)
-
-    committed = _table("feet_committed", top["feet_committed"], FOOT_NAMES)
-    feet_committed = [_vector(f"feet_committed.{foot}", committed[foot], "x, y") for foot in FOOT_NAMES]
-
-    zmp = _table("zmp_bounds", top["zmp_bounds"], ("x", "y"))
-    zmp_x, zmp_y = (_interval(f"zmp_bounds.{axis}", zmp[axis]) for axis in ("x", "y"))
-    for axis, (low, high) in (("x", zmp_x), ("y", zmp_y)):
-        if not low <= 0.0 <= high:
-            raise ConfigError(
-                f"zmp_bounds.{axis}", [low, high], "[min, max] with min <= 0 <= max (a box around the centre)"
-            )
-    distance = _table("foot_distance", top["foot_distance"], ("x", "y"))
-    distance_x, distance_y = (_interval(f"foot_distance.{axis}", distance[axis]) for axis in ("x", "y"))
-    margin = _number("min_zdd_plus_g", top.get("min_zdd_plus_g", 0.1 * gravity), minimum=0.0, exclusive=True)
-    top_push = top.get("max_zdd_plus_g")
-    if top_push is not None:
-        top_push = _number("max_zdd_plus_g", top_push, minimum=margin)
-    height_band = top.get("com_height_bounds")
-    if height_band is not None:
-        height_band = _interval("com_height_bounds", height_band)
-    sample_times = _list("zmp_sample_times", top.get("zmp_sample_times", []), "a list of times [s]")
-    samples = len(sample_times)
-    sample_phase: list[int] = []
-    if samples or "sample_phase" in top:
-        what = f"{samples} phase indices, one per zmp_sample_times entry"
-        indices = _list("sample_phase", top.get("sample_phase"), what)
-        if len(indices) != samples:
-            raise ConfigError("sample_phase", f"{len(indices)} entries", what)
-        sample_phase = [
-            _whole(f"sample_phase[{k}]", i, minimum=0, maximum=phases - 1) for k, i in enumerate(indices)
-        ]
-    zmp_yaw = None
-    if "zmp_yaw" in top:
-        count = steps + samples
-        what = f"a list of {count} angles, one per preview step then one per extra sample"
-        angles = _list("zmp_yaw", top["zmp_yaw"], what, count)
-        zmp_yaw = np.array([_number(f"zmp_yaw[{j}]", a) for j, a in enumerate(angles)])
-    centre_weights = None
-    if "centre_weights" in top:
-        count = steps + samples
-        rows_w = _list("centre_weights", top["centre_weights"], f"{count} rows [left, right]", count)
-        centre_weights = np.array(
-            [_vector(f"centre_weights[{j}]", row, "left, right") for j, row in enumerate(rows_w)]
-        )
-    capture_height = top.get("capture_height")
-    if capture_height is not None:
-        capture_height = _number("capture_height", capture_height, minimum=0.0, exclusive=True)
-    capture_point = None
-    if "capture_point" in top:
-        capture_point = np.array(_vector("capture_point", top["capture_point"], "x, y"))
-
-    terrain_spec = top["terrain"]
-    if (
-        isinstance(terrain_spec, Mapping)
-        and "kind" in terrain_spec
-        and not isinstance(terrain_spec["kind"], str)
-    ):
-        raise ConfigError("terrain.kind", terrain_spec["kind"], 'a terrain name such as "flat" or "sine"')
-    terrain = terrain_from_dict(
-        dict(terrain_spec) if isinstance(terrain_spec, Mapping) else terrain_spec, "terrain"
-    )
-    sqp = _sqp_settings(top["sqp"]) if "sqp" in top else DEFAULT_SQP
-    backend = top.get("backend", DEFAULT_BACKEND)
-    if not isinstance(backend, str) or backend not in BACKENDS:
-        raise ConfigError("backend", backend, "one of " + ", ".join(sorted(BACKENDS)))
-    constant_height = _flag("constant_height", top.get("constant_height", False))
-
-    bounds = Bounds(
-        zmp_x=zmp_x,
-        zmp_y=zmp_y,
-        foot_distance_x=distance_x,
-        foot_distance_y=distance_y,
-        min_zdd_plus_g=margin,
-        max_zdd_plus_g=top_push,
-        com_height=height_band,
-    )
-    config = GeneratorConfig(
-        steps=steps,
-        dt=dt,
-        phases=phases,
-        gravity=gravity,
-        weights=weights,
-        bounds=bounds,
-        terrain=terrain,
-        constant_height=constant_height,
-        zmp_sample_times=tuple(_number(f"zmp_sample_times[{k}]", t) for k, t in enumerate(sample_times)),
-        capture_height=capture_height,
-        sqp=sqp,
-        backend=backend,
-    )
-    horizon_input = HorizonInput(
-        com_state=np.array(com_state),
-        com_reference=np.array(com_reference),
-        support=tuple(supports),
-        preview_phase=np.array(preview_phase, dtype=np.int64),
-        foot_reference=np.array(foot_reference),
-        feet_committed=np.array(feet_committed),
-        sample_phase=np.array(sample_phase, dtype=np.int64),
-        centre_weights=centre_weights,
-        capture_point=capture_point,
-        feet_pinned=pins if np.isfinite(pins).any() else None,
-        zmp_yaw=zmp_yaw,
-        foot_yaw=foot_yaw if any("foot_yaw" in phase for phase in phase_list) else None,
-    )
-    return Problem(config, horizon_input)
-
-
-_SQP_FLAGS = ("hot_start", "line_search", "diagnose_infeasibility", "soft_constraints")
-_SQP_WHOLE = ("max_iterations", "max_backtracks", "extra_iterations")
-_SQP_NUMBERS = ("step_tolerance", "violation_tolerance", "sample_tolerance", "deadline_ms", "soft_penalty")
-
-
-def _sqp_settings(spec: Any) -> SQPSettings:
-    keys = ("tolerance", *_SQP_WHOLE, *_SQP_NUMBERS, *_SQP_FLAGS)
-    _table("sqp", spec, (), keys)
-    if "tolerance" in spec:
-        for key in ("step_tolerance", "violation_tolerance"):
-            if key in spec:
-                raise ConfigError(f"sqp.{key}", spec[key], "to be left out when sqp.tolerance sets both")
-    values: dict[str, Any] = {}
-    for key in _SQP_FLAGS:
-        values[key] = _flag(f"sqp.{key}", spec.get(key, getattr(DEFAULT_SQP, key)))
-    for key in _SQP_WHOLE:
-        values[key] = _whole(f"sqp.{key}", spec.get(key, getattr(DEFAULT_SQP, key)), minimum=0)
-    tolerance = spec.get("tolerance")
-    for key in _SQP_NUMBERS:
-        shared = tolerance is not None and key in ("step_tolerance", "violation_tolerance")
-        field = "sqp.tolerance" if shared else f"sqp.{key}"
-        given = tolerance if shared else spec.get(key, getattr(DEFAULT_SQP, key))
-        if given is None and key == "deadline_ms":
-            values[key] = None
-            continue
-        values[key] = _number(field, given, minimum=0.0, exclusive=key != "sample_tolerance")
-    return SQPSettings(**values)
+        raise ConfigError(source, data, "a JSON object with keys " + ", ".join(PROBLEM_FILE.layout))
+    problem: Problem = PROBLEM_FILE.decode(data, "")
+    return problem
 
 
 # --------------------------------------------------------------------------------------------
 # (GeneratorConfig, HorizonInput) -> dict
-
-
-def _per_axis(values: Sequence[float]) -> float | list[float]:
-    """One number when the three axes agree (the form a user would write), else ``[x, y, z]``."""
-    first = float(values[0])
-    return first if all(float(x) == first for x in values) else [float(x) for x in values]
 
 
 def problem_to_dict(config: GeneratorConfig, horizon: HorizonInput) -> dict[str, Any]:
@@ -444,6 +307,11 @@ def problem_to_dict(config: GeneratorConfig, horizon: HorizonInput) -> dict[str,
         raise ConfigError("phases", f"{horizon.phases} phases", f"{config.phases} phases (config.phases)")
     data = _to_dict(config, horizon)
     _check_expressible(config, horizon, problem_from_dict(data))
+    return data
+
+
+def _to_dict(config: GeneratorConfig, horizon: HorizonInput) -> dict[str, Any]:
+    data: dict[str, Any] = PROBLEM_FILE.encode(_parts(config, horizon))
     return data
 
 
@@ -467,71 +335,6 @@ def _check_expressible(config: GeneratorConfig, horizon: HorizonInput, back: Pro
                     mine,
                     f"{theirs!r} (the problem file format has no key for this setting)",
                 )
-
-
-def _phase_dict(horizon: HorizonInput, k: int) -> dict[str, Any]:
-    out: dict[str, Any] = {
-        "support": horizon.support[k].value,
-        "foot_reference": {foot: horizon.foot_reference[k, f].tolist() for f, foot in enumerate(FOOT_NAMES)},
-    }
-    if horizon.foot_yaw is not None:
-        out["foot_yaw"] = {foot: float(horizon.foot_yaw[k, f]) for f, foot in enumerate(FOOT_NAMES)}
-    if horizon.feet_pinned is not None and np.isfinite(horizon.feet_pinned[k]).any():
-        pins = horizon.feet_pinned[k]
-        out["pinned"] = {
-            foot: pins[f].tolist() if np.isfinite(pins[f]).all() else None
-            for f, foot in enumerate(FOOT_NAMES)
-        }
-    return out
-
-
-def _to_dict(config: GeneratorConfig, horizon: HorizonInput) -> dict[str, Any]:
-    w, b, s = config.weights, config.bounds, config.sqp
-    optional: dict[str, Any] = {}
-    if b.max_zdd_plus_g is not None:
-        optional["max_zdd_plus_g"] = b.max_zdd_plus_g
-    if b.com_height is not None:
-        optional["com_height_bounds"] = list(b.com_height)
-    if horizon.zmp_yaw is not None:
-        optional["zmp_yaw"] = horizon.zmp_yaw.tolist()
-    if config.zmp_sample_times:
-        optional["zmp_sample_times"] = list(config.zmp_sample_times)
-        optional["sample_phase"] = [int(k) for k in horizon.sample_phase]
-    if horizon.centre_weights is not None:
-        optional["centre_weights"] = horizon.centre_weights.tolist()
-    if config.capture_height is not None:
-        optional["capture_height"] = config.capture_height
-    if horizon.capture_point is not None:
-        optional["capture_point"] = horizon.capture_point.tolist()
-    return {
-        "horizon": {"steps": config.steps, "dt": config.dt},
-        "gravity": config.gravity,
-        "weights": {name: _per_axis(getattr(w, name)) for name in ("jerk", "velocity", "com", "foot")},
-        "com_initial": {axis: [float(x) for x in horizon.com_state[i]] for i, axis in enumerate(_AXES)},
-        "com_reference": horizon.com_reference.tolist(),
-        "phases": [_phase_dict(horizon, k) for k in range(horizon.phases)],
-        "preview_phase": [int(k) for k in horizon.preview_phase],
-        "feet_committed": {foot: horizon.feet_committed[f].tolist() for f, foot in enumerate(FOOT_NAMES)},
-        "zmp_bounds": {"x": list(b.zmp_x), "y": list(b.zmp_y)},
-        "foot_distance": {"x": list(b.foot_distance_x), "y": list(b.foot_distance_y)},
-        "min_zdd_plus_g": b.min_zdd_plus_g,
-        **optional,
-        "terrain": config.terrain.to_dict(),
-        "sqp": {
-            "max_iterations": s.max_iterations,
-            "step_tolerance": s.step_tolerance,
-            "violation_tolerance": s.violation_tolerance,
-            "hot_start": s.hot_start,
-            **{
-                key: getattr(s, key)
-                for key in (*_SQP_FLAGS, *_SQP_WHOLE, *_SQP_NUMBERS)
-                if key not in ("max_iterations", "step_tolerance", "violation_tolerance", "hot_start")
-                and getattr(s, key) != getattr(DEFAULT_SQP, key)
-            },
-        },
-        "backend": config.backend,
-        "constant_height": config.constant_height,
-    }
 
 
 # --------------------------------------------------------------------------------------------
@@ -559,10 +362,10 @@ def _reject_duplicates(value: Any, field: str) -> None:
         if value.duplicates:
             key = value.duplicates[0]
             raise ConfigError(
-                _join(field, key), value[key], "each key at most once per object (it appears twice)"
+                join(field, key), value[key], "each key at most once per object (it appears twice)"
             )
         for key, item in value.items():
-            _reject_duplicates(item, _join(field, key))
+            _reject_duplicates(item, join(field, key))
     elif isinstance(value, list):
         for i, item in enumerate(value):
             _reject_duplicates(item, f"{field}[{i}]")

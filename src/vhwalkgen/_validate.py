@@ -41,11 +41,29 @@ def real(
     return number
 
 
+def whole(field: str, value: Any, *, minimum: int | None = None, maximum: int | None = None) -> int:
+    """The one meaning of a whole number, in files and in Python: an int, or a float without a
+    fractional part (``3.0`` is ``3``); never ``true``/``false``; optionally in ``minimum..maximum``.
+    """
+    if minimum is None:
+        allowed = "a whole number"
+    elif maximum is None:
+        allowed = f"a whole number >= {minimum}"
+    else:
+        allowed = f"a whole number in {minimum}..{maximum}"
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ConfigError(field, value, allowed)
+    if isinstance(value, (float, np.floating)) and not (math.isfinite(value) and float(value).is_integer()):
+        raise ConfigError(field, value, allowed)
+    number = int(value)
+    if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
+        raise ConfigError(field, value, allowed)
+    return number
+
+
 def integer(field: str, value: Any, *, minimum: int) -> int:
-    """A whole number ``>= minimum``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ConfigError(field, value, f"a whole number >= {minimum}")
-    return int(value)
+    """A whole number ``>= minimum`` (:func:`whole`)."""
+    return whole(field, value, minimum=minimum)
 
 
 #: Largest magnitude accepted for positions, velocities and accelerations of a horizon: far beyond

@@ -18,7 +18,6 @@ from __future__ import annotations
 import dataclasses
 import enum
 import inspect
-import math
 import types
 import typing
 from collections.abc import Callable, Mapping
@@ -26,9 +25,10 @@ from typing import Any
 
 import numpy as np
 
+from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["Key", "Numbers", "Table", "Tagged", "Forms", "Choice", "codec_for", "register", "join", "whole"]
+__all__ = ["Key", "Numbers", "Table", "Tagged", "Forms", "Choice", "codec_for", "register", "join"]
 
 _EMPTY = inspect.Parameter.empty
 
@@ -48,50 +48,31 @@ class Codec:
     what = "a value"
 
     def decode(self, value: Any, path: str) -> Any:
+        """The value read from ``value``, the file's entry at ``path``."""
         raise NotImplementedError
 
     def encode(self, value: Any) -> Any:
+        """``value`` as plain data in the file's layout."""
         return value
 
 
 def _real(value: Any, path: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ConfigError(path, value, "a finite number")
-    try:
-        number = float(value)
-    except OverflowError:  # an integer beyond the float range
-        raise ConfigError(path, value, "a finite number") from None
-    if not math.isfinite(number):
-        raise ConfigError(path, value, "a finite number")
-    return number
-
-
-def whole(value: Any, path: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
-    """The one meaning of a whole number: an int, or a float without a fractional part; not bool."""
-    if minimum is None:
-        allowed = "a whole number"
-    else:
-        allowed = f"a whole number >= {minimum}" if maximum is None else f"a whole number in {minimum}..{maximum}"
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ConfigError(path, value, allowed)
-    if isinstance(value, (float, np.floating)) and not (math.isfinite(value) and float(value).is_integer()):
-        raise ConfigError(path, value, allowed)
-    number = int(value)
-    if (minimum is not None and number < minimum) or (maximum is not None and number > maximum):
-        raise ConfigError(path, value, allowed)
-    return number
+    return v.real(path, value)
 
 
 class _Scalar(Codec):
     def __init__(self, kind: type) -> None:
         self.kind = kind
-        self.what = {float: "a finite number", int: "a whole number", bool: "true or false", str: "text"}[kind]
+        self.what = {float: "a finite number", int: "a whole number", bool: "true or false", str: "text"}[
+            kind
+        ]
 
     def decode(self, value: Any, path: str) -> Any:
+        """The value read from ``value``, the file's entry at ``path``."""
         if self.kind is float:
             return _real(value, path)
         if self.kind is int:
-            return whole(value, path)
+            return v.whole(path, value)
         if not isinstance(value, self.kind):
             raise ConfigError(path, value, self.what)
         return value
@@ -103,14 +84,18 @@ class Choice(Codec):
     def __init__(self, names: typing.Sequence[str], build: Callable[[str], Any] = str) -> None:
         self.names, self.build = tuple(names), build
         quoted = [f'"{n}"' for n in self.names]
-        self.what = "one of " + (", ".join(quoted[:-1]) + " or " + quoted[-1] if len(quoted) > 1 else quoted[0])
+        self.what = "one of " + (
+            ", ".join(quoted[:-1]) + " or " + quoted[-1] if len(quoted) > 1 else quoted[0]
+        )
 
     def decode(self, value: Any, path: str) -> Any:
+        """The value read from ``value``, the file's entry at ``path``."""
         if not isinstance(value, str) or value not in self.names:
             raise ConfigError(path, value, self.what)
         return self.build(value)
 
     def encode(self, value: Any) -> Any:
+        """``value`` as plain data in the file's layout."""
         return value.value if isinstance(value, enum.Enum) else value
 
 
@@ -131,6 +116,7 @@ class _Sequence(Codec):
             self.what = f"a list of {len(items)}: " + ", ".join(c.what for c in items)
 
     def decode(self, value: Any, path: str) -> tuple[Any, ...]:
+        """The value read from ``value``, the file's entry at ``path``."""
         if not _is_list(value):
             raise ConfigError(path, value, self.what)
         if not self.repeat and len(value) != len(self.items):
@@ -139,6 +125,7 @@ class _Sequence(Codec):
         return tuple(c.decode(x, f"{path}[{i}]") for i, (c, x) in enumerate(zip(codecs, value, strict=True)))
 
     def encode(self, value: Any) -> Any:
+        """``value`` as plain data in the file's layout."""
         codecs = self.items * len(value) if self.repeat else self.items
         return [c.encode(x) for c, x in zip(codecs, value, strict=True)]
 
@@ -158,13 +145,14 @@ class Numbers(Codec):
             self.what = f"a list of {size or 'any number of'} rows ({self.what})"
 
     def decode(self, value: Any, path: str) -> Any:
+        """The value read from ``value``, the file's entry at ``path``."""
         return np.array(self._rows(value, path, 0), dtype=self.dtype)
 
     def _rows(self, value: Any, path: str, depth: int) -> Any:
         if depth == len(self.shape):
             if self.dtype is float:
                 return _real(value, path)
-            number = whole(value, path)
+            number = v.whole(path, value)
             if abs(number) >= 2**62:  # beyond an int64 index
                 raise ConfigError(path, value, "a whole number of magnitude < 2**62")
             return number
@@ -177,6 +165,7 @@ class Numbers(Codec):
         return [self._rows(x, f"{path}[{i}]", depth + 1) for i, x in enumerate(value)]
 
     def encode(self, value: Any) -> Any:
+        """``value`` as plain data in the file's layout."""
         return np.asarray(value).tolist()
 
 
@@ -187,9 +176,11 @@ class _Optional(Codec):
         self.inner, self.what = inner, inner.what
 
     def decode(self, value: Any, path: str) -> Any:
+        """The value read from ``value``, the file's entry at ``path``."""
         return None if value is None else self.inner.decode(value, path)
 
     def encode(self, value: Any) -> Any:
+        """``value`` as plain data in the file's layout."""
         return None if value is None else self.inner.encode(value)
 
 
@@ -201,6 +192,7 @@ class _Either(Codec):
         self.what = f"{scalar.what}, or {sequence.what}"
 
     def decode(self, value: Any, path: str) -> Any:
+        """The value read from ``value``, the file's entry at ``path``."""
         if _is_list(value):
             return self.sequence.decode(value, path)
         try:
@@ -209,6 +201,7 @@ class _Either(Codec):
             raise ConfigError(path, value, self.what) from None
 
     def encode(self, value: Any) -> Any:
+        """``value`` as plain data in the file's layout."""
         if _is_list(value) and len(set(value)) == 1:
             return self.scalar.encode(value[0])
         return self.sequence.encode(value) if _is_list(value) else self.scalar.encode(value)
@@ -242,6 +235,7 @@ class Key:
 
     @property
     def targets(self) -> tuple[str, ...]:
+        """The dotted targets, as a tuple."""
         return (self.target,) if isinstance(self.target, str) else self.target
 
 
@@ -257,7 +251,11 @@ class _Form:
         if dataclasses.is_dataclass(build):
             hints.update(typing.get_type_hints(build))
         try:
-            hints.update(typing.get_type_hints(build.__init__ if isinstance(build, type) else build))
+            hints.update(
+                typing.get_type_hints(
+                    vars(build).get("__init__", build) if isinstance(build, type) else build
+                )
+            )
         except (NameError, TypeError):  # a generated __init__ whose names do not resolve
             pass
         self.params = {
@@ -342,6 +340,7 @@ class Table(Codec):
         return entry if isinstance(entry, Key) else Key(entry)
 
     def decode(self, value: Any, path: str) -> Any:
+        """The value read from ``value``, the file's entry at ``path``."""
         given: dict[str, tuple[Any, str]] = {}
         self._collect(self.layout, value, path, given, self.what)
         self._defaults(self.layout, given)
@@ -370,7 +369,9 @@ class Table(Codec):
                 continue
             for other in key.excludes:
                 if other in value:
-                    raise ConfigError(join(path, other), value[other], f"to be left out when {where} is given")
+                    raise ConfigError(
+                        join(path, other), value[other], f"to be left out when {where} is given"
+                    )
             for t in key.targets:
                 codec = key.codec or self.codec(t)
                 given[t] = (codec.decode(value[name], where), where)
@@ -391,7 +392,9 @@ class Table(Codec):
                 form = form_of(hint)  # type: ignore[arg-type]
         return has
 
-    def _make(self, build: Callable[..., Any], prefix: str, given: dict[str, tuple[Any, str]], path: str) -> Any:
+    def _make(
+        self, build: Callable[..., Any], prefix: str, given: dict[str, tuple[Any, str]], path: str
+    ) -> Any:
         form = form_of(build)
         kwargs: dict[str, Any] = {}
         for name, (hint, _has) in form.params.items():
@@ -410,17 +413,24 @@ class Table(Codec):
         except ConfigError as error:
             raise self._renamed(error, prefix, given, path) from None
 
-    def _renamed(self, error: ConfigError, prefix: str, given: dict[str, tuple[Any, str]], path: str) -> ConfigError:
+    def _renamed(
+        self, error: ConfigError, prefix: str, given: dict[str, tuple[Any, str]], path: str
+    ) -> ConfigError:
         """``error``, raised by a constructor under its own name for a field, named by the file's path."""
         head = error.field.split("[", 1)
         leaf, rest = head[0].rsplit(".", 1)[-1], ("[" + head[1] if len(head) > 1 else "")
         target = prefix + leaf
         where = given[target][1] if target in given else self._paths.get(target)
         if where is None:
-            return error if error.field.startswith(path) else ConfigError(path or error.field, error.value, error.allowed)
+            return (
+                error
+                if error.field.startswith(path)
+                else ConfigError(path or error.field, error.value, error.allowed)
+            )
         return ConfigError(where + rest, error.value, error.allowed)
 
     def encode(self, value: Any) -> dict[str, Any]:
+        """``value`` as plain data in the file's layout."""
         defaults = self.base() if self.base is not None else None
         return self._encode(self.layout, value, defaults)
 
@@ -479,6 +489,7 @@ class Tagged(Codec):
         self.what = f'a table such as {{"{tag}": "{next(iter(tables))}", ...}}'
 
     def decode(self, value: Any, path: str) -> Any:
+        """The value read from ``value``, the file's entry at ``path``."""
         if not isinstance(value, Mapping):
             raise ConfigError(path, value, self.what)
         name = value.get(self.tag, self.default)
@@ -494,6 +505,7 @@ class Tagged(Codec):
         return table.decode(rest, path)
 
     def encode(self, value: Any) -> Any:
+        """``value`` as plain data in the file's layout."""
         return value.to_dict()
 
 
@@ -504,6 +516,7 @@ class Forms(Codec):
         self.tables, self.what = tables, what
 
     def decode(self, value: Any, path: str) -> Any:
+        """The value read from ``value``, the file's entry at ``path``."""
         if not isinstance(value, Mapping):
             raise ConfigError(path, value, "a table: " + self.what)
         for table in self.tables:
@@ -514,6 +527,7 @@ class Forms(Codec):
         raise ConfigError(path, dict(value), self.what)
 
     def encode(self, value: Any) -> Any:
+        """``value`` as plain data in the file's layout."""
         return next(t for t in self.tables if t.build is type(value)).encode(value)
 
 
@@ -546,7 +560,9 @@ def codec_for(hint: Any, codecs: Mapping[Any, Codec] | None = None) -> Codec:
         inner = (
             codec_for(members[0], codecs)
             if len(members) == 1
-            else _Either(*sorted((codec_for(m, codecs) for m in members), key=lambda c: isinstance(c, _Sequence)))
+            else _Either(
+                *sorted((codec_for(m, codecs) for m in members), key=lambda c: isinstance(c, _Sequence))
+            )
         )
         return _Optional(inner) if len(members) < len(args) else inner
     raise TypeError(f"no file codec for {hint!r}")  # pragma: no cover - a programming error

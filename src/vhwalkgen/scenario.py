@@ -180,7 +180,12 @@ def accepted_keys() -> dict[str, set[str]]:
         "disturbance[]": ...}``; a terrain kind's set includes ``kind``.
     """
     keys = SCENARIO_FILE.keys()
-    for name, table in (("weights", Weights), ("bounds", Bounds), ("walk", WalkCommand), ("velocity", VelocityCommand)):
+    for name, table in (
+        ("weights", Weights),
+        ("bounds", Bounds),
+        ("walk", WalkCommand),
+        ("velocity", VelocityCommand),
+    ):
         keys[name] = set(Table(table).layout)
     keys["footsteps[]"] = set(Table(Footstep).layout)
     keys["disturbance[]"] = {key for form in DISTURBANCES.tables for key in form.layout}

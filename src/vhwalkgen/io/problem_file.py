@@ -144,7 +144,10 @@ def _problem(
 ) -> Problem:
     """The generator's inputs from the file's parts (the checks across keys are here)."""
     steps = config.steps
-    for key, items, unit in (("com_reference", com_reference, "rows"), ("preview_phase", preview_phase, "entries")):
+    for key, items, unit in (
+        ("com_reference", com_reference, "rows"),
+        ("preview_phase", preview_phase, "entries"),
+    ):
         if len(items) != steps:
             raise ConfigError(
                 key, f"{len(items)} {unit}", f"{steps} {unit}, one per preview step (horizon.steps = {steps})"
@@ -159,8 +162,12 @@ def _problem(
             raise ConfigError("sample_phase", None if sample_phase is None else sample_phase.tolist(), what)
         _indices("sample_phase", sample_phase, len(phases), monotone=False)
     pins = np.array(
-        [[np.nan * np.ones(2) if pin is None else pin for pin in (p.pinned.left, p.pinned.right)]
-         if p.pinned else np.full((2, 2), np.nan) for p in phases]
+        [
+            [np.nan * np.ones(2) if pin is None else pin for pin in (p.pinned.left, p.pinned.right)]
+            if p.pinned
+            else np.full((2, 2), np.nan)
+            for p in phases
+        ]
     )
     yaws = [(0.0, 0.0) if p.foot_yaw is None else (p.foot_yaw.left, p.foot_yaw.right) for p in phases]
     horizon = HorizonInput(
@@ -187,13 +194,13 @@ def _parts(config: GeneratorConfig, horizon: HorizonInput) -> SimpleNamespace:
         if horizon.feet_pinned is None or not np.isfinite(horizon.feet_pinned[k]).any():
             return None
         left, right = (tuple(p.tolist()) if np.isfinite(p).all() else None for p in horizon.feet_pinned[k])
-        return _Pins(left, right)  # type: ignore[arg-type]
+        return _Pins(left, right)
 
     reference, yaw = horizon.foot_reference.tolist(), horizon.foot_yaw
     phases = tuple(
         _Phase(
             support,
-            _FeetXYZ(*map(tuple, reference[k])),  # type: ignore[arg-type]
+            _FeetXYZ(*map(tuple, reference[k])),
             None if yaw is None else _FeetYaw(*yaw[k].tolist()),
             pins(k),
         )
@@ -220,7 +227,11 @@ _TOLERANCES = ("step_tolerance", "violation_tolerance")
 SQP_TABLE = Table(
     SQPSettings,
     {
-        **{f.name: Key(f.name, write="changed") for f in dataclasses.fields(SQPSettings) if f.name not in _SQP_ALWAYS},
+        **{
+            f.name: Key(f.name, write="changed")
+            for f in dataclasses.fields(SQPSettings)
+            if f.name not in _SQP_ALWAYS
+        },
         "tolerance": Key(_TOLERANCES, excludes=_TOLERANCES),
     },
     base=SQPSettings.converged,

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
-from typing import Any
 
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
@@ -59,16 +59,6 @@ class Weights:
         """``(jerk, velocity, com, foot)`` of ``axis`` (0 = x, 1 = y, 2 = z)."""
         return (self.jerk[axis], self.velocity[axis], self.com[axis], self.foot[axis])  # type: ignore[index]
 
-    @classmethod
-    def from_dict(cls, data: Any, field: str = "weights") -> Weights:
-        """From ``{"jerk": .., "velocity": .., "com": .., "foot": ..}``; missing keys take defaults."""
-        if not isinstance(data, dict):
-            raise ConfigError(field, data, "a table with keys jerk, velocity, com, foot")
-        unknown = sorted(set(data) - {"jerk", "velocity", "com", "foot"})
-        if unknown:
-            raise ConfigError(f"{field}.{unknown[0]}", data[unknown[0]], "one of jerk, velocity, com, foot")
-        return cls(**data)
-
     def to_dict(self) -> dict[str, list[float]]:
-        """Per-axis lists, the form :meth:`from_dict` reads."""
-        return {k: list(getattr(self, k)) for k in ("jerk", "velocity", "com", "foot")}
+        """Per-axis lists, a form the file loaders read."""
+        return {f.name: list(getattr(self, f.name)) for f in dataclasses.fields(self)}

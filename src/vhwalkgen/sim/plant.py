@@ -90,7 +90,8 @@ DISTURBANCES = Forms(
     Table(Impulse),
     Table(Impulse.from_impulse),
     Table(Force),
-    what="{time, velocity_change [m/s]}, {time, impulse [N s], mass [kg]} or {start, end [s], force [N], mass [kg]}",
+    what="{time, velocity_change [m/s]}, {time, impulse [N s], mass [kg]}"
+    " or {start, end [s], force [N], mass [kg]}",
 )
 register(Impulse | Force, DISTURBANCES)
 

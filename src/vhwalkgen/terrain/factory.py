@@ -22,7 +22,9 @@ from vhwalkgen.terrain.stairs import StairsTerrain
 __all__ = ["terrain_from_dict", "TERRAIN_KEYS", "TERRAINS"]
 
 
-def _stairs(edges: tuple[float, ...], levels: tuple[float, ...], transition: float = 0.05, base: float = 0.0) -> Terrain:
+def _stairs(
+    edges: tuple[float, ...], levels: tuple[float, ...], transition: float = 0.05, base: float = 0.0
+) -> Terrain:
     """Stairs in a file: ``edges`` and ``levels`` are required there."""
     return StairsTerrain(edges, levels, transition, base)
 

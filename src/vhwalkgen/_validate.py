@@ -42,8 +42,10 @@ def real(
 
 
 def whole(field: str, value: Any, *, minimum: int | None = None, maximum: int | None = None) -> int:
-    """The one meaning of a whole number, in files and in Python: an int, or a float without a
-    fractional part (``3.0`` is ``3``); never ``true``/``false``; optionally in ``minimum..maximum``.
+    """The one meaning of a whole number, in files and in Python.
+
+    An int, or a float without a fractional part (``3.0`` is ``3``); never ``true``/``false``;
+    optionally in ``minimum..maximum``.
     """
     if minimum is None:
         allowed = "a whole number"

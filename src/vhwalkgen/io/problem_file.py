@@ -22,7 +22,7 @@ import math
 import os
 import sys
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import make_dataclass
 from importlib import resources
 from pathlib import Path
 from types import SimpleNamespace
@@ -35,7 +35,7 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.support import Support
 from vhwalkgen.generator import GeneratorConfig, Plan
 from vhwalkgen.io.atomic import write_atomic
-from vhwalkgen.mapping import Key, Numbers, Table, join, register
+from vhwalkgen.mapping import Key, Numbers, Table, codec_for, join, register
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.sqp.settings import SQPSettings
 
@@ -74,47 +74,22 @@ class Problem(NamedTuple):
 # the file's own records: objects of the file that no dataclass of the library is shaped like
 
 
-@dataclass(frozen=True)
-class _Axes:
-    """``com_initial``: ``[position, velocity, acceleration]`` along each axis."""
-
-    x: tuple[float, float, float]
-    y: tuple[float, float, float]
-    z: tuple[float, float, float]
+def _record(name: str, **fields: Any) -> Any:
+    """A frozen dataclass; a field given as ``(type, default)`` has a default."""
+    return make_dataclass(
+        name, [(k, *t) if isinstance(t, list) else (k, t) for k, t in fields.items()], frozen=True
+    )
 
 
-@dataclass(frozen=True)
-class _FeetXY:
-    left: tuple[float, float]
-    right: tuple[float, float]
-
-
-@dataclass(frozen=True)
-class _FeetXYZ:
-    left: tuple[float, float, float]
-    right: tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class _FeetYaw:
-    left: float
-    right: float
-
-
-@dataclass(frozen=True)
-class _Pins:
-    left: tuple[float, float] | None = None
-    right: tuple[float, float] | None = None
-
-
-@dataclass(frozen=True)
-class _Phase:
-    support: Support
-    foot_reference: _FeetXYZ
-    foot_yaw: _FeetYaw | None = None
-    pinned: _Pins | None = None
-
-
+_XY, _XYZ = tuple[float, float], tuple[float, float, float]
+_Axes = _record("com_initial", x=_XYZ, y=_XYZ, z=_XYZ)  # [position, velocity, acceleration]
+_Feet2 = _record("feet", left=_XY, right=_XY)
+_Feet3 = _record("feet", left=_XYZ, right=_XYZ)
+_Yaw = _record("foot_yaw", left=float, right=float)
+_Pins = _record("pinned", left=[_XY | None, None], right=[_XY | None, None])
+_Phase = _record(
+    "phase", support=Support, foot_reference=_Feet3, foot_yaw=[_Yaw | None, None], pinned=[_Pins | None, None]
+)
 register(_Phase, Table(_Phase, {name: Key(name, write="set") for name in ("foot_yaw", "pinned")}))
 
 
@@ -132,11 +107,11 @@ def _indices(field: str, values: Any, phases: int, *, monotone: bool) -> None:
 
 def _problem(
     config: GeneratorConfig,
-    com_initial: _Axes,
+    com_initial: Any,
     com_reference: Any,
-    phases: tuple[_Phase, ...],
+    phases: Any,
     preview_phase: Any,
-    feet_committed: _FeetXY,
+    feet_committed: Any,
     sample_phase: Any = None,
     zmp_yaw: Any = None,
     centre_weights: Any = None,
@@ -190,7 +165,7 @@ def _problem(
 def _parts(config: GeneratorConfig, horizon: HorizonInput) -> SimpleNamespace:
     """The inverse of :func:`_problem`: the file's parts of ``config`` and ``horizon``."""
 
-    def pins(k: int) -> _Pins | None:
+    def pins(k: int) -> Any:
         if horizon.feet_pinned is None or not np.isfinite(horizon.feet_pinned[k]).any():
             return None
         left, right = (tuple(p.tolist()) if np.isfinite(p).all() else None for p in horizon.feet_pinned[k])
@@ -200,8 +175,8 @@ def _parts(config: GeneratorConfig, horizon: HorizonInput) -> SimpleNamespace:
     phases = tuple(
         _Phase(
             support,
-            _FeetXYZ(*map(tuple, reference[k])),
-            None if yaw is None else _FeetYaw(*yaw[k].tolist()),
+            _Feet3(*map(tuple, reference[k])),
+            None if yaw is None else _Yaw(*yaw[k].tolist()),
             pins(k),
         )
         for k, support in enumerate(horizon.support)
@@ -212,7 +187,7 @@ def _parts(config: GeneratorConfig, horizon: HorizonInput) -> SimpleNamespace:
         com_reference=horizon.com_reference,
         phases=phases,
         preview_phase=horizon.preview_phase,
-        feet_committed=_FeetXY(*map(tuple, horizon.feet_committed.tolist())),
+        feet_committed=_Feet2(*map(tuple, horizon.feet_committed.tolist())),
         sample_phase=horizon.sample_phase if len(horizon.sample_phase) else None,
         zmp_yaw=horizon.zmp_yaw,
         centre_weights=horizon.centre_weights,
@@ -245,11 +220,11 @@ PROBLEM_FILE = Table(
         "horizon": {name: Key(f"config.{name}", required=True) for name in ("steps", "dt")},
         "gravity": "config.gravity",
         "weights": "config.weights",
-        "com_initial": "com_initial",
+        "com_initial": Key("com_initial", codec_for(_Axes)),
         "com_reference": Key("com_reference", Numbers(None, 3, names="x, y, z")),
-        "phases": "phases",
+        "phases": Key("phases", codec_for(tuple[_Phase, ...])),  # type: ignore[valid-type]
         "preview_phase": Key("preview_phase", _INDICES),
-        "feet_committed": "feet_committed",
+        "feet_committed": Key("feet_committed", codec_for(_Feet2)),
         "zmp_bounds": {axis: Key(f"config.bounds.zmp_{axis}", required=True) for axis in "xy"},
         "foot_distance": {axis: Key(f"config.bounds.foot_distance_{axis}", required=True) for axis in "xy"},
         "min_zdd_plus_g": Key(

@@ -70,10 +70,10 @@ class _Scalar(Codec):
 
 
 class Choice(Codec):
-    """One of a few names (an :class:`enum.Enum`'s values), built by ``build``."""
+    """One of an :class:`enum.Enum`'s values."""
 
-    def __init__(self, names: typing.Sequence[str], build: Callable[[str], Any] = str) -> None:
-        self.names, self.build = tuple(names), build
+    def __init__(self, build: type[enum.Enum]) -> None:
+        self.names, self.build = tuple(m.value for m in build), build
         quoted = [f'"{n}"' for n in self.names]
         self.what = "one of " + ", ".join(quoted[:-1]) + " or " + quoted[-1]
 
@@ -183,14 +183,10 @@ class _Either(Codec):
 class Key:
     """Where a value stands: ``target``, a dotted path through the constructor's parameters.
 
-    Attributes:
-        target: ``"generator.sqp.max_iterations"``; a tuple sets every target (a shorthand, not written).
-        codec: How the value is read (default: from the target's type hint).
-        required: The key must be given even though the target has a default.
-        default: ``f(decoded)`` (target -> value of the keys given): the value when left out.
-        excludes: Keys of the same table that must not be given with this one.
-        write: When it is written: ``"always"``, ``"set"`` (not ``None`` or empty) or ``"changed"``
-            (not the table's ``base``).
+    A tuple of targets is a shorthand setting each, never written. ``codec`` defaults to the
+    target's type hint's; ``required`` even with a default; ``default(decoded)`` for a left-out
+    key; ``excludes``: keys not to give with it; ``write``: ``"always"``, ``"set"`` (not None or
+    empty), ``"changed"``.
     """
 
     target: str | tuple[str, ...]
@@ -261,11 +257,21 @@ class Table(Codec):
             for target in key.targets:
                 self.paths.setdefault(target, path)
 
-    def keys(self) -> dict[str, set[str]]:
-        """Every key by table: ``{"": top level, "horizon": {...}}``."""
-        out: dict[str, set[str]] = {"": set(self.layout)}
-        for path, _key in _walk(self.layout):
+    def keys(self, at: str = "") -> dict[str, set[str]]:
+        """Every key by table, ``at`` a prefix: ``{"": top level, "horizon": ..., "footsteps[]": ...}``."""
+        out: dict[str, set[str]] = {at: set(self.layout)}
+        for path, key in _walk(self.layout, at):
             out.setdefault(path.rpartition(".")[0], set()).add(path.rpartition(".")[2])
+            codec = key.codec or codec_for(self._resolve(key.targets[0])[0])
+            codec = codec.inner if isinstance(codec, _Optional) else codec
+            if isinstance(codec, _Sequence) and codec.repeat:
+                codec, path = codec.items[0], path + "[]"
+            if isinstance(codec, Table):
+                out.update(codec.keys(path))
+            elif isinstance(codec, Forms):
+                out[path] = {name for table in codec.tables for name in table.layout}
+            elif isinstance(codec, Tagged):
+                out.update({f"{path}.{k}": {codec.tag, *t.layout} for k, t in codec.tables.items()})
         return out
 
     def _resolve(self, target: str) -> tuple[Any, bool]:
@@ -417,7 +423,7 @@ def codec_for(hint: Any) -> Codec:
     if hint in _Scalar.WHAT:
         return _Scalar(hint)
     if isinstance(hint, type) and issubclass(hint, enum.Enum):
-        return Choice([m.value for m in hint], hint)
+        return Choice(hint)
     if dataclasses.is_dataclass(hint):
         register(hint, Table(hint))  # type: ignore[arg-type]
         return _REGISTERED[hint]

@@ -25,12 +25,9 @@ from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, WalkCommand
 from vhwalkgen.footsteps.velocity import VelocityCommand
 from vhwalkgen.generator import GeneratorConfig
 from vhwalkgen.mapping import Key, Table
-from vhwalkgen.mpc.bounds import Bounds
-from vhwalkgen.mpc.weights import Weights
 from vhwalkgen.sim.mode import LoopMode
-from vhwalkgen.sim.plant import DISTURBANCES, Force, Impulse
+from vhwalkgen.sim.plant import Force, Impulse
 from vhwalkgen.sqp.settings import SQPSettings
-from vhwalkgen.terrain.factory import TERRAIN_KEYS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -179,19 +176,7 @@ def accepted_keys() -> dict[str, set[str]]:
         ``{"": top-level keys, "horizon": ..., "terrain.<kind>": ..., "footsteps[]": ...,
         "disturbance[]": ...}``; a terrain kind's set includes ``kind``.
     """
-    keys = SCENARIO_FILE.keys()
-    for name, table in (
-        ("weights", Weights),
-        ("bounds", Bounds),
-        ("walk", WalkCommand),
-        ("velocity", VelocityCommand),
-    ):
-        keys[name] = set(Table(table).layout)
-    keys["footsteps[]"] = set(Table(Footstep).layout)
-    keys["disturbance[]"] = {key for form in DISTURBANCES.tables for key in form.layout}
-    for kind, names in TERRAIN_KEYS.items():
-        keys[f"terrain.{kind}"] = {"kind", *names}
-    return keys
+    return SCENARIO_FILE.keys()
 
 
 def scenario_from_dict(

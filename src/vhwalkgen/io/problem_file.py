@@ -136,14 +136,8 @@ def _problem(
         if sample_phase is None or len(sample_phase) != samples:
             raise ConfigError("sample_phase", None if sample_phase is None else sample_phase.tolist(), what)
         _indices("sample_phase", sample_phase, len(phases), monotone=False)
-    pins = np.array(
-        [
-            [np.nan * np.ones(2) if pin is None else pin for pin in (p.pinned.left, p.pinned.right)]
-            if p.pinned
-            else np.full((2, 2), np.nan)
-            for p in phases
-        ]
-    )
+    feet = [(p.pinned.left, p.pinned.right) if p.pinned else (None, None) for p in phases]
+    pins = np.array([[(np.nan, np.nan) if pin is None else pin for pin in pair] for pair in feet])
     yaws = [(0.0, 0.0) if p.foot_yaw is None else (p.foot_yaw.left, p.foot_yaw.right) for p in phases]
     horizon = HorizonInput(
         com_state=np.array([com_initial.x, com_initial.y, com_initial.z]),

@@ -47,12 +47,8 @@ def whole(field: str, value: Any, *, minimum: int | None = None, maximum: int | 
     An int, or a float without a fractional part (``3.0`` is ``3``); never ``true``/``false``;
     optionally in ``minimum..maximum``.
     """
-    if minimum is None:
-        allowed = "a whole number"
-    elif maximum is None:
-        allowed = f"a whole number >= {minimum}"
-    else:
-        allowed = f"a whole number in {minimum}..{maximum}"
+    bound = "" if minimum is None else f" >= {minimum}" if maximum is None else f" in {minimum}..{maximum}"
+    allowed = "a whole number" + bound
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ConfigError(field, value, allowed)
     if isinstance(value, (float, np.floating)) and not (math.isfinite(value) and float(value).is_integer()):

@@ -1,14 +1,9 @@
-"""One loader for the file formats: plain data (parsed TOML or JSON) to the library's dataclasses and back.
+"""One loader for the file formats: plain data (parsed TOML or JSON) to the dataclasses and back.
 
-A :class:`Table` says where each parameter of a constructor (a dataclass, or a function such as
-:meth:`Impulse.from_impulse`) stands in a file: under its own name by default, or at another key
-(``"horizon": {"steps": "generator.steps"}``, a dotted target into nested dataclasses). What a
-key may hold comes from the type hints, defaults from the dataclasses themselves (a key left out
-is not passed), the hard checks from their ``__post_init__``. Every error is one
-:class:`ConfigError` naming the dotted path in the file (``bounds.zmp_x[1]``,
-``footsteps[2].side``); a check a dataclass raises under its own field name is renamed to that
-field's path. ``encode`` writes the same layout back. Numbers: see :func:`vhwalkgen._validate.real`
-and :func:`vhwalkgen._validate.whole` (``3.0`` is a whole number, ``true`` no number at all).
+A :class:`Table` puts each parameter of a constructor (a dataclass, or a function) under its own
+name or at a dotted target (``"horizon": {"steps": "generator.steps"}``); what a key may hold
+comes from the type hints, defaults and hard checks from the dataclasses themselves. Every error is
+one :class:`ConfigError` naming the file's dotted path (``bounds.zmp_x[1]``, ``footsteps[2].side``).
 """
 
 from __future__ import annotations
@@ -229,14 +224,11 @@ def _walk(layout: Mapping[str, Any], at: str = "") -> list[tuple[str, Key]]:
 
 
 class Table(Codec):
-    """A file table (an object) read as ``build(**parameters)``.
+    """A file table (an object) read as ``build(**parameters)`` (a dataclass or another constructor).
 
-    Args:
-        build: A dataclass or another constructor.
-        layout: Keys that are not a parameter under its own name (a nested mapping is a table).
-        skip: Parameters that are not in the file (or only at ``layout``'s targets).
-        base: ``base()`` gives the parameters left out, instead of their defaults.
-        what: The table in words, when the value is not a table.
+    ``layout``: the keys that are not a parameter under its own name (a nested mapping is a table);
+    ``skip``: parameters not in the file; ``base()``: the values of the parameters left out,
+    instead of their defaults; ``what``: the table in words.
     """
 
     def __init__(

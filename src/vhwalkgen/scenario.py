@@ -142,6 +142,7 @@ class Scenario:
 
 #: SQP settings a scenario file does not have (the closed loop sets them).
 _SQP_NOT_IN_FILE = ("hot_start", "deadline_ms", "diagnose_infeasibility")
+_SQP_KEYS = [f.name for f in dataclasses.fields(SQPSettings) if f.name not in _SQP_NOT_IN_FILE]
 
 #: Where each field of a :class:`Scenario` stands in its file: every field under its own name
 #: (``walk``, ``velocity``, a new field ``robot`` too), but the generator's, which are spread
@@ -154,14 +155,7 @@ SCENARIO_FILE = Table(
         "weights": "generator.weights",
         "bounds": "generator.bounds",
         "terrain": "generator.terrain",
-        "sqp": {
-            **{
-                f.name: f"generator.sqp.{f.name}"
-                for f in dataclasses.fields(SQPSettings)
-                if f.name not in _SQP_NOT_IN_FILE
-            },
-            "backend": "generator.backend",
-        },
+        "sqp": {**{k: f"generator.sqp.{k}" for k in _SQP_KEYS}, "backend": "generator.backend"},
         "disturbance": "disturbances",
         "velocity": Key("velocity", write="set"),
     },

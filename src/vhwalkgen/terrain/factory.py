@@ -62,14 +62,10 @@ TERRAIN_KEYS: dict[str, tuple[str, ...]] = {kind: tuple(t.layout) for kind, t in
 
 
 def terrain_from_dict(spec: Any, field: str = "terrain") -> Terrain:
-    """Build a terrain from ``{"kind": "flat", "height": h}`` or ``{"kind": "sine", ...}``.
-
-    Args:
-        spec: The mapping read from a file.
-        field: Name of the field, for error messages.
+    """Build a terrain from ``{"kind": "flat", "height": h}``, ``{"kind": "sine", ...}``, ...
 
     Raises:
-        ConfigError: Unknown kind, unknown or non-finite parameters.
+        ConfigError: Unknown kind, unknown or invalid parameters, named inside ``field``.
     """
     terrain: Terrain = TERRAINS.decode(spec, field)
     return terrain

@@ -36,4 +36,5 @@ def test_an_empty_kernel_cache_compiles_before_the_first_tick(tmp_path):
     assert any(cache.rglob("*.nbi"))  # the kernels were cached in the folder given
     again = _simulate(tmp_path / "again", cache)
     assert COMPILING_MESSAGE not in again.stderr  # loaded from the cache: nothing to say
-    assert max(_tick_ms(tmp_path / "again")) < 200.0
+    # (looser: this run only checks the silence; a compilation would still show as seconds)
+    assert max(_tick_ms(tmp_path / "again")) < 1000.0

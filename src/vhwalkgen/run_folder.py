@@ -23,6 +23,8 @@ __all__ = ["write_run", "load_run", "draw_run_figures", "check_run_folder", "RUN
 #: The data files of a run; besides them a run folder holds only figures (``*.png``: those of
 #: ``simulate`` and those ``vhwalkgen plot`` adds).
 RUN_FILES = ("trajectory.csv", "summary.json")
+#: Written besides them by a run with a robot (docs/robot.md).
+ROBOT_FILES = ("joints.csv",)
 
 
 def foreign_files(folder: Path, files: tuple[str, ...], figures: bool = True) -> str | None:
@@ -56,7 +58,7 @@ def foreign_files(folder: Path, files: tuple[str, ...], figures: bool = True) ->
 
 
 def _foreign_run(folder: Path) -> str | None:
-    return foreign_files(folder, RUN_FILES)
+    return foreign_files(folder, RUN_FILES + ROBOT_FILES)
 
 
 def check_run_folder(out: Path, *, force: bool = False) -> Path:
@@ -70,6 +72,8 @@ def check_run_folder(out: Path, *, force: bool = False) -> Path:
 
 def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: bool = False) -> list[Path]:
     """Write the log, the summary and (with ``plot``) the figures as one new folder ``out``.
+
+    A run with a robot adds ``joints.csv`` and (with ``plot``) ``fig_robot.png``.
 
     An earlier run at ``out`` is replaced whole (atomically; it stays intact if writing fails);
     an empty folder is filled; anything else is refused unless ``force``.
@@ -93,8 +97,19 @@ def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: 
         summary["plan"] = result.scenario.footstep_plan().to_dict()
         write_atomic(folder / "summary.json", json.dumps(summary, indent=2, default=_json_default) + "\n")
         written = [folder / "trajectory.csv", folder / "summary.json"]
+        body = getattr(result, "wholebody", None)
+        if body is not None:
+            from vhwalkgen.wholebody import write_joints_csv
+
+            write_joints_csv(folder / "joints.csv", body)
+            written.append(folder / "joints.csv")
         if plot:
             written += draw_run_figures(folder)
+            if body is not None:
+                from vhwalkgen.viz.robot import figure_robot
+
+                figure_robot(result.log, body, folder / "fig_robot.png", f"{result.scenario.name} on {body.robot.description.name}")
+                written.append(folder / "fig_robot.png")
         return [p.name for p in written]
 
     names = replace_folder(out, fill, _foreign_run, force=force)

@@ -68,6 +68,10 @@ class Scenario:
         freeze_landing: In the last ``freeze_landing`` seconds of each swing the landing position
             no longer adapts [s]; 0 for never.
         velocity: A velocity command whose footsteps override ``walk`` and ``footsteps``.
+        robot: A robot (a preset such as ``"talos"``, or a robot TOML file; docs/robot.md), or
+            ``None`` for the point mass. With a robot, :func:`vhwalkgen.sim.run.simulate` runs
+            the scenario with the robot's sole as ZMP box, its COM height and mass
+            (:func:`vhwalkgen.robot.scenario.with_robot`) and adds the whole-body trajectory.
     """
 
     name: str = "custom"
@@ -83,8 +87,11 @@ class Scenario:
     reactive_stepping: bool = True
     freeze_landing: float = 0.0
     velocity: VelocityCommand | None = None
+    robot: str | None = None
 
     def __post_init__(self) -> None:
+        if self.robot is not None and (not isinstance(self.robot, str) or not self.robot):
+            raise ConfigError("robot", self.robot, "a robot preset name or a robot TOML file")
         v.real("freeze_landing", self.freeze_landing, minimum=0.0)
         if not isinstance(self.reactive_stepping, bool):
             raise ConfigError("reactive_stepping", self.reactive_stepping, "true or false")
@@ -176,6 +183,7 @@ class Scenario:
                 "soft_penalty": g.sqp.soft_penalty,
             },
             "disturbance": [d.to_dict() for d in self.disturbances],
+            "robot": self.robot,
             **(
                 {}
                 if self.velocity is None
@@ -208,6 +216,7 @@ _TOP = {
     "sqp",
     "disturbance",
     "velocity",
+    "robot",
 }
 
 
@@ -405,7 +414,15 @@ def _from_dict(data: Any, source: str, base: Path | None) -> Scenario:
         footsteps=footsteps,
         velocity=_velocity(data.get("velocity")),
         disturbances=disturbances,
+        robot=_robot(data.get("robot"), base),
     )
+
+
+def _robot(spec: Any, base: Path | None) -> str | None:
+    """The ``robot`` key: a preset name as given, a relative robot TOML file read from ``base``."""
+    if isinstance(spec, str) and spec.endswith(".toml") and base is not None and not Path(spec).is_absolute():
+        return str(base / spec)
+    return spec  # (checked by Scenario)
 
 
 def shipped_scenarios() -> list[str]:

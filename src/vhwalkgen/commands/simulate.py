@@ -55,6 +55,11 @@ class Fell(click.ClickException):
     help="Run values beyond the plausible ranges of docs/scenarios.md (research runs).",
 )
 @click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier run's folder.")
+@click.option(
+    "--robot",
+    default=None,
+    help="Walk a robot (talos, g1 or a robot TOML file): its sole, COM height and mass; adds joints.csv.",
+)
 def simulate(
     scenario: str,
     out: Path,
@@ -66,6 +71,7 @@ def simulate(
     quiet: bool,
     unsafe: bool,
     force: bool,
+    robot: str | None,
 ) -> None:
     """Walk SCENARIO (a shipped name such as paper-sim1, or a TOML file) and write the run to --out.
 
@@ -91,6 +97,8 @@ def simulate(
         changes["sqp"] = dataclasses.replace(sc.generator.sqp, max_iterations=iterations)
     if backend is not None:
         changes["backend"] = backend
+    if robot is not None:
+        changes["robot"] = robot
     sc = sc.replace(**changes)
     with tqdm(total=sc.ticks, desc=sc.name, unit="tick", disable=quiet, leave=False) as bar:
         done = [0]
@@ -109,6 +117,14 @@ def simulate(
         f"{tick['mean_ms']:.3f} ms mean, {tick['max_ms']:.3f} ms max; ZMP worst excursion "
         f"{1e3 * exc['worst_m']:.2f} mm ({exc['ticks_out']} ticks > 1 mm); wrote {out}"
     )
+    if "robot" in s:
+        body = s["robot"]["wholebody"]
+        click.echo(
+            f"robot {s['robot']['name']} ({s['robot']['model']}): COM by FK within "
+            f"{1e3 * body['com_error_max_m']:.2f} mm, multibody ZMP up to "
+            f"{1e3 * body['multibody_zmp_excursion']['worst_m']:.1f} mm out of the sole, IK "
+            f"{body['ik_time_ms']['mean']:.2f} ms per tick"
+        )
     verdict = Verdict.of_summary(s)
     assert verdict is not None
     click.echo(f"verdict: {verdict.line()}")

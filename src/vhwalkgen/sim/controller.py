@@ -18,7 +18,6 @@ the feet stay where they are; the status says so.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -31,6 +30,7 @@ from vhwalkgen.footsteps.online import OnlineFootstepPlanner
 from vhwalkgen.footsteps.plan import FootstepPlan, HorizonWindow, wrap_angle
 from vhwalkgen.footsteps.reference import PendulumComReference
 from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
+from vhwalkgen.footsteps.swing import SwingProfile, swing_blend
 from vhwalkgen.generator import GeneratorConfig, Plan, WalkingGenerator
 from vhwalkgen.model.zmp import clamp_next_zmp
 from vhwalkgen.mpc.horizon import HorizonInput
@@ -111,7 +111,11 @@ class WalkingController:
             comparisons.
         max_fallback_ticks: Failed ticks in a row served by the previous plan before the fallback
             counts as exhausted (it is anyway once that plan's horizon has passed).
-        swing_height: Apex of the (logged) swing-foot arc [m]; cosmetic, it does not affect the plan.
+        swing_height: Apex of the logged swing foot above the higher foothold [m] (the default
+            profile's ``height``; ignored when ``swing`` is given).
+        swing: How the logged swing foot moves (:class:`~vhwalkgen.footsteps.swing.SwingProfile`:
+            minimum-jerk lift, move and lower, the whole sole clear of the terrain); it does not
+            affect the plan.
     """
 
     def __init__(
@@ -127,6 +131,7 @@ class WalkingController:
         frozen_footholds: bool = False,
         max_fallback_ticks: int = 100,
         swing_height: float = 0.05,
+        swing: SwingProfile | None = None,
     ) -> None:
         self.max_fallback_ticks = max_fallback_ticks
         self.consecutive_failures = 0
@@ -143,7 +148,8 @@ class WalkingController:
             plan = self.planner.plan(0.0)
         assert isinstance(plan, FootstepPlan)
         self._use_plan(plan)
-        self.swing_height = swing_height
+        self.swing = swing if swing is not None else SwingProfile(height=swing_height)
+        self._apex_cache: tuple[tuple[float, ...], float] | None = None
         config = generator.config
         self._steps, self._dt, self._phases = config.steps, config.dt, config.phases
         self._terrain = config.terrain
@@ -194,7 +200,7 @@ class WalkingController:
             com_height: Nominal COM height above the support centre [m].
             tick: Control period [s].
             options: Further keyword arguments of the constructor (``freeze_landing``,
-                ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``).
+                ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``, ``swing``).
         """
         mode = mode or LoopMode.zmp_inside()
         return cls(
@@ -449,32 +455,35 @@ class WalkingController:
         return (RIGHT if support is Support.LEFT else LEFT), s
 
     def _feet_now(self, t: float, window: HorizonWindow, planned: Array) -> Array:
-        """Both feet at ``t``: stance feet at their committed place, a swing foot on an arc."""
+        """Both feet at ``t``: stance feet at their committed place, a swing foot on its swing.
+
+        The swing (:class:`~vhwalkgen.footsteps.swing.SwingProfile`) goes from the committed
+        lift-off to the plan's current landing.
+        """
         feet = self._committed_feet.copy()
         swinging = self._swing(t, window)
         if swinging is None:
             return feet
         swing, s = swinging
-        blend = _smoothstep(s)
-        lift_off = feet[swing].tolist()
-        landing = planned[1, swing].tolist() if self._phases > 1 else lift_off
-        x, y, z = ((1.0 - blend) * a + blend * b for a, b in zip(lift_off, landing, strict=True))
-        feet[swing] = (x, y, z + self.swing_height * math.sin(math.pi * s))  # (scalars: 3 numbers)
+        lift_off = feet[swing]
+        landing = planned[1, swing] if self._phases > 1 else lift_off
+        yaw0 = float(window.foot_yaw[0, swing])
+        yaw1 = float(window.foot_yaw[1, swing]) if self._phases > 1 else yaw0
+        key = (*lift_off, *landing, yaw0, yaw1)
+        if self._apex_cache is None or self._apex_cache[0] != key:
+            self._apex_cache = (key, self.swing.apex(self._terrain, lift_off, landing, yaw0, yaw1))
+        feet[swing] = self.swing.position(lift_off, landing, self._apex_cache[1], s)
         return feet
 
     def _feet_yaw_now(self, t: float, window: HorizonWindow) -> Array:
-        """``(2,)`` yaw [rad] of both feet at ``t``: a swinging foot turns with the arc's blend."""
+        """``(2,)`` yaw [rad] of both feet at ``t``: a swinging foot turns with the swing's horizontal blend."""
         yaw = window.foot_yaw[0].copy()
         swinging = self._swing(t, window) if self._turns and self._phases > 1 else None
         if swinging is not None:
             swing, s = swinging
-            yaw[swing] += _smoothstep(s) * float(wrap_angle(window.foot_yaw[1, swing] - yaw[swing]))
+            blend = swing_blend(s, self.swing.lift, self.swing.lower)
+            yaw[swing] += blend * float(wrap_angle(window.foot_yaw[1, swing] - yaw[swing]))
         return yaw
-
-
-def _smoothstep(s: float) -> float:
-    """The swing's blend from lift-off (0) to landing (1): zero speed at both ends."""
-    return s * s * (3.0 - 2.0 * s)
 
 
 def _weighted_feet(weights: Array, feet: Array) -> Array:

@@ -27,14 +27,17 @@ class SimulationResult:
     """A closed-loop run.
 
     Attributes:
-        scenario: The scenario as run.
+        scenario: The scenario as run (with a robot: its sole, COM height and mass applied).
         log: One row per tick.
         summary: Statistics (the content of ``summary.json``).
+        wholebody: With a robot, the whole-body trajectory
+            (:class:`vhwalkgen.wholebody.WholeBody`; ``joints.csv``), else ``None``.
     """
 
     scenario: Any
     log: TrajectoryLog
     summary: dict[str, Any]
+    wholebody: Any = None
 
 
 def zmp_excursion(log: TrajectoryLog, tick: int | None = None) -> np.ndarray:
@@ -118,10 +121,11 @@ def run_config(scenario: Any) -> Any:
     return scenario.mode.generator_config(scenario.generator, scenario.tick)
 
 
-def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
+def closed_loop(scenario: Any, swing: Any = None) -> tuple[WalkingController, PendulumCart]:
     """The controller and the plant of a closed-loop run of ``scenario``, at their initial state.
 
-    The COM starts at rest above the midpoint of the feet, ``com_height`` above it.
+    The COM starts at rest above the midpoint of the feet, ``com_height`` above it. ``swing``: the
+    logged swing foot's :class:`~vhwalkgen.footsteps.swing.SwingProfile` (default: the default sole).
     """
     plan = scenario.footstep_plan()
     velocity = scenario.velocity
@@ -137,6 +141,7 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
         tick=scenario.tick,
         freeze_landing=scenario.freeze_landing,
         frozen_footholds=not scenario.reactive_stepping,
+        swing=swing,
     )
     first = plan.phases[0].feet
     state = np.zeros((3, 3))
@@ -161,9 +166,20 @@ def simulate(
     Returns:
         The log and its summary. Solver failures are logged per tick, never raised; the
         summary's ``outcome`` (``"completed"`` or ``"fell"``, with a ``fall`` object when fell)
-        is the fall criterion of :mod:`vhwalkgen.sim.verdict` applied to the log.
+        is the fall criterion of :mod:`vhwalkgen.sim.verdict` applied to the log. With
+        ``scenario.robot``, the scenario runs with the robot's sole, COM height and mass
+        (:func:`vhwalkgen.robot.scenario.with_robot`), and the whole-body trajectory is computed
+        from the log after the loop (``result.wholebody``, ``summary["robot"]``; docs/robot.md).
     """
-    controller, plant = closed_loop(scenario)
+    robot = swing = None
+    if getattr(scenario, "robot", None) is not None:
+        from vhwalkgen.robot import load_robot
+        from vhwalkgen.robot.scenario import swing_profile, with_robot
+
+        robot = load_robot(scenario.robot)
+        scenario = with_robot(scenario, robot.description)
+        swing = swing_profile(robot.description)
+    controller, plant = closed_loop(scenario, swing)
     joystick = _joystick(scenario, controller)
     bounds = scenario.generator.bounds
     g = scenario.generator.gravity
@@ -250,7 +266,19 @@ def simulate(
             "worst": worst_values(log, scenario),
         },
     }
-    return SimulationResult(scenario, log, summary)
+    body = None
+    if robot is not None:
+        from vhwalkgen.wholebody import whole_body
+
+        body = whole_body(robot, log, scenario.generator.terrain, controller.swing, scenario.tick)
+        description = robot.description
+        summary["robot"] = {
+            "name": description.name,
+            "model": description.model,
+            "description": description.to_dict(),
+            "wholebody": body.metrics,
+        }
+    return SimulationResult(scenario, log, summary, body)
 
 
 def _joystick(scenario: Any, controller: WalkingController) -> Callable[[float], None] | None:

@@ -1,0 +1,43 @@
+"""A scenario run with a robot: the robot's sole, COM height and mass replace the point mass's.
+
+:func:`with_robot` is what :func:`vhwalkgen.sim.run.simulate` applies when ``Scenario.robot``
+is set (docs/robot.md):
+
+* ``bounds.zmp_x`` and ``bounds.zmp_y`` become the sole patch's extent in the sole frame,
+  ``(x_min, x_max)`` and ``(y_min, y_max)`` around the sole frame's origin, so the patch's
+  offset (Talos: its centre 6 mm behind the frame) is kept: in single support the box is the
+  real sole's box (turned with the foot's yaw). In double support the same box slides along the
+  segment between the two sole frames (the moving centre): it stays inside the convex hull of
+  the two soles, which it under-approximates;
+* ``com_height`` becomes the robot's nominal COM height (standing height minus its knee bend);
+* a force push's mass becomes the robot's mass (an impulse is stored as its velocity change).
+
+The COM height band (``bounds.com_height``), the foot-distance limits and the gait stay the
+scenario's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from vhwalkgen.footsteps.swing import SwingProfile
+from vhwalkgen.robot.description import RobotDescription
+from vhwalkgen.sim.plant import Force
+
+__all__ = ["with_robot", "swing_profile"]
+
+
+def with_robot(scenario: Any, robot: RobotDescription) -> Any:
+    """``scenario`` (a :class:`~vhwalkgen.scenario.Scenario`) with ``robot``'s sole, COM height and mass."""
+    (x0, x1), (y0, y1) = robot.sole_box
+    bounds = dataclasses.replace(scenario.generator.bounds, zmp_x=(x0, x1), zmp_y=(y0, y1))
+    pushes = tuple(
+        dataclasses.replace(d, mass=robot.mass) if isinstance(d, Force) else d for d in scenario.disturbances
+    )
+    return scenario.replace(bounds=bounds, com_height=robot.nominal_com_height, disturbances=pushes)
+
+
+def swing_profile(robot: RobotDescription | None) -> SwingProfile:
+    """The logged swing's profile: the robot's sole polygon (the default sole without a robot)."""
+    return SwingProfile() if robot is None else SwingProfile(sole=robot.sole_polygon)

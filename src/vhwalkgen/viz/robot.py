@@ -1,0 +1,58 @@
+"""The whole-body figure of a run with a robot (``fig_robot.png``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vhwalkgen.viz.figures import require_matplotlib
+
+__all__ = ["figure_robot"]
+
+
+def figure_robot(log: Any, body: Any, path: Path, title: str) -> None:
+    """Knee angles, the multibody ZMP against the planned ZMP and the sole, joint-limit margins.
+
+    Args:
+        log: The run's :class:`~vhwalkgen.sim.log.TrajectoryLog`.
+        body: Its :class:`~vhwalkgen.wholebody.WholeBody`.
+        path: The PNG to write.
+        title: The figure's title.
+    """
+    plt = require_matplotlib()
+    robot = body.robot
+    t = body.t
+    fig, axes = plt.subplots(4, 1, figsize=(9, 11), sharex=True)
+    ax = axes[0]
+    for k, side in enumerate(("left", "right")):
+        ax.plot(t, np.degrees(body.q[:, robot.knee_q[k]]), label=f"{side} knee")
+    ax.set_ylabel("knee angle [deg]")
+    ax.legend(loc="upper right", fontsize=8)
+    for k, axis in enumerate("xy"):
+        ax = axes[1 + k]
+        centre = np.asarray(log[f"support_{axis}"])
+        low = centre + np.asarray(log[f"zmp_{axis}_min"])
+        high = centre + np.asarray(log[f"zmp_{axis}_max"])
+        ax.fill_between(t, low, high, color="0.85", label="sole (ZMP box)")
+        ax.plot(t, log[f"zmp_{axis}"], color="C0", lw=1.0, label="planned ZMP (point mass)")
+        ax.plot(t, body.zmp[:, k], color="C3", lw=0.8, label="multibody ZMP (RNEA)")
+        ax.set_ylabel(f"ZMP {axis} [m]")
+        ax.legend(loc="upper left", fontsize=8)
+    ax = axes[3]
+    limits = robot.description.joints
+    joints = body.q[:, 7:]
+    margin = np.minimum(joints - np.array(limits.lower), np.array(limits.upper) - joints)
+    legs = sorted({robot.model.idx_qs[j] - 7 for chain in robot.leg_joints for j in chain})
+    for j in legs:
+        ax.plot(t, np.degrees(margin[:, j]), lw=0.8, label=limits.names[j])
+    speed = np.abs(body.v[:, 6:]) / np.array(limits.velocity)
+    ax.set_ylabel("leg joint limit margin [deg]")
+    ax.set_xlabel("time [s]")
+    ax.legend(loc="upper right", fontsize=6, ncol=3)
+    ax.set_title(f"largest joint speed: {speed.max():.2f} of its limit", fontsize=9)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

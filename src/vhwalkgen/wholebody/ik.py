@@ -1,0 +1,242 @@
+"""Whole-body inverse kinematics on a robot model, tick by tick from a closed-loop log.
+
+Targets at each control tick (from ``trajectory.csv``'s columns, i.e. the plan as executed):
+
+* the COM at the logged (planned) COM;
+* each sole frame at the logged foot, with the logged yaw; its normal is the terrain's normal at
+  the foothold when the soles are tilted (``SwingProfile.tilt``, the default: a flat sole on the
+  sine floor's 17 deg slopes would put its toe or heel 3 cm into the ground), blended from the
+  lift-off's to the landing's normal by the swing's horizontal progress during a swing;
+* the pelvis (the free-flyer root) upright, heading along the feet's mean yaw;
+* every other joint at the robot's reference posture (arms and torso nominal), the legs weakly so.
+
+The COM and both soles (15 equations) are the first priority, solved exactly by damped
+Gauss-Newton steps; the pelvis orientation and the posture are solved in their null space.
+Joint limits are enforced: a step that would cross a limit stops the joint there and locks it
+for the rest of the tick's iterations. Each tick starts from the previous tick's solution (warm
+start), so a tick usually needs one or two iterations.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen import _validate as v
+from vhwalkgen.footsteps.plan import mean_yaw
+from vhwalkgen.footsteps.swing import SwingProfile, sole_rotation
+from vhwalkgen.robot.model import RobotModel
+from vhwalkgen.terrain.base import Terrain
+
+__all__ = ["IKSettings", "WholeBodyIK", "SoleTargets", "sole_targets", "joint_trajectory"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class IKSettings:
+    """Settings of :class:`WholeBodyIK`.
+
+    Attributes:
+        max_iterations: Gauss-Newton iterations per tick, at most.
+        first_iterations: At most, for the first tick (from the reference posture).
+        tolerance: Stop when the COM and sole errors are below this [m, rad].
+        damping: Damping of the least-squares steps (in units of the squared errors).
+        posture_weight: Weight of the non-leg joints' posture task (relative to the pelvis's).
+        leg_posture_weight: Weight of the leg joints' posture task.
+        limit_margin: Joints are kept this far inside their limits [rad].
+    """
+
+    max_iterations: int = 10
+    first_iterations: int = 300
+    tolerance: float = 1e-7
+    damping: float = 1e-10
+    posture_weight: float = 0.3
+    leg_posture_weight: float = 1e-3
+    limit_margin: float = 1e-4
+
+    def __post_init__(self) -> None:
+        v.integer("ik.max_iterations", self.max_iterations, minimum=1)
+        v.integer("ik.first_iterations", self.first_iterations, minimum=1)
+        for name in ("tolerance", "damping", "posture_weight", "leg_posture_weight", "limit_margin"):
+            v.real(f"ik.{name}", getattr(self, name), minimum=0.0)
+
+
+@dataclass(frozen=True)
+class SoleTargets:
+    """Where the soles should be at every tick.
+
+    Attributes:
+        position: ``(T, 2, 3)`` left and right sole frame origin [m].
+        rotation: ``(T, 2, 3, 3)`` their orientation in the world.
+        contact: ``(T, 2)`` whether each sole supports.
+    """
+
+    position: Array
+    rotation: Array
+    contact: NDArray[np.bool_]
+
+
+def sole_targets(log: Any, terrain: Terrain, profile: SwingProfile) -> SoleTargets:
+    """The soles' poses at every tick of ``log`` (a :class:`~vhwalkgen.sim.log.TrajectoryLog`)."""
+    n = log.size
+    support = np.asarray(log["support"]).astype(str)
+    position = np.zeros((n, 2, 3))
+    rotation = np.zeros((n, 2, 3, 3))
+    contact = np.zeros((n, 2), dtype=bool)
+    for k, side in enumerate(("left", "right")):
+        p = np.column_stack([log[f"{side}_{a}"] for a in "xyz"])
+        yaw = np.asarray(log[f"{side}_yaw"], dtype=float)
+        on = (support == side) | (support == "double")
+        contact[:, k] = on
+        position[:, k] = p
+        normals = np.array([profile.normal(terrain, x, y) for x, y in p[:, :2]])
+        # a swing: blend the footholds' normals by the horizontal progress
+        i = 0
+        while i < n:
+            if on[i]:
+                i += 1
+                continue
+            j = i
+            while j < n and not on[j]:
+                j += 1
+            start, end = p[i], p[min(j, n - 1)]
+            n0, n1 = profile.normal(terrain, start[0], start[1]), profile.normal(terrain, end[0], end[1])
+            step = end[:2] - start[:2]
+            length = float(step @ step)
+            for m in range(i, j):
+                h = 0.0 if length < 1e-12 else float(np.clip((p[m, :2] - start[:2]) @ step / length, 0.0, 1.0))
+                normals[m] = (1.0 - h) * n0 + h * n1
+            i = j
+        for m in range(n):
+            rotation[m, k] = sole_rotation(normals[m], float(yaw[m]))
+    return SoleTargets(position, rotation, contact)
+
+
+class WholeBodyIK:
+    """Inverse kinematics of a :class:`~vhwalkgen.robot.model.RobotModel` (see the module notes).
+
+    Args:
+        robot: The robot.
+        settings: Iterations, tolerance, weights.
+    """
+
+    def __init__(self, robot: RobotModel, settings: IKSettings | None = None) -> None:
+        self.robot = robot
+        self.settings = settings or IKSettings()
+        self.pin = robot.pin
+        m = robot.model
+        if m.nq != m.nv + 1:
+            raise ValueError("the whole-body IK needs one position per actuated joint (no continuous joints)")
+        self.model, self.data = m, m.createData()
+        self.lower = m.lowerPositionLimit.copy()
+        self.upper = m.upperPositionLimit.copy()
+        legs = {robot.model.idx_vs[j] for chain in robot.leg_joints for j in chain}
+        weights = np.array(
+            [self.settings.leg_posture_weight if i in legs else self.settings.posture_weight for i in range(6, m.nv)]
+        )
+        self._posture_w = weights  # (nv - 6,)
+
+    def solve(
+        self, q: Array, com: Array, soles: tuple[Any, Any], heading: float, iterations: int | None = None
+    ) -> tuple[Array, int, float]:
+        """One tick: ``q`` ``(nq,)`` moved to the targets.
+
+        Args:
+            q: Start configuration (the previous tick's).
+            com: ``(3,)`` COM target [m].
+            soles: Left and right sole targets (``pinocchio.SE3``).
+            heading: Pelvis yaw target [rad].
+            iterations: Iteration cap (default ``settings.max_iterations``).
+
+        Returns:
+            The configuration, the iterations used, and the largest COM or sole error left [m, rad].
+        """
+        pin, m, d, s = self.pin, self.model, self.data, self.settings
+        cap = s.max_iterations if iterations is None else iterations
+        c, si = np.cos(heading), np.sin(heading)
+        pelvis = np.array([[c, -si, 0.0], [si, c, 0.0], [0.0, 0.0, 1.0]])
+        locked = np.zeros(m.nv, dtype=bool)
+        q = q.copy()
+        error = np.inf
+        nv = m.nv
+        eye = np.eye(nv)
+        for it in range(cap + 1):
+            J_com = pin.jacobianCenterOfMass(m, d, q, False)
+            pin.computeJointJacobians(m, d, q)
+            pin.updateFramePlacements(m, d)
+            e1 = np.empty(15)
+            J1 = np.empty((15, nv))
+            e1[:3] = com - d.com[0]
+            J1[:3] = J_com
+            for k, fid in enumerate(self.robot.sole_ids):
+                e1[3 + 6 * k : 9 + 6 * k] = pin.log6(d.oMf[fid].actInv(soles[k])).vector
+                J1[3 + 6 * k : 9 + 6 * k] = pin.getFrameJacobian(m, d, fid, pin.LOCAL)
+            error = float(np.abs(e1).max())
+            if error <= s.tolerance or it == cap:
+                return q, it, error
+            base = d.oMi[1]
+            e2 = np.concatenate([pin.log3(base.rotation.T @ pelvis), self._posture_w * (self.robot.reference[7:] - q[7:])])
+            J2 = np.zeros((3 + nv - 6, nv))
+            J2[:3] = pin.getJointJacobian(m, d, 1, pin.LOCAL)[3:6]
+            J2[3:, 6:] = np.diag(self._posture_w)
+            for _ in range(3):  # re-solve while new joints meet their limits
+                J1f, J2f = J1.copy(), J2.copy()
+                J1f[:, locked], J2f[:, locked] = 0.0, 0.0
+                A = J1f @ J1f.T + s.damping * np.eye(15)
+                pinv1 = J1f.T @ np.linalg.solve(A, np.eye(15))
+                dq1 = pinv1 @ e1
+                N = eye - pinv1 @ J1f
+                J2N = J2f @ N
+                dq2 = np.linalg.lstsq(J2N, e2 - J2f @ dq1, rcond=1e-8)[0]
+                dq = dq1 + N @ dq2
+                dq[locked] = 0.0
+                q_new = pin.integrate(m, q, dq)
+                over = (q_new[7:] < self.lower[7:] + s.limit_margin) | (q_new[7:] > self.upper[7:] - s.limit_margin)
+                fresh = over & ~locked[6:]
+                if not fresh.any():
+                    break
+                locked[6:] |= fresh
+            q_new[7:] = np.clip(q_new[7:], self.lower[7:] + s.limit_margin, self.upper[7:] - s.limit_margin)
+            q = q_new
+        return q, cap, error
+
+
+def joint_trajectory(
+    robot: RobotModel,
+    log: Any,
+    terrain: Terrain,
+    profile: SwingProfile,
+    settings: IKSettings | None = None,
+) -> tuple[Array, Array, Array, SoleTargets]:
+    """The joint trajectory of a whole log: one IK solve per tick, warm-started.
+
+    Returns:
+        ``(T, nq)`` configurations, ``(T,)`` time per tick [ms], ``(T,)`` the largest COM or
+        sole error left per tick [m, rad], and the sole targets.
+    """
+    pin = robot.pin
+    ik = WholeBodyIK(robot, settings)
+    targets = sole_targets(log, terrain, profile)
+    com = np.column_stack([log["com_x"], log["com_y"], log["com_z"]])
+    heading = mean_yaw(np.asarray(log["left_yaw"]), np.asarray(log["right_yaw"]))
+    n = log.size
+    out = np.zeros((n, robot.model.nq))
+    ms = np.zeros(n)
+    residual = np.zeros(n)
+    q = robot.reference.copy()
+    d = robot.model.createData()
+    pin.centerOfMass(robot.model, d, q)
+    q[:3] += com[0] - d.com[0]
+    for i in range(n):
+        soles = tuple(pin.SE3(targets.rotation[i, k], targets.position[i, k]) for k in range(2))
+        t0 = time.perf_counter()
+        cap = ik.settings.first_iterations if i == 0 else None
+        q, _, residual[i] = ik.solve(q, com[i], soles, float(heading[i]), cap)  # type: ignore[arg-type]
+        ms[i] = 1e3 * (time.perf_counter() - t0)
+        out[i] = q
+    return out, ms, residual, targets

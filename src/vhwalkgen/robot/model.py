@@ -336,8 +336,14 @@ def load_robot(spec: str) -> RobotModel:
     model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
     try:
         collision = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION, package_dirs=dirs)
-    except (ValueError, RuntimeError, OSError):
-        collision = None
+    except (ValueError, RuntimeError, OSError) as error:  # (then sole_polygon must be given)
+        collision, why = None, str(error)
+    else:
+        why = ""
+    if collision is None and "sole_polygon" not in data:
+        raise ConfigError(
+            "robot.sole_polygon", None, f"the sole's corners: the collision geometry did not load ({why})"
+        )
     reference = pin.neutral(model)
     for joint, value in dict(data.get("reference", {})).items():
         if not model.existJointName(joint):

@@ -10,10 +10,15 @@ Targets at each control tick (from ``trajectory.csv``'s columns, i.e. the plan a
 * the pelvis (the free-flyer root) upright, heading along the feet's mean yaw;
 * every other joint at the robot's reference posture (arms and torso nominal), the legs weakly so.
 
-The COM and both soles (15 equations) are the first priority, solved exactly by damped
-Gauss-Newton steps; the pelvis orientation and the posture are solved in their null space.
+A strict hierarchy, each task in the null space of those before it: both soles (12 equations:
+a supporting sole never slides to help another task), then the COM (3), then the pelvis
+orientation and the posture, by Gauss-Newton steps. Where the soles and the COM cannot all be
+met (a leg at a joint limit), the COM is what gives, and the error left is reported.
 Joint limits are enforced: a step that would cross a limit stops the joint there and locks it
-for the rest of the tick's iterations. Each tick starts from the previous tick's solution (warm
+for the rest of the tick's iterations (``WholeBodyIK.solve`` can bound the velocities the same
+way, but the log's IK does not: a velocity bound that binds locks the legs out of the targets for
+good, so velocities are measured instead). The soles and the COM are reached with the free flyer and the
+legs; the upper body (torso, arms, head) only holds its reference posture. Each tick starts from the previous tick's solution (warm
 start), so a tick usually needs one or two iterations.
 """
 
@@ -36,6 +41,9 @@ __all__ = ["IKSettings", "WholeBodyIK", "SoleTargets", "sole_targets", "joint_tr
 
 Array = NDArray[np.float64]
 
+#: Largest change of any coordinate in one Gauss-Newton step [m, rad] (a safeguard near limits).
+MAX_STEP = 0.1
+
 
 @dataclass(frozen=True)
 class IKSettings:
@@ -45,7 +53,7 @@ class IKSettings:
         max_iterations: Gauss-Newton iterations per tick, at most.
         first_iterations: At most, for the first tick (from the reference posture).
         tolerance: Stop when the COM and sole errors are below this [m, rad].
-        damping: Damping of the least-squares steps (in units of the squared errors).
+        damping: Damping of the last (pelvis and posture) task's least squares.
         posture_weight: Weight of the non-leg joints' posture task (relative to the pelvis's).
         leg_posture_weight: Weight of the leg joints' posture task.
         limit_margin: Joints are kept this far inside their limits [rad].
@@ -53,8 +61,8 @@ class IKSettings:
 
     max_iterations: int = 10
     first_iterations: int = 300
-    tolerance: float = 1e-7
-    damping: float = 1e-10
+    tolerance: float = 1e-6
+    damping: float = 1e-6
     posture_weight: float = 0.3
     leg_posture_weight: float = 1e-3
     limit_margin: float = 1e-4
@@ -140,9 +148,48 @@ class WholeBodyIK:
             [self.settings.leg_posture_weight if i in legs else self.settings.posture_weight for i in range(6, m.nv)]
         )
         self._posture_w = weights  # (nv - 6,)
+        # The soles and the COM move the free flyer and the legs only: the upper body (torso,
+        # arms, head) holds its reference posture, so it never flails to rescue the COM.
+        self._upper = np.ones(m.nv, dtype=bool)
+        self._upper[:6] = False
+        self._upper[sorted(legs)] = False
+        self.velocity = m.velocityLimit.copy()
+        margin = self.settings.limit_margin
+        self.reference = robot.reference.copy()
+        self.reference[7:] = np.clip(self.reference[7:], self.lower[7:] + margin, self.upper[7:] - margin)
+
+    @staticmethod
+    def _hierarchy(
+        tasks: list[tuple[Array, Array]], locked: NDArray[np.bool_], upper: NDArray[np.bool_], eye: Array, damping: float
+    ) -> Array:
+        """The step of a strict task hierarchy (each task in the null space of the ones before)."""
+        dq = np.zeros(len(eye))
+        N = eye.copy()
+        for index, (J, e) in enumerate(tasks):
+            J = J.copy()
+            J[:, locked] = 0.0
+            if index < len(tasks) - 1:
+                J[:, upper] = 0.0
+            JN = J @ N
+            if index == len(tasks) - 1:  # the last task: damped least squares
+                step = np.linalg.solve(JN.T @ JN + damping * eye, JN.T @ (e - J @ dq))
+                dq = dq + N @ step
+                break
+            P = np.linalg.pinv(JN, rcond=1e-3)  # (directions the locked joints removed: dropped)
+            dq = dq + P @ (e - J @ dq)
+            N = N - P @ JN
+        dq[locked] = 0.0
+        size = float(np.abs(dq).max())
+        return dq if size <= MAX_STEP else dq * (MAX_STEP / size)
 
     def solve(
-        self, q: Array, com: Array, soles: tuple[Any, Any], heading: float, iterations: int | None = None
+        self,
+        q: Array,
+        com: Array,
+        soles: tuple[Any, Any],
+        heading: float,
+        iterations: int | None = None,
+        tick: float | None = None,
     ) -> tuple[Array, int, float]:
         """One tick: ``q`` ``(nq,)`` moved to the targets.
 
@@ -152,6 +199,8 @@ class WholeBodyIK:
             soles: Left and right sole targets (``pinocchio.SE3``).
             heading: Pelvis yaw target [rad].
             iterations: Iteration cap (default ``settings.max_iterations``).
+            tick: The control period [s]: each joint then moves at most its velocity limit times
+                ``tick`` from ``q`` (velocity limits enforced like position limits); ``None``: no bound.
 
         Returns:
             The configuration, the iterations used, and the largest COM or sole error left [m, rad].
@@ -161,6 +210,10 @@ class WholeBodyIK:
         c, si = np.cos(heading), np.sin(heading)
         pelvis = np.array([[c, -si, 0.0], [si, c, 0.0], [0.0, 0.0, 1.0]])
         locked = np.zeros(m.nv, dtype=bool)
+        lower, upper = self.lower[7:] + s.limit_margin, self.upper[7:] - s.limit_margin
+        if tick is not None:
+            reach = 0.98 * self.velocity[6:] * tick
+            lower, upper = np.maximum(lower, q[7:] - reach), np.minimum(upper, q[7:] + reach)
         q = q.copy()
         error = np.inf
         nv = m.nv
@@ -180,28 +233,21 @@ class WholeBodyIK:
             if error <= s.tolerance or it == cap:
                 return q, it, error
             base = d.oMi[1]
-            e2 = np.concatenate([pin.log3(base.rotation.T @ pelvis), self._posture_w * (self.robot.reference[7:] - q[7:])])
+            e2 = np.concatenate([pin.log3(base.rotation.T @ pelvis), self._posture_w * (self.reference[7:] - q[7:])])
             J2 = np.zeros((3 + nv - 6, nv))
             J2[:3] = pin.getJointJacobian(m, d, 1, pin.LOCAL)[3:6]
             J2[3:, 6:] = np.diag(self._posture_w)
             for _ in range(3):  # re-solve while new joints meet their limits
-                J1f, J2f = J1.copy(), J2.copy()
-                J1f[:, locked], J2f[:, locked] = 0.0, 0.0
-                A = J1f @ J1f.T + s.damping * np.eye(15)
-                pinv1 = J1f.T @ np.linalg.solve(A, np.eye(15))
-                dq1 = pinv1 @ e1
-                N = eye - pinv1 @ J1f
-                J2N = J2f @ N
-                dq2 = np.linalg.lstsq(J2N, e2 - J2f @ dq1, rcond=1e-8)[0]
-                dq = dq1 + N @ dq2
-                dq[locked] = 0.0
+                dq = self._hierarchy(
+                    [(J1[3:], e1[3:]), (J1[:3], e1[:3]), (J2, e2)], locked, self._upper, eye, s.damping
+                )
                 q_new = pin.integrate(m, q, dq)
-                over = (q_new[7:] < self.lower[7:] + s.limit_margin) | (q_new[7:] > self.upper[7:] - s.limit_margin)
+                over = (q_new[7:] < lower) | (q_new[7:] > upper)
                 fresh = over & ~locked[6:]
                 if not fresh.any():
                     break
                 locked[6:] |= fresh
-            q_new[7:] = np.clip(q_new[7:], self.lower[7:] + s.limit_margin, self.upper[7:] - s.limit_margin)
+            q_new[7:] = np.clip(q_new[7:], lower, upper)
             q = q_new
         return q, cap, error
 

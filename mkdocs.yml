@@ -19,6 +19,7 @@ nav:
       - Method: method.md
       - Problem files: problem-format.md
       - Scenarios and run folders: scenarios.md
+      - Real robots: robot.md
       - Results: results.md
       - Push recovery: push-recovery.md
       - Benchmarks: benchmarks.md

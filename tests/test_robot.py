@@ -29,7 +29,8 @@ DURATION = 3.0
 #: Measured on the sine floor (docs/robot.md): at t = 2.245 s the swing foot, lifting from a
 #: trough towards a crest high behind the stance leg, brings its ankle pitch to its limit
 #: (-75 deg); the IK keeps every target by a jump of the swing hip roll, 2.8 times its velocity
-#: limit, and again as it leaves the limit: 13 ticks within this window [s]. The generator's per-leg reach rows (the later part of issue
+#: limit, and again as it leaves the limit: 13 ticks within this window [s].
+#: The generator's per-leg reach rows (the later part of issue
 #: #14) are what will remove it; until then it is measured here, not hidden.
 SINE_ANKLE_LIMIT_WINDOW = (2.24, 2.36)
 SINE_VELOCITY_RATIO = 3.0
@@ -53,7 +54,14 @@ def runs(tmp_path_factory, talos):
         log = TrajectoryLog.read_csv(folder / "trajectory.csv")
         summary = json.loads((folder / "summary.json").read_text())
         q = np.array(rows[1:], dtype=float)
-        out[name] = {"header": rows[0], "t": q[:, 0], "q": q[:, 1:], "log": log, "summary": summary, "result": result}
+        out[name] = {
+            "header": rows[0],
+            "t": q[:, 0],
+            "q": q[:, 1:],
+            "log": log,
+            "summary": summary,
+            "result": result,
+        }
     return out
 
 
@@ -120,7 +128,9 @@ def test_user_robot_file_gives_the_preset_numbers(tmp_path, talos):
 
     import example_robot_data
 
-    urdf = Path(example_robot_data.load("talos").urdf)  # share/example-robot-data/robots/talos_data/robots/x.urdf
+    urdf = Path(
+        example_robot_data.load("talos").urdf
+    )  # share/example-robot-data/robots/talos_data/robots/x.urdf
     robot_file = tmp_path / "mytalos.toml"
     robot_file.write_text(
         f'urdf = "{urdf}"\nsole_frames = ["left_sole_link", "right_sole_link"]\n'
@@ -149,7 +159,17 @@ def test_robot_scenario_uses_the_sole_height_and_mass(talos):
 def test_joints_csv_and_summary(runs, talos, name):
     run = runs[name]
     names = [talos.model.names[j] for j in range(2, talos.model.njoints)]
-    assert run["header"] == ["t", "base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "base_qw", *names]
+    assert run["header"] == [
+        "t",
+        "base_x",
+        "base_y",
+        "base_z",
+        "base_qx",
+        "base_qy",
+        "base_qz",
+        "base_qw",
+        *names,
+    ]
     assert len(run["t"]) == run["log"].size == int(DURATION / 0.005)
     np.testing.assert_allclose(np.linalg.norm(run["q"][:, 3:7], axis=1), 1.0, atol=1e-9)
     robot = run["summary"]["robot"]
@@ -196,7 +216,7 @@ def test_no_sole_corner_below_the_terrain(runs, fk, talos, name):
 def test_joint_positions_and_velocities_within_limits(runs, talos, name):
     m, q = talos.model, runs[name]["q"]
     assert np.all(q[:, 7:] >= m.lowerPositionLimit[7:]) and np.all(q[:, 7:] <= m.upperPositionLimit[7:])
-    v = np.array([pin.difference(m, a, b) for a, b in zip(q[:-1], q[1:])]) / 0.005
+    v = np.array([pin.difference(m, a, b) for a, b in zip(q[:-1], q[1:], strict=True)]) / 0.005
     ratio = (np.abs(v[:, 6:]) / m.velocityLimit[6:]).max(axis=1)  # (T - 1,)
     if name == "paper-sim1":
         t = runs[name]["t"][1:]

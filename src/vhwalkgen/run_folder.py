@@ -108,7 +108,8 @@ def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: 
             if body is not None:
                 from vhwalkgen.viz.robot import figure_robot
 
-                figure_robot(result.log, body, folder / "fig_robot.png", f"{result.scenario.name} on {body.robot.description.name}")
+                title = f"{result.scenario.name} on {body.robot.description.name}"
+                figure_robot(result.log, body, folder / "fig_robot.png", title)
                 written.append(folder / "fig_robot.png")
         return [p.name for p in written]
 

@@ -72,7 +72,9 @@ class Preset:
 #: half-sitting pose, 0.877 m, and the paper's 0.8 m, where its knees near their torque limit);
 #: G1: 0.06 m.
 PRESETS: dict[str, Preset] = {
-    "talos": Preset("talos", ("left_sole_link", "right_sole_link"), ("leg_left_4_joint", "leg_right_4_joint"), 0.08),
+    "talos": Preset(
+        "talos", ("left_sole_link", "right_sole_link"), ("leg_left_4_joint", "leg_right_4_joint"), 0.08
+    ),
     "g1": Preset(
         "g1", ("left_ankle_roll_link", "right_ankle_roll_link"), ("left_knee_joint", "right_knee_joint"), 0.06
     ),
@@ -155,7 +157,9 @@ class RobotModel:
                 placement = model.frames[fid].placement * pin.SE3(np.eye(3), np.array([0.0, 0.0, low]))
                 frames[k] = f"{frame}_sole"
                 model.addFrame(
-                    pin.Frame(frames[k], model.frames[fid].parentJoint, fid, placement, pin.FrameType.OP_FRAME)
+                    pin.Frame(
+                        frames[k], model.frames[fid].parentJoint, fid, placement, pin.FrameType.OP_FRAME
+                    )
                 )
             (x0, y0), (x1, y1) = patch[:, :2].min(axis=0), patch[:, :2].max(axis=0)
             polygons.append(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]))
@@ -189,7 +193,10 @@ class RobotModel:
         standing = float(com[2] - 0.5 * (soles[0][2] + soles[1][2]))
         root = self.data.oMi[1]
         hips = [root.actInv(self.data.oMi[chain[0]].translation) for chain in self.leg_joints]
-        longest = min(float(np.linalg.norm(self.data.oMi[c[0]].translation - s)) for c, s in zip(self.leg_joints, soles))
+        longest = min(
+            float(np.linalg.norm(self.data.oMi[c[0]].translation - s))
+            for c, s in zip(self.leg_joints, soles, strict=True)
+        )
         bent = straight.copy()
         for qk in self.knee_q:  # the knee at its flexion limit (the larger one in magnitude)
             low, high = model.lowerPositionLimit[qk], model.upperPositionLimit[qk]
@@ -197,7 +204,7 @@ class RobotModel:
         pin.framesForwardKinematics(model, self.data, bent)
         shortest = max(
             float(np.linalg.norm(self.data.oMi[c[0]].translation - self.data.oMf[i].translation))
-            for c, i in zip(self.leg_joints, self.sole_ids)
+            for c, i in zip(self.leg_joints, self.sole_ids, strict=True)
         )
         self.description = RobotDescription(
             name=name,
@@ -206,7 +213,7 @@ class RobotModel:
             knee_bend=knee_bend,
             sole_frames=(frames[0], frames[1]),
             sole_polygon=polygon,
-            hip_positions=(tuple(hips[0]), tuple(hips[1])),  # type: ignore[arg-type]
+            hip_positions=(tuple(hips[0]), tuple(hips[1])),
             leg_reach=(shortest, longest),
             joints=limits,
             knee_joints=knee_joints,
@@ -257,7 +264,9 @@ def _sole_points(pin: Any, model: Any, collision: Any, frame: str) -> Array | No
             local = np.zeros((1, 3))
         elif hasattr(shape, "halfSide"):
             h = np.asarray(shape.halfSide)
-            local = np.array([[sx * h[0], sy * h[1], sz * h[2]] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+            local = np.array(
+                [[sx * h[0], sy * h[1], sz * h[2]] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+            )
         else:
             continue
         placement = sole.actInv(geom.placement)  # geometry in the sole frame
@@ -323,7 +332,16 @@ def load_robot(spec: str) -> RobotModel:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
         raise ConfigError("robot", spec, f"a readable robot TOML file ({error})") from None
-    known = {"name", "urdf", "sole_frames", "knee_joints", "knee_bend", "package_dirs", "sole_polygon", "reference"}
+    known = {
+        "name",
+        "urdf",
+        "sole_frames",
+        "knee_joints",
+        "knee_bend",
+        "package_dirs",
+        "sole_polygon",
+        "reference",
+    }
     for key in sorted(set(data) - known):
         raise ConfigError(f"robot.{key}", data[key], f"one of {sorted(known)}")
     for key in ("urdf", "sole_frames", "knee_joints", "knee_bend"):
@@ -354,8 +372,8 @@ def load_robot(spec: str) -> RobotModel:
         collision,
         reference,
         name=str(data.get("name", path.stem)),
-        sole_frames=tuple(data["sole_frames"]),  # type: ignore[arg-type]
-        knee_joints=tuple(data["knee_joints"]),  # type: ignore[arg-type]
+        sole_frames=tuple(data["sole_frames"]),
+        knee_joints=tuple(data["knee_joints"]),
         knee_bend=float(data["knee_bend"]),
         source=urdf.name,
         version="",

@@ -203,12 +203,13 @@ class WalkingController:
                 ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``, ``swing``).
         """
         mode = mode or LoopMode.zmp_inside()
+        switches: dict[str, Any] = mode.controller_switches()
         return cls(
             WalkingGenerator(mode.generator_config(config, tick)),
             plan,
             com_height,
             tick=tick,
-            **mode.controller_switches(),
+            **switches,
             **options,
         )
 
@@ -476,7 +477,7 @@ class WalkingController:
         return feet
 
     def _feet_yaw_now(self, t: float, window: HorizonWindow) -> Array:
-        """``(2,)`` yaw [rad] of both feet at ``t``: a swinging foot turns with the swing's horizontal blend."""
+        """``(2,)`` yaw [rad] of both feet at ``t``: a swinging foot turns with its horizontal blend."""
         yaw = window.foot_yaw[0].copy()
         swinging = self._swing(t, window) if self._turns and self._phases > 1 else None
         if swinging is not None:

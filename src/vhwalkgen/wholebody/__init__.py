@@ -106,7 +106,12 @@ def whole_body(
     slide, height = 0.0, 0.0
     for k in range(2):
         on = targets.contact[:, k]
-        height = max(height, float(np.abs(soles[on, k, 2] - terrain.height(soles[on, k, 0], soles[on, k, 1])).max(initial=0.0)))
+        height = max(
+            height,
+            float(
+                np.abs(soles[on, k, 2] - terrain.height(soles[on, k, 0], soles[on, k, 1])).max(initial=0.0)
+            ),
+        )
         start = 0
         for i in range(n):
             if on[i] and (i == 0 or not on[i - 1]):
@@ -137,7 +142,11 @@ def whole_body(
         "knee_deg": {"min": float(knees.min()), "max": float(knees.max())},
         "ik_residual_max": float(residual.max()),
         "ik_ticks_unconverged": int(np.sum(residual > 1e-4)),
-        "ik_time_ms": {"mean": float(ik_ms.mean()), "median": float(np.median(ik_ms)), "max": float(ik_ms.max())},
+        "ik_time_ms": {
+            "mean": float(ik_ms.mean()),
+            "median": float(np.median(ik_ms)),
+            "max": float(ik_ms.max()),
+        },
         "multibody_zmp_excursion": {
             "worst_m": float(excursion.max(initial=0.0)),
             "p95_m": float(np.percentile(excursion, 95)) if n else 0.0,

@@ -18,7 +18,8 @@ Joint limits are enforced: a step that would cross a limit stops the joint there
 for the rest of the tick's iterations (``WholeBodyIK.solve`` can bound the velocities the same
 way, but the log's IK does not: a velocity bound that binds locks the legs out of the targets for
 good, so velocities are measured instead). The soles and the COM are reached with the free flyer and the
-legs; the upper body (torso, arms, head) only holds its reference posture. Each tick starts from the previous tick's solution (warm
+legs; the upper body (torso, arms, head) only holds its reference posture.
+Each tick starts from the previous tick's solution (warm
 start), so a tick usually needs one or two iterations.
 """
 
@@ -117,7 +118,11 @@ def sole_targets(log: Any, terrain: Terrain, profile: SwingProfile) -> SoleTarge
             step = end[:2] - start[:2]
             length = float(step @ step)
             for m in range(i, j):
-                h = 0.0 if length < 1e-12 else float(np.clip((p[m, :2] - start[:2]) @ step / length, 0.0, 1.0))
+                h = (
+                    0.0
+                    if length < 1e-12
+                    else float(np.clip((p[m, :2] - start[:2]) @ step / length, 0.0, 1.0))
+                )
                 normals[m] = (1.0 - h) * n0 + h * n1
             i = j
         for m in range(n):
@@ -145,7 +150,10 @@ class WholeBodyIK:
         self.upper = m.upperPositionLimit.copy()
         legs = {robot.model.idx_vs[j] for chain in robot.leg_joints for j in chain}
         weights = np.array(
-            [self.settings.leg_posture_weight if i in legs else self.settings.posture_weight for i in range(6, m.nv)]
+            [
+                self.settings.leg_posture_weight if i in legs else self.settings.posture_weight
+                for i in range(6, m.nv)
+            ]
         )
         self._posture_w = weights  # (nv - 6,)
         # The soles and the COM move the free flyer and the legs only: the upper body (torso,
@@ -160,7 +168,11 @@ class WholeBodyIK:
 
     @staticmethod
     def _hierarchy(
-        tasks: list[tuple[Array, Array]], locked: NDArray[np.bool_], upper: NDArray[np.bool_], eye: Array, damping: float
+        tasks: list[tuple[Array, Array]],
+        locked: NDArray[np.bool_],
+        upper: NDArray[np.bool_],
+        eye: Array,
+        damping: float,
     ) -> Array:
         """The step of a strict task hierarchy (each task in the null space of the ones before)."""
         dq = np.zeros(len(eye))
@@ -233,7 +245,9 @@ class WholeBodyIK:
             if error <= s.tolerance or it == cap:
                 return q, it, error
             base = d.oMi[1]
-            e2 = np.concatenate([pin.log3(base.rotation.T @ pelvis), self._posture_w * (self.reference[7:] - q[7:])])
+            e2 = np.concatenate(
+                [pin.log3(base.rotation.T @ pelvis), self._posture_w * (self.reference[7:] - q[7:])]
+            )
             J2 = np.zeros((3 + nv - 6, nv))
             J2[:3] = pin.getJointJacobian(m, d, 1, pin.LOCAL)[3:6]
             J2[3:, 6:] = np.diag(self._posture_w)
@@ -282,7 +296,7 @@ def joint_trajectory(
         soles = tuple(pin.SE3(targets.rotation[i, k], targets.position[i, k]) for k in range(2))
         t0 = time.perf_counter()
         cap = ik.settings.first_iterations if i == 0 else None
-        q, _, residual[i] = ik.solve(q, com[i], soles, float(heading[i]), cap)  # type: ignore[arg-type]
+        q, _, residual[i] = ik.solve(q, com[i], soles, float(heading[i]), cap)
         ms[i] = 1e3 * (time.perf_counter() - t0)
         out[i] = q
     return out, ms, residual, targets

@@ -66,6 +66,10 @@ class Scenario:
         freeze_landing: In the last ``freeze_landing`` seconds of each swing the landing position
             no longer adapts [s]; 0 for never.
         velocity: A velocity command whose footsteps override ``walk`` and ``footsteps``.
+        robot: A robot (a preset such as ``"talos"``, or a robot TOML file; docs/robot.md), or
+            ``None`` for the point mass. With a robot, :func:`vhwalkgen.sim.run.simulate` runs
+            the scenario with the robot's sole as ZMP box, its COM height and mass
+            (:func:`vhwalkgen.robot.scenario.with_robot`) and adds the whole-body trajectory.
     """
 
     name: str = "custom"
@@ -81,8 +85,11 @@ class Scenario:
     reactive_stepping: bool = True
     freeze_landing: float = 0.0
     velocity: VelocityCommand | None = None
+    robot: str | None = None
 
     def __post_init__(self) -> None:
+        if self.robot is not None and (not isinstance(self.robot, str) or not self.robot):
+            raise ConfigError("robot", self.robot, "a robot preset name or a robot TOML file")
         v.real("freeze_landing", self.freeze_landing, minimum=0.0)
         if not isinstance(self.reactive_stepping, bool):
             raise ConfigError("reactive_stepping", self.reactive_stepping, "true or false")
@@ -176,7 +183,7 @@ def accepted_keys() -> dict[str, set[str]]:
 def scenario_from_dict(
     data: Any, source: str = "scenario", base: Path | None = None, *, unsafe: bool = False
 ) -> Scenario:
-    """Build a scenario from parsed TOML; a relative heightmap ``terrain.file`` is read from ``base``.
+    """Build a scenario from parsed TOML; a relative ``terrain.file`` or robot file is read from ``base``.
 
     Every field is checked as the dataclasses check it (finite, positive, ...), then, unless
     ``unsafe``, against the plausible ranges of :data:`vhwalkgen.plausible.RANGES` (values a
@@ -185,7 +192,7 @@ def scenario_from_dict(
     Args:
         data: The parsed file (a dictionary in the file's layout, as ``Scenario.to_dict`` gives).
         source: Name of the file, for messages and the default ``name``.
-        base: Folder that a relative heightmap ``terrain.file`` is read from.
+        base: Folder that a relative heightmap ``terrain.file`` or robot TOML file is read from.
         unsafe: Skip the plausible ranges (research runs beyond them on purpose).
 
     Raises:
@@ -199,6 +206,9 @@ def scenario_from_dict(
     terrain = data.get("terrain")
     if base is not None and isinstance(terrain, dict) and isinstance(terrain.get("file"), str):
         given["terrain"] = {**terrain, "file": str(base / terrain["file"])}  # absolute stays absolute
+    robot = data.get("robot")
+    if base is not None and isinstance(robot, str) and robot.endswith(".toml"):
+        given["robot"] = str(base / robot)  # a robot TOML file beside the scenario
     scenario: Scenario = SCENARIO_FILE.decode(given, "")
     if not unsafe:
         plausible.check(data)

@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -24,6 +25,7 @@ from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.constraints import HorizonConstraints
 from vhwalkgen.mpc.factor import GoalFactor
+from vhwalkgen.mpc.families.reach import LegReach
 from vhwalkgen.mpc.goal import QuadraticGoal
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
@@ -64,6 +66,10 @@ class GeneratorConfig:
             ``HorizonInput.capture_point``), so that the horizon ends in a recoverable state.
         sqp: Iteration cap and tolerances.
         backend: QP backend name (see :mod:`vhwalkgen.qp`).
+        reach: The legs' reach (hips in the pelvis frame, least and largest hip-to-sole
+            distance): adds the ``reach`` rows, each supporting foot within its leg's reach of
+            its hip at every preview step (docs/robot.md). ``None`` (the default): no such rows,
+            the point mass of the paper. A robot scenario sets it from the robot.
     """
 
     steps: int = 16
@@ -78,6 +84,13 @@ class GeneratorConfig:
     capture_height: float | None = None
     sqp: SQPSettings = field(default_factory=SQPSettings)
     backend: str = DEFAULT_BACKEND
+    reach: LegReach | None = None
+
+    def __repr__(self) -> str:
+        # The generated repr, without ``reach`` while it is unset (so the repr of every
+        # configuration without a reach, as recorded in snapshots, is what it was).
+        shown = [f for f in dataclasses.fields(self) if f.name != "reach" or self.reach is not None]
+        return f"{type(self).__name__}({', '.join(f'{f.name}={getattr(self, f.name)!r}' for f in shown)})"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "steps", v.integer("horizon.steps", self.steps, minimum=1))
@@ -108,6 +121,8 @@ class GeneratorConfig:
                 "capture_height",
                 v.real("capture_height", self.capture_height, minimum=0.0, exclusive=True),
             )
+        if self.reach is not None and not isinstance(self.reach, LegReach):
+            raise ConfigError("reach", self.reach, "a LegReach or None")
         if self.backend not in BACKENDS:
             raise ConfigError("backend", self.backend, f"one of {sorted(BACKENDS)}")
 
@@ -280,6 +295,7 @@ class WalkingGenerator:
             samples,
             None if c.capture_height is None else float(np.sqrt(c.gravity / c.capture_height)),
             factor,
+            c.reach,
         )
         self.sqp = SQPSolver(self.goal, self.constraints, self.backend)
         P = self.prediction  # the plan's states at steps 1..N: position, velocity, acceleration rows

@@ -21,6 +21,13 @@ row as in ``A``; the foot columns are scaled by the diagonal of :math:`R^{-1}`. 
 are transformed once, when the set is built; those whose foot entries follow the tick
 (``com_height``, ``foot_distance``, ``capture``) have their foot columns rescaled with the
 nonlinear rows' at each linearisation.
+
+**Nonlinear families outside the kernels.** A family with the flag ``evaluated`` (``reach``)
+evaluates and linearises itself: :meth:`HorizonConstraints.evaluate` and
+:meth:`HorizonConstraints.linearize` call its ``evaluate`` and ``linearize`` (writing its rows of
+``A`` and of ``M``) after the kernels, and its violation (metres) enters :meth:`violations`
+under its name, :meth:`worst_violation` and :meth:`l1_residual`. Such a family with no rows
+(``GeneratorConfig.reach`` unset) costs nothing and is not reported.
 """
 
 from __future__ import annotations
@@ -35,6 +42,7 @@ from vhwalkgen.mpc import kernels as _kernels
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.factor import GoalFactor
 from vhwalkgen.mpc.families import FAMILY_NAMES, RowFamily, Rows, Tick, build_families
+from vhwalkgen.mpc.families.reach import LegReach
 from vhwalkgen.mpc.families.zmp import Zmp
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
@@ -78,6 +86,7 @@ class HorizonConstraints:
             the next control tick); ``None`` for none.
         capture_omega: Natural frequency [1/s] of the capturability rows; ``None`` for none.
         factor: The goal's factor ``H = R^T R``; when given, :attr:`M` keeps ``A R^{-1}`` too.
+        reach: The legs' reach: adds the ``reach`` rows; ``None`` for none.
 
     Attributes:
         families: The row families (:mod:`vhwalkgen.mpc.families`), in row order.
@@ -102,6 +111,7 @@ class HorizonConstraints:
         samples: PredictionMatrices | None = None,
         capture_omega: float | None = None,
         factor: GoalFactor | None = None,
+        reach: LegReach | None = None,
     ) -> None:
         self.layout, self.prediction, self.bounds, self.terrain = layout, prediction, bounds, terrain
         self.gravity = gravity
@@ -138,6 +148,7 @@ class HorizonConstraints:
             samples=S,
             rho=self._rho,
             capture_omega=capture_omega,
+            reach=reach,
         )
         self.soft_families = tuple(f.name for f in self.families if f.soft)
         self.blocks: dict[str, RowBlock] = {}
@@ -159,6 +170,12 @@ class HorizonConstraints:
         for family, rows in zip(self.families, self._views, strict=True):
             if family.size:  # (a family of no rows is off for this generator)
                 family.write_structure(rows)
+        #: The self-evaluating nonlinear families that have rows, with their rows' views.
+        self._evaluated = [
+            (family, rows)
+            for family, rows in zip(self.families, self._views, strict=True)
+            if family.evaluated and family.size
+        ]
         zmp = self.families[FAMILY_NAMES.index("zmp")]
         assert isinstance(zmp, Zmp)
         self._zmp = zmp
@@ -212,6 +229,8 @@ class HorizonConstraints:
         # The linear rows, once and for all; linearize rescales the foot columns of those that
         # follow the tick, the foot block of R^{-1} being diagonal.
         self.M[self._linear_rows] = factor.transform_rows(self._A_lin)
+        for family, _ in self._evaluated:
+            family.set_factor(factor)  # type: ignore[attr-defined]
 
     def _setup_kernels(self) -> None:
         """The fixed arrays of the kernels, and the evaluation's attributes as views of their output."""
@@ -323,6 +342,8 @@ class HorizonConstraints:
         if not self._ground_form.size:
             fx, fy, _ = self._foot
             self._set_terrain(fx, fy)
+        for family, _ in self._evaluated:
+            family.evaluate(self._chi)  # type: ignore[attr-defined]
 
     def _set_terrain(self, fx: Array, fy: Array) -> None:
         """The terrain's height [m] and gradient [m/m] under the footholds ``fx``, ``fy`` ``(2 M,)`` [m].
@@ -387,6 +408,9 @@ class HorizonConstraints:
             self._height,
             self._foot_inverse,
         )
+        for family, rows in self._evaluated:
+            factored = None if self.M is None else self.M[rows.start : rows.start + family.size]
+            family.linearize(rows, factored)  # type: ignore[attr-defined]
 
     # ------------------------------------------------------------------------------ violations
     def zmp_excursion(self) -> Array:
@@ -411,11 +435,16 @@ class HorizonConstraints:
                 out[name] = r[index]
         out["terrain"], out["zmp"] = r[F], r[F + 1]
         out["contact"] = max(0.0, r[F + 2], r[F + 3])
+        for family, _ in self._evaluated:
+            out[family.name] = family.violation()[0]  # type: ignore[attr-defined]
         return out
 
     def worst_violation(self) -> float:
         """The largest of :meth:`violations`' values (0 when all hold; NaN propagates), without the dict."""
         worst = float(self._residuals()[self._worst_index].max())
+        for family, _ in self._evaluated:
+            own = family.violation()[0]  # type: ignore[attr-defined]
+            worst = own if own != own else max(worst, own)  # (NaN propagates)
         return worst if worst > 0.0 or worst != worst else 0.0
 
     def l1_residual(self) -> float:
@@ -423,7 +452,10 @@ class HorizonConstraints:
 
         This is the infeasibility term of the SQP's l1 merit function (computed once per evaluation).
         """
-        return float(self._residuals()[-1])
+        total = float(self._residuals()[-1])
+        for family, _ in self._evaluated:
+            total += family.violation()[1]  # type: ignore[attr-defined]
+        return total
 
     def _residuals(self) -> Array:
         """The kernel's violation checks at the evaluated iterate (computed once per evaluation)."""

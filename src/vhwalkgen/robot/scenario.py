@@ -10,7 +10,9 @@ is set (docs/robot.md):
   segment between the two sole frames (the moving centre): it stays inside the convex hull of
   the two soles, which it under-approximates;
 * ``com_height`` becomes the robot's nominal COM height (standing height minus its knee bend);
-* a force push's mass becomes the robot's mass (an impulse is stored as its velocity change).
+* a force push's mass becomes the robot's mass (an impulse is stored as its velocity change);
+* ``reach`` (:class:`~vhwalkgen.mpc.families.reach.LegReach`) becomes the robot's hips and leg
+  reach: the generator keeps every supporting foot within its leg's reach of its hip.
 
 The COM height band (``bounds.com_height``), the foot-distance limits and the gait stay the
 scenario's.
@@ -22,6 +24,7 @@ import dataclasses
 from typing import Any
 
 from vhwalkgen.footsteps.swing import SwingProfile
+from vhwalkgen.mpc.families.reach import LegReach
 from vhwalkgen.robot.description import RobotDescription
 from vhwalkgen.sim.plant import Force
 
@@ -29,13 +32,18 @@ __all__ = ["with_robot", "swing_profile"]
 
 
 def with_robot(scenario: Any, robot: RobotDescription) -> Any:
-    """``scenario`` (a :class:`~vhwalkgen.scenario.Scenario`) with ``robot``'s sole, COM height and mass."""
+    """``scenario`` (a :class:`~vhwalkgen.scenario.Scenario`) with ``robot``'s sole, COM height, mass and reach."""
     (x0, x1), (y0, y1) = robot.sole_box
     bounds = dataclasses.replace(scenario.generator.bounds, zmp_x=(x0, x1), zmp_y=(y0, y1))
     pushes = tuple(
         dataclasses.replace(d, mass=robot.mass) if isinstance(d, Force) else d for d in scenario.disturbances
     )
-    return scenario.replace(bounds=bounds, com_height=robot.nominal_com_height, disturbances=pushes)
+    return scenario.replace(
+        bounds=bounds,
+        com_height=robot.nominal_com_height,
+        disturbances=pushes,
+        reach=LegReach.of_robot(robot),
+    )
 
 
 def swing_profile(robot: RobotDescription | None) -> SwingProfile:

@@ -10,6 +10,8 @@ family                 rows         meaning
 ``constant_height``    N or 0       z jerk = 0 (only with ``constant_height``)
 ``zmp``                4 (N + K)    ZMP box at N grid steps and K extra sample times (eq. 3-4, 19-24)
 ``contact``            N            margin <= z'' + g <= optional maximum (unilateral contact)
+``reach``              2 N or 0     hip-to-foot distance of each supporting foot within the leg's
+                                    reach (nonlinear, only with ``GeneratorConfig.reach``)
 ``com_height``         N or 0       COM height above the support centre within limits
 ``foot_distance``      2 M          left minus right within limits in the feet's frame (eq. 30)
 ``capture``            2 or 0       DCM at step N within the ZMP box around its target
@@ -32,6 +34,7 @@ from vhwalkgen.mpc.families.contact import Contact
 from vhwalkgen.mpc.families.foot_distance import FootDistance
 from vhwalkgen.mpc.families.no_slide import NoSlide
 from vhwalkgen.mpc.families.pinned import Pinned
+from vhwalkgen.mpc.families.reach import LegReach, Reach
 from vhwalkgen.mpc.families.terrain import TerrainContact
 from vhwalkgen.mpc.families.zmp import Zmp
 from vhwalkgen.mpc.layout import DecisionLayout
@@ -47,6 +50,7 @@ FAMILY_NAMES = (
     "constant_height",
     "zmp",
     "contact",
+    "reach",
     "com_height",
     "foot_distance",
     "capture",
@@ -63,6 +67,7 @@ def build_families(
     samples: int,
     rho: Array,
     capture_omega: float | None,
+    reach: LegReach | None = None,
 ) -> list[RowFamily]:
     """Every family of a horizon, in row order (those whose entries follow the tick last)."""
     families: list[RowFamily] = [
@@ -73,6 +78,7 @@ def build_families(
         ConstantHeight(layout, constant_height),
         Zmp(layout, bounds, samples, rho),
         Contact(layout, prediction, bounds, gravity),
+        Reach(layout, prediction, reach),
         ComHeight(layout, prediction, bounds.com_height),
         FootDistance(layout, bounds),
         Capture(layout, prediction, bounds, capture_omega),

@@ -5,9 +5,10 @@ A family owns a block of consecutive rows ``lower <= A chi <= upper`` of the hor
 :data:`vhwalkgen.mpc.families.FAMILIES`, and owns the buffers). It writes its rows through
 :class:`Rows`, views into those buffers: once its structure (:meth:`RowFamily.write_structure`),
 then at every tick what the tick changes (:meth:`RowFamily.set_tick`), from a :class:`Tick` that
-the stacker computes once for all families. The two nonlinear families (ZMP and terrain) are
+the stacker computes once for all families. Two nonlinear families (ZMP and terrain) are
 evaluated and linearised at each SQP iterate by the compiled loops of
-:mod:`vhwalkgen.mpc.kernels`; every other family is linear in chi, and its rows stay as
+:mod:`vhwalkgen.mpc.kernels`; the others (``reach``, flag ``evaluated``) by their own methods,
+which the stacker calls; every other family is linear in chi, and its rows stay as
 :meth:`RowFamily.set_tick` wrote them for the whole tick.
 """
 
@@ -77,6 +78,9 @@ class RowFamily:
             that their rows are one block to copy and to rescale into ``M``).
         soft: Elastic mode may relax it (``SQPSettings.soft_constraints``).
         reported: ``violations()`` reports it from its rows (in metres).
+        evaluated: A nonlinear family that evaluates and linearises itself: the stacker calls its
+            ``evaluate(chi)``, ``linearize(rows, factored_rows)`` and ``violation()`` (worst and
+            summed, in metres) at each iterate (ZMP and terrain are the compiled kernels' instead).
         size: Its number of rows (0: the family is off for this generator).
     """
 
@@ -85,6 +89,7 @@ class RowFamily:
     follows_tick: ClassVar[bool] = False
     soft: ClassVar[bool] = False
     reported: ClassVar[bool] = True
+    evaluated: ClassVar[bool] = False
     size: int = 0
 
     def __init__(self, layout: DecisionLayout) -> None:

@@ -139,4 +139,6 @@ def test_families_are_stacked_as_the_blocks_say(case) -> None:
         expected_off.add("com_height")
     if case.config.capture_height is None:
         expected_off.add("capture")
+    if case.config.reach is None:
+        expected_off.add("reach")  # (the per-leg reach rows: only with GeneratorConfig.reach)
     assert off == expected_off

@@ -150,7 +150,8 @@ class HorizonConstraints:
             capture_omega=capture_omega,
             reach=reach,
         )
-        self.soft_families = tuple(f.name for f in self.families if f.soft)
+        # (a self-evaluated family without rows, reach unset, is not listed: as before it existed)
+        self.soft_families = tuple(f.name for f in self.families if f.soft and (f.size or not f.evaluated))
         self.blocks: dict[str, RowBlock] = {}
         start = 0
         for family in self.families:

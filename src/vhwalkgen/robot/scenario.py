@@ -32,7 +32,7 @@ __all__ = ["with_robot", "swing_profile"]
 
 
 def with_robot(scenario: Any, robot: RobotDescription) -> Any:
-    """``scenario`` (a :class:`~vhwalkgen.scenario.Scenario`) with ``robot``'s sole, COM height, mass and reach."""
+    """``scenario`` (a :class:`~vhwalkgen.scenario.Scenario`) with its robot's sole, COM, mass, reach."""
     (x0, x1), (y0, y1) = robot.sole_box
     bounds = dataclasses.replace(scenario.generator.bounds, zmp_x=(x0, x1), zmp_y=(y0, y1))
     pushes = tuple(

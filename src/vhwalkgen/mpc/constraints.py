@@ -42,6 +42,7 @@ from vhwalkgen.mpc import kernels as _kernels
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.factor import GoalFactor
 from vhwalkgen.mpc.families import FAMILY_NAMES, RowFamily, Rows, Tick, build_families
+from vhwalkgen.mpc.families.base import EvaluatedFamily
 from vhwalkgen.mpc.families.reach import LegReach
 from vhwalkgen.mpc.families.zmp import Zmp
 from vhwalkgen.mpc.horizon import HorizonInput
@@ -175,7 +176,7 @@ class HorizonConstraints:
         self._evaluated = [
             (family, rows)
             for family, rows in zip(self.families, self._views, strict=True)
-            if family.evaluated and family.size
+            if isinstance(family, EvaluatedFamily) and family.size
         ]
         zmp = self.families[FAMILY_NAMES.index("zmp")]
         assert isinstance(zmp, Zmp)
@@ -231,7 +232,7 @@ class HorizonConstraints:
         # follow the tick, the foot block of R^{-1} being diagonal.
         self.M[self._linear_rows] = factor.transform_rows(self._A_lin)
         for family, _ in self._evaluated:
-            family.set_factor(factor)  # type: ignore[attr-defined]
+            family.set_factor(factor)
 
     def _setup_kernels(self) -> None:
         """The fixed arrays of the kernels, and the evaluation's attributes as views of their output."""
@@ -344,7 +345,7 @@ class HorizonConstraints:
             fx, fy, _ = self._foot
             self._set_terrain(fx, fy)
         for family, _ in self._evaluated:
-            family.evaluate(self._chi)  # type: ignore[attr-defined]
+            family.evaluate(self._chi)
 
     def _set_terrain(self, fx: Array, fy: Array) -> None:
         """The terrain's height [m] and gradient [m/m] under the footholds ``fx``, ``fy`` ``(2 M,)`` [m].
@@ -411,7 +412,7 @@ class HorizonConstraints:
         )
         for family, rows in self._evaluated:
             factored = None if self.M is None else self.M[rows.start : rows.start + family.size]
-            family.linearize(rows, factored)  # type: ignore[attr-defined]
+            family.linearize(rows, factored)
 
     # ------------------------------------------------------------------------------ violations
     def zmp_excursion(self) -> Array:
@@ -437,14 +438,14 @@ class HorizonConstraints:
         out["terrain"], out["zmp"] = r[F], r[F + 1]
         out["contact"] = max(0.0, r[F + 2], r[F + 3])
         for family, _ in self._evaluated:
-            out[family.name] = family.violation()[0]  # type: ignore[attr-defined]
+            out[family.name] = family.violation()[0]
         return out
 
     def worst_violation(self) -> float:
         """The largest of :meth:`violations`' values (0 when all hold; NaN propagates), without the dict."""
         worst = float(self._residuals()[self._worst_index].max())
         for family, _ in self._evaluated:
-            own = family.violation()[0]  # type: ignore[attr-defined]
+            own = family.violation()[0]
             worst = own if own != own else max(worst, own)  # (NaN propagates)
         return worst if worst > 0.0 or worst != worst else 0.0
 
@@ -455,7 +456,7 @@ class HorizonConstraints:
         """
         total = float(self._residuals()[-1])
         for family, _ in self._evaluated:
-            total += family.violation()[1]  # type: ignore[attr-defined]
+            total += family.violation()[1]
         return total
 
     def _residuals(self) -> Array:

@@ -20,10 +20,11 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from vhwalkgen.mpc.factor import GoalFactor
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
 
-__all__ = ["Rows", "Tick", "RowFamily"]
+__all__ = ["Rows", "Tick", "RowFamily", "EvaluatedFamily"]
 
 Array = NDArray[np.float64]
 
@@ -103,3 +104,30 @@ class RowFamily:
 
     def set_tick(self, rows: Rows, tick: Tick) -> None:
         """Write what this tick changes."""
+
+
+class EvaluatedFamily(RowFamily):
+    """A nonlinear family that evaluates and linearises itself (outside the compiled kernels).
+
+    At each SQP iterate the stacker calls :meth:`evaluate`, then :meth:`linearize` (rows of ``A``
+    as ``J chi`` within the shifted bounds ``bound - g(chi) + J chi``, and of ``M`` when the goal
+    is factored), and reads :meth:`violation`.
+    """
+
+    linear = False
+    evaluated = True
+
+    def set_factor(self, factor: GoalFactor) -> None:
+        """Keep the goal's factor, to write the rows of ``M = A R^{-1}`` (called once, if factored)."""
+
+    def evaluate(self, chi: Array) -> None:
+        """Evaluate the family's functions at ``chi`` ``(n,)`` (kept for :meth:`linearize`)."""
+        raise NotImplementedError
+
+    def linearize(self, rows: Rows, factored: Array | None) -> None:
+        """Write the rows' Jacobian and bounds at the evaluated iterate; ``factored``: its rows of ``M``."""
+        raise NotImplementedError
+
+    def violation(self) -> tuple[float, float]:
+        """Worst and summed violation at the evaluated iterate, in the rows' unit (NaN propagates)."""
+        raise NotImplementedError

@@ -32,7 +32,7 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import mean_yaw
 from vhwalkgen.model.integrator import PredictionMatrices
 from vhwalkgen.mpc.factor import GoalFactor
-from vhwalkgen.mpc.families.base import Array, RowFamily, Rows, Tick
+from vhwalkgen.mpc.families.base import Array, EvaluatedFamily, Rows, Tick
 from vhwalkgen.mpc.layout import DecisionLayout
 
 __all__ = ["LegReach", "Reach"]
@@ -69,7 +69,7 @@ class LegReach:
         return cls(robot.hip_positions, low, high)  # type: ignore[attr-defined]
 
 
-class Reach(RowFamily):
+class Reach(EvaluatedFamily):
     """2 N rows (step j, side s; row ``2 j + s``): ``r_min^2 <= |c_j + R h_s - f_s|^2 <= r_max^2``.
 
     A row is switched off (infinite bounds, zero entries) while its foot is in the air in step
@@ -82,9 +82,7 @@ class Reach(RowFamily):
     """
 
     name = "reach"
-    linear = False
     soft = True
-    evaluated = True
 
     def __init__(
         self, layout: DecisionLayout, prediction: PredictionMatrices, reach: LegReach | None

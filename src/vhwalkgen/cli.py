@@ -20,6 +20,9 @@ COMMANDS = {
     "demo": "vhwalkgen.commands.demo",
     "push-map": "vhwalkgen.commands.push_map",
     "bench": "vhwalkgen.commands.bench",
+    "view": "vhwalkgen.commands.view",
+    "report": "vhwalkgen.commands.report",
+    "export": "vhwalkgen.commands.export",
 }
 
 

@@ -1,4 +1,4 @@
-"""A run's folder: ``trajectory.csv``, ``summary.json`` and the figures."""
+"""A run's folder: ``trajectory.csv``, ``summary.json``, ``plans.npz`` and the figures."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from typing import Any
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.io.atomic import write_atomic
 from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.plans import PLANS_FILE
 from vhwalkgen.sim.run import SimulationResult
 
 __all__ = ["write_run", "load_run", "draw_run_figures"]
@@ -23,6 +24,8 @@ def write_run(result: SimulationResult, out: Path, *, plot: bool = True) -> list
     summary["plan"] = result.scenario.footstep_plan().to_dict()
     write_atomic(out / "summary.json", json.dumps(summary, indent=2, default=_json_default) + "\n")
     written = [out / "trajectory.csv", out / "summary.json"]
+    if result.plans is not None:
+        written.append(result.plans.write(out / PLANS_FILE))
     if plot:
         written += draw_run_figures(out)
     return written

@@ -17,6 +17,7 @@ from vhwalkgen.footsteps.plan import FootstepPlan, mean_yaw
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.plans import PlanRecord
 from vhwalkgen.sim.plant import PendulumCart
 
 __all__ = ["simulate", "closed_loop", "SimulationResult", "zmp_excursion", "excursion_stats"]
@@ -30,11 +31,13 @@ class SimulationResult:
         scenario: The scenario as run.
         log: One row per tick.
         summary: Statistics (the content of ``summary.json``).
+        plans: Each tick's plan (the content of ``plans.npz``), or ``None``.
     """
 
     scenario: Any
     log: TrajectoryLog
     summary: dict[str, Any]
+    plans: PlanRecord | None = None
 
 
 def zmp_excursion(log: TrajectoryLog, tick: int | None = None) -> np.ndarray:
@@ -193,6 +196,8 @@ def simulate(
     bounds = scenario.generator.bounds
     g = scenario.generator.gravity
     log = TrajectoryLog(scenario.ticks)
+    config = controller.generator.config
+    plans = PlanRecord.empty(scenario.ticks, config.steps, config.phases, config.dt)
     n, t_start = log.numeric, time.perf_counter()
     for i in range(scenario.ticks):
         t = i * scenario.tick
@@ -230,11 +235,13 @@ def simulate(
         n["build_ms"][i] = outcome.build_ms
         n["solve_ms"][i] = p.solve_ms
         n["qp_ms"][i] = p.qp_ms
+        plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
         plant.advance(outcome.jerk)
         if progress is not None and (i + 1) % 100 == 0:
             progress(i + 1)
         if stop is not None and stop(i, log):
             log.truncate(i + 1)
+            plans.truncate(i + 1)
             break
     wall = time.perf_counter() - t_start
     n = log.numeric  # (cut short by ``stop``, perhaps)
@@ -268,7 +275,7 @@ def simulate(
         "status_counts": dict(Counter(log.text["status"])),
         "sqp_iterations": {"mean": float(n["iterations"].mean()), "max": int(n["iterations"].max())},
     }
-    return SimulationResult(scenario, log, summary)
+    return SimulationResult(scenario, log, summary, plans)
 
 
 def _joystick(scenario: Any, controller: WalkingController) -> Callable[[float], None] | None:

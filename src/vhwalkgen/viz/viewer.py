@@ -2,8 +2,8 @@
 
 * :class:`RunViewer`: a run folder replayed, with a time slider, play/pause and speed
   (``vhwalkgen view RUN_DIR``).
-* :class:`LiveViewer`: the same scene fed by a running controller, one ``update`` per tick from
-  the user's loop; drawing is throttled by wall time and done on a thread of its own.
+* :class:`vhwalkgen.viz.live.LiveViewer`: the same scene fed by a running controller, one
+  ``update`` per tick from the user's loop (drawn by a process of its own).
 
 Both draw the terrain as a mesh, the COM (path and ball), the ZMP trace, the support region of
 each phase, the footholds planned (outlines) and landed (filled), the pushes as arrows, and the
@@ -20,7 +20,7 @@ import socket
 import sys
 import threading
 import time
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,10 +40,7 @@ from vhwalkgen.viz.scene import (
     terrain_mesh,
 )
 
-if TYPE_CHECKING:  # pragma: no cover
-    from vhwalkgen.sim.controller import TickOutcome, WalkingController
-
-__all__ = ["RunViewer", "LiveViewer", "open_server", "require_viser", "PortInUseError"]
+__all__ = ["RunViewer", "open_server", "stop_server", "url_of", "require_viser", "PortInUseError", "COLOURS"]
 
 Array = NDArray[np.float64]
 
@@ -414,163 +411,3 @@ class RunViewer:
         """Stop the player thread (the server is the caller's to stop)."""
         self._closed.set()
         self._player.join(timeout=1.0)
-
-
-class LiveViewer:
-    """The viewer attached to a running controller.
-
-    Call :meth:`update` once per tick from your loop with the tick's time, the COM state and the
-    controller's :class:`~vhwalkgen.sim.controller.TickOutcome`. At most ``rate`` times per
-    second of wall time it hands a snapshot to a drawing thread; every other call only appends
-    the COM to the trail and returns (docs/viewing.md gives the measured cost per call).
-
-    Args:
-        controller: The controller (its terrain, ZMP box and footstep plan are drawn).
-        host: Address to listen on.
-        port: Port (0: any free port; see :attr:`url`).
-        rate: Largest number of redraws per second of wall time.
-        server: A viser server to draw on instead of opening one (``host``, ``port`` unused).
-        trail: Ticks of COM trail kept.
-    """
-
-    def __init__(
-        self,
-        controller: WalkingController,
-        *,
-        host: str = "127.0.0.1",
-        port: int = 8080,
-        rate: float = 20.0,
-        server: Any = None,
-        trail: int = 20_000,
-    ) -> None:
-        from vhwalkgen.viz.scene import planned_footholds as planned
-
-        self._own_server = server is None
-        self.server = open_server(host, port) if server is None else server
-        self._controller = controller
-        config = controller.generator.config
-        self._bounds = config.bounds.zmp
-        self._gravity = config.gravity
-        self._period = 1.0 / rate
-        self._scene = _Scene(self.server)
-        summary = {"plan": controller.footsteps.to_dict()}
-        footholds = planned(summary)
-        xy = np.array([f.position[:2] for f in footholds]) if footholds else np.zeros((1, 2))
-        margin = 1.5
-        self._scene.add_terrain(
-            *terrain_mesh(
-                config.terrain,
-                (float(xy[:, 0].min()) - margin, float(xy[:, 0].max()) + margin),
-                (float(xy[:, 1].min()) - margin, float(xy[:, 1].max()) + margin),
-            )
-        )
-        self._scene.add_footholds("/footholds/planned", footholds, filled=False)
-        self._footsteps = controller.footsteps
-        self._scene.add_dynamic(config.steps, config.phases)
-        self._status = self.server.gui.add_text("now", "", multiline=True, disabled=True)
-        self._trail = np.zeros((trail, 3))
-        self._trail_size = 0
-        self._trail_drawn = 0
-        self._latest: tuple[Any, ...] | None = None
-        self._lock = threading.Lock()
-        self._wake = threading.Event()
-        self._closed = threading.Event()
-        self._last = -math.inf
-        self.calls = 0
-        self.redraws = 0
-        self.draws = 0
-        self.call_seconds: list[float] = []
-        self._camera_set = False
-        self._worker = threading.Thread(target=self._draw_loop, name="vhwalkgen-live-view", daemon=True)
-        self._worker.start()
-
-    @property
-    def url(self) -> str:
-        """Where the viewer is served."""
-        return url_of(self.server)
-
-    def update(self, t: float, state: Array, outcome: TickOutcome) -> None:
-        """Report one tick: time ``t`` [s], COM ``state`` ``(3, 3)`` (rows x, y, z; columns p, v, a)."""
-        start = time.perf_counter()
-        k = self._trail_size
-        if k < len(self._trail):
-            self._trail[k] = state[:, 0]
-            self._trail_size = k + 1
-        if start - self._last >= self._period:
-            self._last = start
-            snapshot = (t, np.array(state, dtype=float), outcome, self._controller.footsteps)
-            with self._lock:
-                self._latest = snapshot
-            self._wake.set()
-            self.redraws += 1
-        self.calls += 1
-        self.call_seconds.append(time.perf_counter() - start)
-
-    def cost(self) -> dict[str, float]:
-        """Cost of :meth:`update` [us]: mean, median, p99 and max over the calls so far."""
-        values = 1e6 * np.asarray(self.call_seconds or [0.0])
-        return {
-            "calls": float(self.calls),
-            "redraws": float(self.redraws),
-            "mean_us": float(values.mean()),
-            "median_us": float(np.median(values)),
-            "p99_us": float(np.percentile(values, 99)),
-            "max_us": float(values.max()),
-        }
-
-    def _draw_loop(self) -> None:
-        while not self._closed.is_set():
-            if not self._wake.wait(timeout=0.2):
-                continue
-            self._wake.clear()
-            with self._lock:
-                snapshot, self._latest = self._latest, None
-            if snapshot is not None:
-                self._draw(*snapshot)
-                self.draws += 1
-
-    def _draw(self, t: float, state: Array, outcome: TickOutcome, footsteps: Any) -> None:
-        from vhwalkgen.model.zmp import zmp_from_state
-        from vhwalkgen.viz.scene import planned_footholds as planned
-
-        if footsteps is not self._footsteps:  # replanned (online planner): redraw the footholds
-            self._footsteps = footsteps
-            self._scene.add_footholds(
-                "/footholds/planned", planned({"plan": footsteps.to_dict()}), filled=False
-            )
-        centre = np.asarray(outcome.support_centre, dtype=float)
-        feet = np.asarray(outcome.feet, dtype=float)
-        feet_yaw = np.zeros(2) if outcome.feet_yaw is None else np.asarray(outcome.feet_yaw, dtype=float)
-        zmp = np.append(zmp_from_state(state[:, 0], state[:, 2], centre[2], self._gravity), centre[2] + 0.003)
-        region = region_outline(
-            outcome.support.value, centre, outcome.support_yaw, feet, feet_yaw, self._bounds
-        )
-        plan = outcome.plan
-        horizon_com = np.vstack([state[:, 0], plan.com_position])
-        horizon_feet = plan.feet.reshape(-1, 3) + np.array([0.0, 0.0, 0.02])
-        self._scene.draw(state[:, 0], zmp, feet, feet_yaw, region, horizon_com, horizon_feet)
-        size = self._trail_size
-        if size - self._trail_drawn >= 20:
-            self._scene.add_path(
-                "/com/path", self._trail[:size:4] if size > 8 else self._trail[:size], COLOURS["com"]
-            )
-            self._trail_drawn = size
-        self._status.value = f"t = {t:.3f} s\nsupport {outcome.support.value}, status {plan.status.value}"
-        if not self._camera_set:
-            self._camera_set = True
-            self.server.initial_camera.look_at = tuple(float(v) for v in state[:, 0])
-            self.server.initial_camera.position = (float(state[0, 0]) - 2.2, float(state[1, 0]) - 2.6, 2.2)
-
-    def close(self) -> None:
-        """Stop drawing, and the server if this viewer opened it."""
-        self._closed.set()
-        self._wake.set()
-        self._worker.join(timeout=2.0)
-        if self._own_server:
-            stop_server(self.server)
-
-    def __enter__(self) -> LiveViewer:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()

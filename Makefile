@@ -5,7 +5,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
 
-.PHONY: help venv demo test lint bench clean
+.PHONY: help venv demo test lint bench clean browser
 
 help:
 	@echo "make demo   - set up, then run the paper's simulations (figures + timing table in $(OUT)/)"
@@ -24,8 +24,11 @@ venv: $(BIN)/.installed
 demo: venv
 	$(BIN)/vhwalkgen demo --out $(OUT)
 
-test: venv lint
+test: venv lint browser
 	$(BIN)/python -m pytest -q
+
+browser:  # headless Chromium for tests/test_browser.py: Debian's package, installed as root when missing
+	@command -v chromium >/dev/null 2>&1 || { if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; else echo "no chromium and not root: the browser tests will be skipped"; fi; }
 
 lint: venv
 	$(BIN)/ruff check src tests examples

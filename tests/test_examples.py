@@ -37,3 +37,12 @@ def test_joystick_example_goes_where_the_commands_say():
     assert abs(out["x"] - x) < 0.1 and abs(out["y"] - y) < 0.1
     assert abs(out["heading"] - heading) < 0.05
     assert out["replans"] >= 5  # one per command change at least, and extensions as it walks
+
+
+def test_live_view_example_runs_headless_and_the_update_is_cheap():
+    import pytest
+
+    pytest.importorskip("viser")
+    out = load("live_view").main(seconds=1.0, port=0)
+    assert out["calls"] == 200 and out["redraws"] >= 1
+    assert out["median_us"] < 100  # the viewer's work is in its own process

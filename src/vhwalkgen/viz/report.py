@@ -194,8 +194,17 @@ def figure_com_3d(data: RunData) -> Any:
                 showlegend=k == 0 or True,
             )
         )
+    dz = max(float(np.ptp(gz)), float(log["com_z"].max() - gz.min()), 0.5)
+    scale = max(xb - xa, yb - ya, dz)
     fig.update_layout(
-        scene={"aspectmode": "data", "xaxis_title": "x [m]", "yaxis_title": "y [m]", "zaxis_title": "z [m]"}
+        scene={
+            "aspectmode": "manual",
+            "aspectratio": {"x": 2.0 * (xb - xa) / scale, "y": 2.0 * (yb - ya) / scale, "z": max(2.0 * dz / scale, 0.5)},
+            "camera": {"eye": {"x": -1.0, "y": -1.6, "z": 0.9}},
+            "xaxis_title": "x [m]",
+            "yaxis_title": "y [m]",
+            "zaxis_title": "z [m]",
+        }
     )
     return _layout(fig, f"{data.name}: COM in 3D with its reference, over the terrain", 520)
 

@@ -155,7 +155,8 @@ class _Scene:
     def __init__(self, server: Any) -> None:
         self.server = server
         self.scene = server.scene
-        self.scene.configure_default_lights()
+        self.scene.configure_default_lights(cast_shadow=False)  # shadows: slow in software WebGL
+        self.scene.configure_environment_map(hdri=None)
         self.dynamic: dict[str, Any] = {}
 
     def add_terrain(self, vertices: NDArray[np.float32], faces: NDArray[np.uint32]) -> None:
@@ -314,7 +315,7 @@ class RunViewer:
         self._build_gui()
         start = com[0] if len(com) else np.zeros(3)
         server.initial_camera.look_at = tuple(float(v) for v in start)
-        server.initial_camera.position = (float(start[0]) - 2.2, float(start[1]) - 2.6, float(start[2]) + 1.4)
+        server.initial_camera.position = (float(start[0]) - 1.3, float(start[1]) - 1.7, float(start[2]) + 0.8)
         self._playing = False
         self._closed = threading.Event()
         self.show(0)

@@ -50,7 +50,8 @@ def main(
             except KeyboardInterrupt:
                 pass
     print(
-        f"{cost['calls']:.0f} updates, {cost['redraws']:.0f} redraws: update() {cost['mean_us']:.1f} us mean, "
+        f"{cost['calls']:.0f} updates, {cost['redraws']:.0f} redraws: "
+        f"update() {cost['mean_us']:.1f} us mean, "
         f"{cost['p99_us']:.1f} us p99, {cost['max_us']:.1f} us max; tick {np.mean(tick_ms):.3f} ms mean"
     )
     return {"x": float(plant.state[0, 0]), "tick_ms": float(np.mean(tick_ms)), **cost}

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 import pytest
+
 from browser import Browser, pixel_spread, skip_reason
 from viewing_run import HOSTILE, NAME, short_run
 
@@ -40,7 +41,14 @@ def test_report_in_the_browser(run_dir, browser, tmp_path):
         page.wait_for("document.querySelectorAll('.js-plotly-plot .main-svg').length >= 6", 60)
         titles = page.evaluate("Array.from(document.querySelectorAll('.gtitle')).map(e => e.textContent)")
         assert len(titles) == 6
-        for expected in ("COM in 3D", "COM per axis", "ZMP vs the support region", "footholds planned", "COM height", "tick time"):
+        for expected in (
+            "COM in 3D",
+            "COM per axis",
+            "ZMP vs the support region",
+            "footholds planned",
+            "COM height",
+            "tick time",
+        ):
             assert sum(expected in t for t in titles) == 1, (expected, titles)
         assert all(t.startswith(NAME) for t in titles)  # the markup in the name shows as text
         # The scenario's markup is text on the page, and none of it ran.
@@ -70,7 +78,10 @@ def test_viewer_in_the_browser(run_dir, browser, tmp_path):
     try:
         url = url_of(server)
         page.navigate(url, timeout=60)
-        page.wait_for("document.querySelector('canvas') !== null && document.querySelector('[role=slider]') !== null", 60)
+        page.wait_for(
+            "document.querySelector('canvas') !== null && document.querySelector('[role=slider]') !== null",
+            60,
+        )
         deadline = time.monotonic() + 30
         while not server.get_clients() and time.monotonic() < deadline:
             time.sleep(0.1)
@@ -88,7 +99,10 @@ def test_viewer_in_the_browser(run_dir, browser, tmp_path):
         # Move the slider from the page, as a person would: focus it, press End.
         page.evaluate("document.querySelector('[role=slider]').focus()")
         for kind in ("keyDown", "keyUp"):
-            page.send("Input.dispatchKeyEvent", {"type": kind, "key": "End", "code": "End", "windowsVirtualKeyCode": 35})
+            page.send(
+                "Input.dispatchKeyEvent",
+                {"type": kind, "key": "End", "code": "End", "windowsVirtualKeyCode": 35},
+            )
         deadline = time.monotonic() + 20
         while viewer.current == 0 and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -97,7 +111,10 @@ def test_viewer_in_the_browser(run_dir, browser, tmp_path):
         np.testing.assert_allclose(ball_after, viewer.com_at(viewer.current), atol=1e-6)
         assert np.linalg.norm(ball_after - ball_before) > 0.1  # the COM walked ~0.16 m in 2 s
         assert np.linalg.norm(ball_before - com_before) < 1e-6
-        page.wait_for("Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('tick 399/399'))", 20)
+        page.wait_for(
+            "Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('tick 399/399'))",
+            20,
+        )
         time.sleep(1.0)
         after = page.screenshot()
         (tmp_path / "viewer_end.png").write_bytes(page.last_png)

@@ -14,10 +14,10 @@ import urllib.request
 
 import numpy as np
 import pytest
-from viewing_run import HOSTILE, NAME, short_run
 
 from vhwalkgen.cli import main
 from vhwalkgen.errors import ConfigError
+from viewing_run import HOSTILE, NAME, short_run
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +77,7 @@ def test_report_is_self_contained_and_escapes_scenario_text(run_dir, tmp_path):
     text = out.read_text()
     assert not re.search(r"<script[^>]*\bsrc=", text), "every script inline"
     assert not re.search(r"<link[^>]*\bhref=", text)
-    assert "<script>window.__pwned" not in text and "onerror=\"window" not in text
+    assert "<script>window.__pwned" not in text and 'onerror="window' not in text
     assert "&lt;script&gt;window.__pwned = 1&lt;/script&gt;" in text
     assert "<b>short</b>" not in text and "&lt;b&gt;short&lt;/b&gt;" in text
     for title in ("COM in 3D", "COM per axis", "ZMP vs the support region", "footholds planned", "tick time"):
@@ -97,7 +97,7 @@ def test_report_default_path_compare_and_outcome(run_dir, tmp_path):
     text = (other / "report.html").read_text()
     assert "--runs:2" in text
     assert "walked &lt;i&gt;fine&lt;/i&gt;" in text and "verdict" in text
-    assert "id=\"fig-com3d-0\"" in text and "id=\"fig-com3d-1\"" in text
+    assert 'id="fig-com3d-0"' in text and 'id="fig-com3d-1"' in text
 
 
 def test_mcap_export_holds_every_tick(run_dir, tmp_path):

@@ -35,6 +35,8 @@ def short_run(factory) -> Path:
         toml = base / "hostile.toml"
         toml.write_text(scenario_text())
         out = base / "run"
-        assert main(["simulate", str(toml), "--duration", "2", "--no-plot", "--quiet", "--out", str(out)]) == 0
+        assert (
+            main(["simulate", str(toml), "--duration", "2", "--no-plot", "--quiet", "--out", str(out)]) == 0
+        )
         _cache["run"] = out
     return _cache["run"]

@@ -17,7 +17,7 @@ import click
     help="The MCAP file to write (Foxglove's JSON schemas; opens without ROS).",
 )
 def export(run_dir: Path, mcap_file: Path) -> None:
-    """Write RUN_DIR as an MCAP file: the scene, poses, transforms and per-tick scalars. Needs the mcap extra."""
+    """Write RUN_DIR as an MCAP file (scene, poses, transforms, per-tick scalars). Needs the mcap extra."""
     from vhwalkgen.io.mcap_export import export_mcap
 
     counts = export_mcap(run_dir, mcap_file)

@@ -199,7 +199,11 @@ def figure_com_3d(data: RunData) -> Any:
     fig.update_layout(
         scene={
             "aspectmode": "manual",
-            "aspectratio": {"x": 2.0 * (xb - xa) / scale, "y": 2.0 * (yb - ya) / scale, "z": max(2.0 * dz / scale, 0.5)},
+            "aspectratio": {
+                "x": 2.0 * (xb - xa) / scale,
+                "y": 2.0 * (yb - ya) / scale,
+                "z": max(2.0 * dz / scale, 0.5),
+            },
             "camera": {"eye": {"x": -1.0, "y": -1.6, "z": 0.9}},
             "xaxis_title": "x [m]",
             "yaxis_title": "y [m]",
@@ -514,7 +518,8 @@ h1{font-size:1.5em} h2{font-size:1.2em;margin-top:1.6em;border-bottom:1px solid 
 .cell{min-width:0} .cell h3.run{font-size:1em;color:#555;margin:.3em 0}
 table.kv th{text-align:left;padding:2px 12px 2px 0;vertical-align:top;color:#555;font-weight:600}
 table.kv td{padding:2px 0;white-space:pre-wrap}
-table.grid{border-collapse:collapse;font-size:.9em} table.grid td,table.grid th{border:1px solid #ccc;padding:3px 6px}
+table.grid{border-collapse:collapse;font-size:.9em}
+table.grid td,table.grid th{border:1px solid #ccc;padding:3px 6px}
 pre{background:#f6f6f6;padding:.6em;overflow:auto;max-height:30em} .verdict{font-weight:600}
 footer{margin-top:2em;color:#777;font-size:.85em}
 """
@@ -529,10 +534,10 @@ def report_html(runs: list[RunData]) -> str:
     sections = []
 
     def row(cells: list[str]) -> str:
-        inner = "".join(
-            f"<div class='cell'>{'<h3 class=run>' + _esc(r.name) + ' (' + _esc(r.folder.name) + ')</h3>' if len(runs) > 1 else ''}{c}</div>"
-            for r, c in zip(runs, cells, strict=True)
-        )
+        inner = ""
+        for r, c in zip(runs, cells, strict=True):
+            label = f"<h3 class=run>{_esc(r.name)} ({_esc(r.folder.name)})</h3>" if len(runs) > 1 else ""
+            inner += f"<div class='cell'>{label}{c}</div>"
         return f"<div class='row'>{inner}</div>"
 
     sections.append(f"<h2 id='scenario'>Scenario</h2>{row([_scenario_html(r) for r in runs])}")
@@ -558,7 +563,8 @@ def report_html(runs: list[RunData]) -> str:
         f"<script>{get_plotlyjs()}</script></head>"
         f"<body style='--runs:{len(runs)}'><h1>vhwalkgen report: {_esc(names)}</h1>"
         + "".join(sections)
-        + f"<footer>written by vhwalkgen {_esc(vhwalkgen.__version__)}; self-contained (plotly.js inlined).</footer>"
+        + f"<footer>written by vhwalkgen {_esc(vhwalkgen.__version__)}; self-contained "
+        "(plotly.js inlined).</footer>"
         "</body></html>\n"
     )
 

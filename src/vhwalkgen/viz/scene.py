@@ -142,7 +142,7 @@ class RunData:
     def zmp_bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """The ZMP box ``((x_min, x_max), (y_min, y_max))`` around a support centre [m]."""
         b = self.summary["scenario"]["bounds"]
-        return (tuple(b["zmp_x"]), tuple(b["zmp_y"]))  # type: ignore[return-value]
+        return (tuple(b["zmp_x"]), tuple(b["zmp_y"]))
 
 
 def load_run_data(folder: Path) -> RunData:
@@ -219,8 +219,10 @@ def terrain_mesh(
 def box_outline(
     centre: Array, yaw: float, x_bounds: tuple[float, float], y_bounds: tuple[float, float]
 ) -> Array:
-    """``(4, 2)`` corners [m], counter-clockwise, of the box ``x_bounds`` x ``y_bounds`` around
-    ``centre`` ``(2,)`` in a frame turned by ``yaw`` [rad]."""
+    """``(4, 2)`` corners [m], counter-clockwise, of a box turned by ``yaw`` [rad].
+
+    The box spans ``x_bounds`` x ``y_bounds`` [m] around ``centre`` ``(2,)`` in its own frame.
+    """
     (x0, x1), (y0, y1) = x_bounds, y_bounds
     local = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
     c, s = np.cos(yaw), np.sin(yaw)

@@ -35,7 +35,6 @@ from vhwalkgen.viz.scene import (
     planned_footholds,
     pushes,
     region_at,
-    region_outline,
     support_regions,
     terrain_mesh,
 )

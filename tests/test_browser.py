@@ -22,7 +22,7 @@ def run_dir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def browser():
-    b = Browser(1280, 900)
+    b = Browser(1024, 720)
     yield b
     b.close()
 
@@ -126,3 +126,38 @@ def test_viewer_in_the_browser(run_dir, browser, tmp_path):
         page.close()
         viewer.close()
         stop_server(server)
+
+
+def test_live_viewer_in_the_browser(browser, tmp_path):
+    from vhwalkgen.scenario import load_scenario
+    from vhwalkgen.sim.run import closed_loop
+    from vhwalkgen.viz.live import LiveViewer
+
+    scenario = load_scenario("paper-sim1")
+    controller, plant = closed_loop(scenario)
+    page = browser.new_page()
+    with LiveViewer(controller, port=0, rate=20.0) as viewer:
+        try:
+            page.navigate(viewer.url, timeout=60)
+            page.wait_for("document.querySelector('canvas') !== null", 60)
+            start = time.perf_counter()
+            for i in range(300):  # 1.5 s, paced to real time
+                t = i * scenario.tick
+                outcome = controller.tick(t, plant.state)
+                viewer.update(t, plant.state, outcome)
+                plant.advance(outcome.jerk)
+                time.sleep(max(0.0, start + t + scenario.tick - time.perf_counter()))
+            # The frames reach the page: the readout shows a late tick.
+            fields = "Array.from(document.querySelectorAll('textarea'))"
+            page.wait_for(fields + r".some(e => /t = 1\.\d+ s/.test(e.value))", 30)
+            time.sleep(0.5)
+            pixels = page.screenshot()
+            (tmp_path / "live.png").write_bytes(page.last_png)
+            assert pixel_spread(pixels) > 10, "blank screenshot"
+            page.pump(0.3)
+            assert page.console_errors() == []
+            url = viewer.url
+            assert _only_local(page.requested_urls(), (url, "data:", f"blob:{url}")) == []
+        finally:
+            page.close()
+    assert viewer.redraws >= 10

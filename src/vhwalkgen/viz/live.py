@@ -273,7 +273,10 @@ class _LiveScene:
         self.status = server.gui.add_text("now", "waiting for the first tick", multiline=True, disabled=True)
         self.trail: list[Array] = []
         self.drawn_trail = 0
-        self.camera_set = False
+        first = spec["plan"][0] if spec["plan"] else {"left": (0.0, 0.0, 0.0), "right": (0.0, 0.0, 0.0)}
+        start = 0.5 * (np.asarray(first["left"]) + np.asarray(first["right"])) + (0.0, 0.0, 0.8)
+        server.initial_camera.look_at = tuple(float(v) for v in start)
+        server.initial_camera.position = (float(start[0]) - 1.6, float(start[1]) - 2.0, float(start[2]) + 0.9)
 
     def replan(self, plan: list[dict[str, Any]]) -> None:
         from vhwalkgen.viz.scene import planned_footholds
@@ -298,15 +301,6 @@ class _LiveScene:
             self.scene.add_path("/com/path", points[::2] if len(points) > 400 else points, COLOURS["com"])
             self.drawn_trail = len(points)
         self.status.value = f"t = {t:.3f} s\nsupport {support}, status {status}"
-        if not self.camera_set:
-            self.camera_set = True
-            com = state[:, 0]
-            self.server.initial_camera.look_at = tuple(float(v) for v in com)
-            self.server.initial_camera.position = (
-                float(com[0]) - 1.6,
-                float(com[1]) - 2.0,
-                float(com[2]) + 0.9,
-            )
 
 
 def _serve(fd: int) -> int:

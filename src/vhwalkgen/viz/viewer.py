@@ -284,6 +284,8 @@ class RunViewer:
         self._ticks = log.size
         self._tick = data.tick
         self._scene = _Scene(server)
+        self._drawing = threading.Lock()
+        self.current = 0
         com = np.column_stack([log["com_x"], log["com_y"], log["com_z"]])
         self._com = com
         self._zmp = np.column_stack([log["zmp_x"], log["zmp_y"], log["support_z"] + 0.003])
@@ -367,9 +369,13 @@ class RunViewer:
         return np.asarray(self._com[tick], dtype=float)
 
     def show(self, tick: int) -> None:
-        """Draw the run at ``tick``."""
+        """Draw the run at ``tick`` (from the slider's callbacks and the player thread alike)."""
         if self._ticks == 0:
             return
+        with self._drawing:
+            self._show(tick)
+
+    def _show(self, tick: int) -> None:
         self.current = tick
         log, plans = self.data.log, self.data.plans
         horizon_com = horizon_feet = None

@@ -229,3 +229,18 @@ def test_hostile_scenario_text_is_kept_verbatim(run_dir):
 
     data = load_run_data(run_dir)
     assert data.description == HOSTILE and data.name == NAME
+
+
+def test_older_run_folders_without_plans_still_export_and_report(run_dir, tmp_path):
+    import shutil
+
+    from mcap.reader import make_reader
+
+    old = tmp_path / "old"
+    shutil.copytree(run_dir, old)
+    (old / "plans.npz").unlink()
+    assert main(["export", str(old), "--mcap", str(old / "run.mcap")]) == 0
+    with open(old / "run.mcap", "rb") as handle:
+        now = [json.loads(m.data) for _, c, m in make_reader(handle).iter_messages(topics=["/scene/now"])]
+    assert len(now[0]["entities"][0]["spheres"]) == 2  # COM and ZMP, no horizon
+    assert main(["report", str(old)]) == 0

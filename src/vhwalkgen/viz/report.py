@@ -90,7 +90,15 @@ def support_extent(data: RunData) -> dict[str, np.ndarray]:
 
 
 def _push_lines(fig: Any, data: RunData, rows: int = 1) -> None:
-    """Mark each push on the time axes of ``fig`` (a vertical line, or a band for a force)."""
+    """Mark each push on the time axes of ``fig`` (a vertical line, or a band for a force), and a fall."""
+    fall = data.summary.get("fall") or {}
+    if isinstance(fall.get("time"), (int, float)):
+        for row in range(1, rows + 1):
+            kwargs = {"row": row, "col": 1} if rows > 1 else {}
+            fig.add_vline(x=fall["time"], line_color="#cf222e", line_width=2, **kwargs)
+        fig.add_annotation(
+            x=fall["time"], y=0.0, yref="paper", text="fell", showarrow=False, font={"color": "#cf222e"}
+        )
     for push in pushes(data):
         for row in range(1, rows + 1):
             kwargs = {"row": row, "col": 1} if rows > 1 else {}
@@ -461,7 +469,14 @@ def _outcome_html(data: RunData) -> str:
     s = data.summary
     parts = []
     outcome = s.get("outcome")
-    if outcome is not None:
+    if isinstance(outcome, str):  # the run verdict: "completed", or "fell" with a "fall" object
+        fall = s.get("fall") or {}
+        line = outcome
+        if fall:
+            line = f"{outcome} at {fall.get('time')} s ({fall.get('criterion')}): {fall.get('reason')}"
+        css = "fell" if outcome == "fell" else "ok"
+        parts.append(f"<p class='verdict {css}'>verdict: {_esc(line)}</p>")
+    elif outcome is not None:
         if isinstance(outcome, dict):
             rows = [
                 (k, v if isinstance(v, (str, int, float, bool)) or v is None else json.dumps(v, default=str))
@@ -490,6 +505,11 @@ def _outcome_html(data: RunData) -> str:
         ),
     ]
     parts.append(_table(rows))
+    if "fall_checks" in s:
+        checks = html.escape(json.dumps(s["fall_checks"], indent=2, default=str))
+        parts.append(
+            f"<details><summary>fall criterion: tolerances and worst values</summary><pre>{checks}</pre></details>"
+        )
     return "".join(parts)
 
 
@@ -521,6 +541,7 @@ table.kv td{padding:2px 0;white-space:pre-wrap}
 table.grid{border-collapse:collapse;font-size:.9em}
 table.grid td,table.grid th{border:1px solid #ccc;padding:3px 6px}
 pre{background:#f6f6f6;padding:.6em;overflow:auto;max-height:30em} .verdict{font-weight:600}
+.verdict.ok{color:#1a7f37} .verdict.fell{color:#cf222e}
 footer{margin-top:2em;color:#777;font-size:.85em}
 """
 

@@ -21,6 +21,7 @@ nav:
       - Scenarios and run folders: scenarios.md
       - Results: results.md
       - Push recovery: push-recovery.md
+      - Viewing: viewing.md
       - Benchmarks: benchmarks.md
       - Reliability: reliability.md
   - API reference:

@@ -83,6 +83,7 @@ def test_report_is_self_contained_and_escapes_scenario_text(run_dir, tmp_path):
     for title in ("COM in 3D", "COM per axis", "ZMP vs the support region", "footholds planned", "tick time"):
         assert title in text
     assert "Paper Sim 1 (C++, i7-4770)" in text  # the Table II rows
+    assert "verdict: completed" in text  # summary.json's outcome
 
 
 def test_report_default_path_compare_and_outcome(run_dir, tmp_path):

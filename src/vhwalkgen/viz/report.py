@@ -507,9 +507,8 @@ def _outcome_html(data: RunData) -> str:
     parts.append(_table(rows))
     if "fall_checks" in s:
         checks = html.escape(json.dumps(s["fall_checks"], indent=2, default=str))
-        parts.append(
-            f"<details><summary>fall criterion: tolerances and worst values</summary><pre>{checks}</pre></details>"
-        )
+        summary_line = "fall criterion: tolerances and worst values"
+        parts.append(f"<details><summary>{summary_line}</summary><pre>{checks}</pre></details>")
     return "".join(parts)
 
 

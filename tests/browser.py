@@ -19,7 +19,6 @@ import tempfile
 import threading
 import time
 import urllib.request
-from pathlib import Path
 
 import numpy as np
 
@@ -207,7 +206,3 @@ class Browser:
 def pixel_spread(pixels: np.ndarray) -> float:
     """Standard deviation of the pixels' grey level (0 for a blank image)."""
     return float(pixels.astype(float).mean(axis=2).std())
-
-
-def save(png: bytes, path: Path) -> None:
-    Path(path).write_bytes(png)

@@ -19,7 +19,7 @@ from vhwalkgen.scenario import load_scenario
 from vhwalkgen.sim.run import SimulationResult, simulate
 
 FIGURES = {"fig2_feet.png", "fig3_tracking.png", "top_view.png"}
-DATA = {"trajectory.csv", "summary.json"}
+DATA = {"trajectory.csv", "summary.json", "plans.npz"}
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_an_earlier_run_is_replaced_whole(
     if not exchange:
         monkeypatch.setattr(atomic, "_exchange", lambda a, b: False)
     written = write_run(result, out, plot=False)
-    assert written == [out / "trajectory.csv", out / "summary.json"]
+    assert written == [out / "trajectory.csv", out / "summary.json", out / "plans.npz"]
     assert {p.name for p in out.iterdir()} == DATA
     assert siblings(out) == []
     assert oct(out.stat().st_mode & 0o777) == oct(0o777 & ~_umask())
@@ -199,3 +199,12 @@ def test_push_map_refuses_a_foreign_folder_before_computing(
     err = capsys.readouterr().err
     assert "output folder" in err and "it holds trajectory.csv" in err
     assert (out / "trajectory.csv").read_text() == "a run, not a push map"
+
+
+def test_a_run_folder_with_its_report_is_still_a_run_folder(result: SimulationResult, tmp_path: Path) -> None:
+    pytest.importorskip("plotly")
+    out = tmp_path / "run"
+    write_run(result, out, plot=False)
+    assert main(["report", str(out)]) == 0  # writes out/report.html
+    write_run(result, out, plot=False)  # replaced whole, the report with it
+    assert {p.name for p in out.iterdir()} == DATA

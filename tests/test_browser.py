@@ -88,7 +88,7 @@ def test_viewer_in_the_browser(run_dir, browser, tmp_path):
         assert server.get_clients(), "the page never connected"
         # The scenario's text is shown as text (in read-only fields), and none of it ran.
         fields = page.evaluate("Array.from(document.querySelectorAll('textarea, input')).map(e => e.value)")
-        assert HOSTILE in fields and NAME in fields
+        assert HOSTILE in fields and NAME in fields and "completed" in fields  # the verdict too
         assert page.evaluate("String(window.__pwned)") == "undefined"
         time.sleep(1.0)
         before = page.screenshot()

@@ -331,6 +331,13 @@ class RunViewer:
             gui.add_text("name", data.name, disabled=True)
             gui.add_text("description", data.description, multiline=True, disabled=True)
             gui.add_text("folder", data.folder.name, disabled=True)
+            outcome = data.summary.get("outcome")
+            if outcome is not None:  # the run verdict, when the run has one
+                fall = data.summary.get("fall") or {}
+                line = str(outcome)
+                if fall:
+                    line += f" at {fall.get('time')} s ({fall.get('criterion')})"
+                gui.add_text("verdict", line, disabled=True)
         end = float(self.data.log["t"][-1]) if self._ticks else 0.0
         with gui.add_folder("Time"):
             self.slider = gui.add_slider("time [s]", 0.0, max(end, self._tick), self._tick, 0.0)

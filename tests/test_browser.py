@@ -22,7 +22,7 @@ def run_dir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def browser():
-    b = Browser(1024, 720)
+    b = Browser(800, 600)
     yield b
     b.close()
 

@@ -22,6 +22,7 @@ nav:
       - Real robots: robot.md
       - Results: results.md
       - Push recovery: push-recovery.md
+      - Viewing: viewing.md
       - Benchmarks: benchmarks.md
       - Reliability: reliability.md
   - API reference:

@@ -22,6 +22,9 @@ COMMANDS = {
     "demo": ("vhwalkgen.commands.demo", "Run the paper's two simulations: figures and Table II."),
     "push-map": ("vhwalkgen.commands.push_map", "Map the largest push a scenario recovers from."),
     "bench": ("vhwalkgen.commands.bench", "Time the generator and write a benchmark report."),
+    "view": ("vhwalkgen.commands.view", "Serve a run folder as an interactive 3D scene in the browser."),
+    "report": ("vhwalkgen.commands.report", "Write a run folder's self-contained HTML report."),
+    "export": ("vhwalkgen.commands.export", "Write a run folder as an MCAP file for Foxglove."),
 }
 
 

@@ -1,4 +1,4 @@
-"""A run's folder: ``trajectory.csv``, ``summary.json`` and the figures.
+"""A run's folder: ``trajectory.csv``, ``summary.json``, ``plans.npz`` and the figures.
 
 A run is written as a whole (:func:`write_run`): into a temporary sibling folder, then swapped in
 for the earlier run by renames (:func:`vhwalkgen.io.atomic.replace_folder`), so the folder never
@@ -16,13 +16,14 @@ from typing import Any
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.io.atomic import check_replaceable, replace_folder, write_atomic
 from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.plans import PLANS_FILE
 from vhwalkgen.sim.run import SimulationResult
 
 __all__ = ["write_run", "load_run", "draw_run_figures", "check_run_folder", "RUN_FILES"]
 
-#: The data files of a run; besides them a run folder holds only figures (``*.png``: those of
-#: ``simulate`` and those ``vhwalkgen plot`` adds).
-RUN_FILES = ("trajectory.csv", "summary.json")
+#: The data files of a run, and the report ``vhwalkgen report`` adds; besides them a run folder
+#: holds only figures (``*.png``: those of ``simulate`` and those ``vhwalkgen plot`` adds).
+RUN_FILES = ("trajectory.csv", "summary.json", PLANS_FILE, "report.html")
 #: Written besides them by a run with a robot (docs/robot.md).
 ROBOT_FILES = ("joints.csv",)
 
@@ -103,6 +104,8 @@ def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: 
 
             write_joints_csv(folder / "joints.csv", body)
             written.append(folder / "joints.csv")
+        if result.plans is not None:
+            written.append(result.plans.write(folder / PLANS_FILE))
         if plot:
             written += draw_run_figures(folder)
             if body is not None:

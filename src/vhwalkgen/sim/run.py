@@ -16,6 +16,7 @@ from vhwalkgen.footsteps.plan import FootstepPlan
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.plans import PlanRecord
 from vhwalkgen.sim.plant import PendulumCart
 from vhwalkgen.sim.verdict import in_frame, run_verdict, tolerances_for, worst_values
 
@@ -32,12 +33,14 @@ class SimulationResult:
         summary: Statistics (the content of ``summary.json``).
         wholebody: With a robot, the whole-body trajectory
             (:class:`vhwalkgen.wholebody.WholeBody`; ``joints.csv``), else ``None``.
+        plans: Each tick's plan (the content of ``plans.npz``), or ``None``.
     """
 
     scenario: Any
     log: TrajectoryLog
     summary: dict[str, Any]
     wholebody: Any = None
+    plans: PlanRecord | None = None
 
 
 def zmp_excursion(log: TrajectoryLog, tick: int | None = None) -> np.ndarray:
@@ -184,6 +187,8 @@ def simulate(
     bounds = scenario.generator.bounds
     g = scenario.generator.gravity
     log = TrajectoryLog(scenario.ticks)
+    config = controller.generator.config
+    plans = PlanRecord.empty(scenario.ticks, config.steps, config.phases, config.dt)
     n, t_start = log.numeric, time.perf_counter()
     for i in range(scenario.ticks):
         t = i * scenario.tick
@@ -221,11 +226,13 @@ def simulate(
         n["build_ms"][i] = outcome.build_ms
         n["solve_ms"][i] = p.solve_ms
         n["qp_ms"][i] = p.qp_ms
+        plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
         plant.advance(outcome.jerk)
         if progress is not None and (i + 1) % 100 == 0:
             progress(i + 1)
         if stop is not None and stop(i, log):
             log.truncate(i + 1)
+            plans.truncate(i + 1)
             break
     wall = time.perf_counter() - t_start
     n = log.numeric  # (cut short by ``stop``, perhaps)
@@ -278,7 +285,7 @@ def simulate(
             "description": description.to_dict(),
             "wholebody": body.metrics,
         }
-    return SimulationResult(scenario, log, summary, body)
+    return SimulationResult(scenario, log, summary, body, plans)
 
 
 def _joystick(scenario: Any, controller: WalkingController) -> Callable[[float], None] | None:

@@ -7,7 +7,8 @@
 
 Both draw the terrain as a mesh, the COM (path and ball), the ZMP trace, the support region of
 each phase, the footholds planned (outlines) and landed (filled), the pushes as arrows, and the
-horizon's plan at the current tick (COM over the next N dt and the planned footholds). Text from
+horizon's plan at the current tick (COM over the next N dt and the planned footholds); a run with a
+robot (``joints.csv``) adds the robot's meshes posed at each tick (:mod:`vhwalkgen.viz.robot_view`). Text from
 scenario files only goes into text fields and labels, never into markup.
 """
 
@@ -313,6 +314,14 @@ class RunViewer:
         plans = data.plans
         steps, phases = (plans.com.shape[1], plans.feet.shape[1]) if plans is not None else (1, 1)
         self._scene.add_dynamic(steps, phases)
+        from vhwalkgen.viz.robot_view import robot_of_run
+
+        self.robot, self.robot_error = None, ""
+        try:
+            self.robot = robot_of_run(data.folder, data.summary, server)
+        except ConfigError as error:  # the rest of the run is still worth seeing
+            self.robot_error = f"robot not drawn: {error}"
+            print(self.robot_error, file=sys.stderr)
         self._build_gui()
         start = com[0] if len(com) else np.zeros(3)
         server.initial_camera.look_at = tuple(float(v) for v in start)
@@ -345,9 +354,17 @@ class RunViewer:
             self.speed = gui.add_dropdown("speed", SPEEDS, initial_value="1x")
             self.readout = gui.add_text("now", "", multiline=True, disabled=True)
             self.show_horizon = gui.add_checkbox("horizon plan", True)
+            self.show_robot = gui.add_checkbox("robot", True, visible=self.robot is not None)
+            if self.robot_error:
+                gui.add_text("robot", self.robot_error, multiline=True, disabled=True)
         self.slider.on_update(lambda _event: self.show(self.tick_at(float(self.slider.value))))
         self.play_button.on_click(lambda _event: self.toggle())
         self.show_horizon.on_update(lambda _event: self.show(self.current))
+        self.show_robot.on_update(lambda _event: self._robot_visible(bool(self.show_robot.value)))
+
+    def _robot_visible(self, visible: bool) -> None:
+        if self.robot is not None:
+            self.robot.visible = visible
 
     def tick_at(self, t: float) -> int:
         """Index of the tick at time ``t`` [s] (clipped to the run)."""
@@ -398,6 +415,8 @@ class RunViewer:
             horizon_com,
             horizon_feet,
         )
+        if self.robot is not None:
+            self.robot.show(tick)
         tick_ms = log["build_ms"][tick] + log["solve_ms"][tick]
         self.readout.value = (
             f"t = {log['t'][tick]:.3f} s (tick {tick}/{self._ticks - 1})\n"

@@ -40,3 +40,15 @@ def short_run(factory) -> Path:
         )
         _cache["run"] = out
     return _cache["run"]
+
+
+def talos_run(factory) -> Path:
+    """A run with a robot: flat ground, Talos, 2 s (``joints.csv``; made once per test session)."""
+    if "talos" not in _cache:
+        from vhwalkgen.cli import main
+
+        out = factory.mktemp("viewing-robot") / "talos"
+        args = ["simulate", "flat", "--robot", "talos", "--duration", "2", "--no-plot", "--quiet"]
+        assert main([*args, "--out", str(out)]) == 0
+        _cache["talos"] = out
+    return _cache["talos"]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from browser import Browser, pixel_spread, skip_reason
-from viewing_run import HOSTILE, NAME, short_run
+from viewing_run import HOSTILE, NAME, short_run, talos_run
 
 pytestmark = pytest.mark.skipif(skip_reason() is not None, reason=skip_reason() or "")
 
@@ -118,6 +118,58 @@ def test_viewer_in_the_browser(run_dir, browser, tmp_path):
         time.sleep(1.0)
         after = page.screenshot()
         (tmp_path / "viewer_end.png").write_bytes(page.last_png)
+        assert np.abs(after.astype(float) - before.astype(float)).mean() > 0.05, "the scene did not change"
+        page.pump(0.5)
+        assert page.console_errors() == []
+        assert _only_local(page.requested_urls(), (url, "data:", f"blob:{url}")) == []
+    finally:
+        page.close()
+        viewer.close()
+        stop_server(server)
+
+
+def test_viewer_with_the_robot_in_the_browser(tmp_path_factory, browser, tmp_path):
+    pytest.importorskip("pinocchio")
+    pytest.importorskip("example_robot_data")
+    from vhwalkgen.viz.scene import load_run_data
+    from vhwalkgen.viz.viewer import RunViewer, open_server, stop_server, url_of
+
+    server = open_server("127.0.0.1", 0)
+    viewer = RunViewer(load_run_data(talos_run(tmp_path_factory)), server)
+    assert viewer.robot is not None
+    page = browser.new_page()
+    try:
+        url = url_of(server)
+        page.navigate(url, timeout=60)
+        page.wait_for(
+            "document.querySelector('canvas') !== null && document.querySelector('[role=slider]') !== null",
+            60,
+        )
+        page.wait_for(
+            "Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('tick 0/399'))", 60
+        )
+        time.sleep(2.0)  # the meshes (about 160 000 triangles) reach the page
+        before = page.screenshot()
+        (tmp_path / "robot_start.png").write_bytes(page.last_png)
+        assert pixel_spread(before) > 10, "blank screenshot"
+        page.evaluate("document.querySelector('[role=slider]').focus()")
+        for kind in ("keyDown", "keyUp"):
+            page.send(
+                "Input.dispatchKeyEvent",
+                {"type": kind, "key": "End", "code": "End", "windowsVirtualKeyCode": 35},
+            )
+        deadline = time.monotonic() + 20
+        while viewer.current == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert viewer.current == viewer.data.log.size - 1
+        sole = np.array(viewer.robot.handles["/robot/left_sole_link"].position)
+        np.testing.assert_allclose(sole, viewer.robot.positions[-1, viewer.robot.links.index("/robot/left_sole_link")])
+        page.wait_for(
+            "Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('tick 399/399'))", 20
+        )
+        time.sleep(1.5)
+        after = page.screenshot()
+        (tmp_path / "robot_end.png").write_bytes(page.last_png)
         assert np.abs(after.astype(float) - before.astype(float)).mean() > 0.05, "the scene did not change"
         page.pump(0.5)
         assert page.console_errors() == []

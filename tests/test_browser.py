@@ -163,9 +163,12 @@ def test_viewer_with_the_robot_in_the_browser(tmp_path_factory, browser, tmp_pat
             time.sleep(0.05)
         assert viewer.current == viewer.data.log.size - 1
         sole = np.array(viewer.robot.handles["/robot/left_sole_link"].position)
-        np.testing.assert_allclose(sole, viewer.robot.positions[-1, viewer.robot.links.index("/robot/left_sole_link")])
+        np.testing.assert_allclose(
+            sole, viewer.robot.positions[-1, viewer.robot.links.index("/robot/left_sole_link")]
+        )
         page.wait_for(
-            "Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('tick 399/399'))", 20
+            "Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('tick 399/399'))",
+            20,
         )
         time.sleep(1.5)
         after = page.screenshot()

@@ -67,7 +67,9 @@ def visual_model(spec: str) -> tuple[Any, Any]:
         try:
             import example_robot_data
         except ImportError:
-            raise ConfigError("robot", spec, "the robot extra installed: pip install 'vhwalkgen[robot]'") from None
+            raise ConfigError(
+                "robot", spec, "the robot extra installed: pip install 'vhwalkgen[robot]'"
+            ) from None
         wrapper = example_robot_data.load(PRESETS[spec].loader)
         return wrapper.model, wrapper.visual_model
     path = Path(spec)
@@ -77,8 +79,17 @@ def visual_model(spec: str) -> tuple[Any, Any]:
         dirs = [str(path.parent / d) for d in data.get("package_dirs", ["."])]
         model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
         visual = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.VISUAL, package_dirs=dirs)
-    except (OSError, KeyError, ValueError, RuntimeError, UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
-        raise ConfigError("robot", spec, f"a preset or a robot TOML file with a loadable URDF ({error})") from None
+    except (
+        OSError,
+        KeyError,
+        ValueError,
+        RuntimeError,
+        UnicodeDecodeError,
+        tomllib.TOMLDecodeError,
+    ) as error:
+        raise ConfigError(
+            "robot", spec, f"a preset or a robot TOML file with a loadable URDF ({error})"
+        ) from None
     return model, visual
 
 

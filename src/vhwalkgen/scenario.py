@@ -29,6 +29,7 @@ from vhwalkgen.mpc.weights import Weights
 from vhwalkgen.qp import BACKENDS
 from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sim.plant import Force, Impulse, disturbance_from_dict
+from vhwalkgen.sim.timing import TimingSettings
 from vhwalkgen.sqp.settings import SQPSettings
 from vhwalkgen.terrain.factory import TERRAIN_KEYS, terrain_from_dict
 
@@ -68,6 +69,7 @@ class Scenario:
         freeze_landing: In the last ``freeze_landing`` seconds of each swing the landing position
             no longer adapts [s]; 0 for never.
         velocity: A velocity command whose footsteps override ``walk`` and ``footsteps``.
+        timing: Online step-timing adaptation (the ``[timing]`` table; off by default).
     """
 
     name: str = "custom"
@@ -83,6 +85,7 @@ class Scenario:
     reactive_stepping: bool = True
     freeze_landing: float = 0.0
     velocity: VelocityCommand | None = None
+    timing: TimingSettings = field(default_factory=TimingSettings)
 
     def __post_init__(self) -> None:
         v.real("freeze_landing", self.freeze_landing, minimum=0.0)
@@ -176,6 +179,7 @@ class Scenario:
                 "soft_penalty": g.sqp.soft_penalty,
             },
             "disturbance": [d.to_dict() for d in self.disturbances],
+            "timing": self.timing.to_dict(),
             **(
                 {}
                 if self.velocity is None
@@ -208,6 +212,7 @@ _TOP = {
     "sqp",
     "disturbance",
     "velocity",
+    "timing",
 }
 
 
@@ -246,6 +251,7 @@ def accepted_keys() -> dict[str, set[str]]:
         "velocity": {f.name for f in dataclasses.fields(VelocityCommand)},
         "sqp": set(_SQP),
         "disturbance[]": set(_DISTURBANCE),
+        "timing": {f.name for f in dataclasses.fields(TimingSettings)},
     }
     for kind, names in TERRAIN_KEYS.items():
         keys[f"terrain.{kind}"] = {"kind", *names}
@@ -344,6 +350,7 @@ def _from_dict(data: Any, source: str, base: Path | None) -> Scenario:
     horizon = _table(data, "horizon", _HORIZON)
     bounds = _table(data, "bounds", {f.name for f in dataclasses.fields(Bounds)})
     walk = _table(data, "walk", {f.name for f in dataclasses.fields(WalkCommand)})
+    timing = _table(data, "timing", {f.name for f in dataclasses.fields(TimingSettings)})
     sqp = dict(_table(data, "sqp", _SQP))  # a copy: "backend" is popped below, the caller's data stays
     backend = sqp.pop("backend", "daqp") if sqp else "daqp"
     for flag in ("line_search", "soft_constraints"):
@@ -405,6 +412,7 @@ def _from_dict(data: Any, source: str, base: Path | None) -> Scenario:
         footsteps=footsteps,
         velocity=_velocity(data.get("velocity")),
         disturbances=disturbances,
+        timing=_build(TimingSettings, "timing", timing),
     )
 
 

@@ -13,6 +13,7 @@ double support the yaw of the support centre's blend of the two feet (:meth:`Foo
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Sequence
@@ -489,6 +490,37 @@ class FootstepPlan:
             support = tuple(self.phases[i].support for i in index.tolist())
             own = self._windows[key] = _WindowPhases(index, support, reference, yaw)
         return own
+
+    def retimed(self, index: int, end: float, *, keep_schedule: bool = True, min_next: float = 0.0) -> FootstepPlan:
+        """A copy whose phase ``index`` ends at ``end`` [s] (an early or late landing); feet unchanged.
+
+        The next phase starts at ``end``. With ``keep_schedule`` it keeps its own end, so every later
+        phase keeps its times (a double support after an early landing lasts longer), unless that
+        would leave it shorter than ``min_next`` [s]: then it lasts ``min_next`` and the later
+        phases shift by as much. Without ``keep_schedule`` every later phase shifts by the change.
+        The final endless phase stays endless.
+
+        Raises:
+            ConfigError: ``index`` is the final phase, or ``end`` is not after the phase's start.
+        """
+        phases = list(self.phases)
+        if not 0 <= index < len(phases) - 1:
+            raise ConfigError("plan.retimed.index", index, f"a phase before the final one (0-{len(phases) - 2})")
+        phase, following = phases[index], phases[index + 1]
+        if not (math.isfinite(end) and end > phase.start):
+            raise ConfigError("plan.retimed.end", end, f"a finite time after the phase's start ({phase.start:g} s)")
+        if keep_schedule:
+            next_end = max(following.end, end + min_next)
+        else:
+            next_end = following.end + (end - phase.end)
+        shift = 0.0 if math.isinf(following.end) else next_end - following.end
+        phases[index] = dataclasses.replace(phase, end=float(end))
+        phases[index + 1] = dataclasses.replace(following, start=float(end), end=float(next_end))
+        if shift != 0.0:
+            for k in range(index + 2, len(phases)):
+                later = phases[k]
+                phases[k] = dataclasses.replace(later, start=later.start + shift, end=later.end + shift)
+        return FootstepPlan(tuple(phases))
 
     @property
     def duration(self) -> float:

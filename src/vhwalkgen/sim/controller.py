@@ -35,6 +35,7 @@ from vhwalkgen.generator import GeneratorConfig, Plan, WalkingGenerator
 from vhwalkgen.model.zmp import clamp_next_zmp
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.sim.mode import LoopMode
+from vhwalkgen.sim.timing import StepTiming, TimingSettings
 from vhwalkgen.sqp.status import SolveStatus
 
 __all__ = ["WalkingController", "TickOutcome", "FALLBACK_SETTLE"]
@@ -69,6 +70,8 @@ class TickOutcome:
         support_yaw: Yaw of the ZMP box now [rad].
         feet_yaw: ``(2,)`` yaw of the left and right foot now [rad] (a swinging foot: turning
             towards its landing yaw).
+        phase_end: End of the phase under way [s] as planned at this tick (in a single support:
+            the swing foot's landing time, adapted when the timing is; ``inf`` standing for good).
     """
 
     jerk: Array
@@ -85,6 +88,7 @@ class TickOutcome:
     solve_status: SolveStatus | None = None
     support_yaw: float = 0.0
     feet_yaw: Array | None = None
+    phase_end: float = float("nan")
 
 
 class WalkingController:
@@ -112,6 +116,10 @@ class WalkingController:
         max_fallback_ticks: Failed ticks in a row served by the previous plan before the fallback
             counts as exhausted (it is anyway once that plan's horizon has passed).
         swing_height: Apex of the (logged) swing-foot arc [m]; cosmetic, it does not affect the plan.
+        timing: Online step-timing adaptation (:mod:`vhwalkgen.sim.timing`): each swing's landing
+            time is chosen every tick from the DCM within the settings' bounds, and the plan is
+            retimed (:meth:`FootstepPlan.retimed`). ``None`` or ``adapt = false``: the plan's timing.
+            Only with a fixed plan (not an online planner, not with :meth:`set_plan`).
     """
 
     def __init__(
@@ -127,6 +135,7 @@ class WalkingController:
         frozen_footholds: bool = False,
         max_fallback_ticks: int = 100,
         swing_height: float = 0.05,
+        timing: TimingSettings | None = None,
     ) -> None:
         self.max_fallback_ticks = max_fallback_ticks
         self.consecutive_failures = 0
@@ -162,6 +171,18 @@ class WalkingController:
         self._window_start = -np.inf  # start time of the previous tick's first window phase
         # (plan, its phase at _window_start), kept until either changes
         self._window_first: tuple[FootstepPlan, int] | None = None
+        self.timing: StepTiming | None = None
+        if timing is not None and timing.adapt:
+            if self.planner is not None:
+                raise ConfigError("timing.adapt", True, "a fixed footstep plan (not an online planner, yet)")
+            bounds = config.bounds
+            self.timing = StepTiming(
+                timing,
+                plan,
+                float(np.sqrt(config.gravity / com_height)),
+                tick,
+                (bounds.foot_distance_x, bounds.foot_distance_y),
+            )
 
     @property
     def tick_period(self) -> float:
@@ -194,7 +215,7 @@ class WalkingController:
             com_height: Nominal COM height above the support centre [m].
             tick: Control period [s].
             options: Further keyword arguments of the constructor (``freeze_landing``,
-                ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``).
+                ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``, ``timing``).
         """
         mode = mode or LoopMode.zmp_inside()
         return cls(
@@ -228,8 +249,10 @@ class WalkingController:
         start carry over; later phases may differ in every respect.
 
         Raises:
-            ConfigError: The plans differ in the phase under way.
+            ConfigError: The plans differ in the phase under way, or the timing is adapted online.
         """
+        if self.timing is not None:
+            raise ConfigError("plan", "a replaced plan", "no replanning while the step timing adapts")
         old, new = self.footsteps.phases, plan.phases
         a, b = old[int(self.footsteps.phase_at(t))], new[int(plan.phase_at(t))]
         same_times = np.allclose([a.start, a.end], [b.start, b.end], rtol=0.0, atol=1e-9)  # inf == inf
@@ -295,6 +318,8 @@ class WalkingController:
                 self.set_plan(replanned, t)
                 window = self._window_at(t)
                 shift, previous_feet = self._shift(window)
+        if self.timing is not None and window.support[0] is not Support.DOUBLE:
+            window, shift, previous_feet = self._adapt_timing(t, state, window, shift, previous_feet)
         feet_for_reference = previous_feet if previous_feet is not None else window.foot_reference
         first = int(window.phase_index[0])
         # The window's samples: the preview steps, the extra ZMP samples (K of them), now, next tick.
@@ -400,7 +425,30 @@ class WalkingController:
             solve_status,
             yaw_now,
             self._feet_yaw_now(t, window),
+            float(self.footsteps.phases[first].end),
         )
+
+    def _adapt_timing(
+        self, t: float, state: Array, window: HorizonWindow, shift: int, previous_feet: Array | None
+    ) -> tuple[HorizonWindow, int, Array | None]:
+        """Retime the single support under way if :class:`StepTiming` moves its landing.
+
+        Returns the window, the phase shift and the previous feet, recomputed for the new plan.
+        """
+        assert self.timing is not None
+        index = int(window.phase_index[0])
+        stance = LEFT if window.support[0] is Support.LEFT else RIGHT
+        end = self.timing.landing(t, state, self.footsteps, index, self._committed[stance])
+        if end is None:
+            return window, shift, previous_feet
+        settings = self.timing.settings
+        plan = self.footsteps.retimed(
+            index, end, keep_schedule=settings.keep_schedule, min_next=settings.min_double_support
+        )
+        self._use_plan(plan)
+        window = self._window_at(t)
+        shift, previous_feet = self._shift(window)
+        return window, shift, previous_feet
 
     def _next_centre(self, window: HorizonWindow, planned: Array, weights: Array) -> Array:
         """Support centre at the next tick, from that time's centre ``weights``.

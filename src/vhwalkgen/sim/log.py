@@ -11,7 +11,9 @@ orientation (0: aligned with x and y); ``left_{x,y,z}``, ``right_{x,y,z}`` [m];
 ``solve_status`` (this tick's own solve, also under a fallback); ``iterations``;
 ``max_violation`` (the plan's own, at its grid points) [m];
 ``objective``; ``fallback`` (0/1); ``jerk_correction`` [m/s^3], the change the next-tick ZMP
-clamp made to the planned jerk; ``build_ms``, ``solve_ms`` (linearising + QP), ``qp_ms`` [ms].
+clamp made to the planned jerk; ``build_ms``, ``solve_ms`` (linearising + QP), ``qp_ms`` [ms];
+``phase_end`` [s], the end of the phase under way as planned at the tick (in single support the
+swing foot's landing time, which moves when the step timing adapts; ``inf`` standing for good).
 """
 
 from __future__ import annotations
@@ -55,6 +57,7 @@ NUMERIC = (
         "build_ms",
         "solve_ms",
         "qp_ms",
+        "phase_end",
     ]
 )
 TEXT = ["support", "status", "solve_status"]

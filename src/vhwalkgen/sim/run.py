@@ -137,6 +137,7 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
         tick=scenario.tick,
         freeze_landing=scenario.freeze_landing,
         frozen_footholds=not scenario.reactive_stepping,
+        timing=scenario.timing if scenario.timing.adapt else None,
     )
     first = plan.phases[0].feet
     state = np.zeros((3, 3))
@@ -205,6 +206,7 @@ def simulate(
         n["build_ms"][i] = outcome.build_ms
         n["solve_ms"][i] = p.solve_ms
         n["qp_ms"][i] = p.qp_ms
+        n["phase_end"][i] = outcome.phase_end
         plant.advance(outcome.jerk)
         if progress is not None and (i + 1) % 100 == 0:
             progress(i + 1)

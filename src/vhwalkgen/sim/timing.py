@@ -1,0 +1,187 @@
+r"""Online step timing: the swing foot's landing time as a decision, updated every tick from the DCM.
+
+The MPC of the paper adapts where a foot lands (and the COM height) but not when: its phase
+sequence is the plan's. After a push just after lift-off a whole swing lies ahead, and the
+divergent component of motion (DCM) :math:`\xi = c + \dot c / \omega` runs away from the stance
+foot as :math:`e^{\omega t}` until the landing. Landing earlier stops that.
+
+**The rule** (:class:`StepTiming`, after Khadiv et al. 2020, "Walking control based on step
+timing adaptation", reduced to a one-dimensional search). Every tick of a single support, with
+the stance foot ``f`` (where it stands), the measured DCM :math:`\xi_0` (:math:`\omega` of the
+nominal height), and the ZMP at the stance foot for the rest of the swing, the DCM at a landing
+time T is :math:`\xi(T) = f + (\xi_0 - f)\, e^{\omega (T - t)}`. For each candidate T on the
+tick grid within ``[start + min_single_support, start + max_single_support]`` (and at least
+``freeze`` ahead), the landing u that minimises
+
+.. math::
+    |u - u_{nom}|^2 + w_b\, |\xi(T) - u - b_{nom}|^2 + w_t\, (T - T_{nom})^2
+
+is found per axis in closed form, clipped to the landings the foot-distance limits allow
+(``u_nom``: the plan's step from the stance foot; ``b_nom``: the plan's DCM offset from the
+landing foot at the nominal landing time :math:`T_{nom}`, from
+:meth:`~vhwalkgen.footsteps.plan.FootstepPlan.capture_point`; ``w_b = offset_weight``,
+``w_t = time_weight``), and the T of least cost is kept. On the plan's own DCM the cost is zero at
+the nominal time with the nominal landing, so an unpushed walk keeps its timing; a push that the
+landing position cannot absorb (the step would exceed its limits) brings the landing forward.
+The landing *position* stays the generator's (the QCQP adapts it to the new phase structure);
+only the time is taken from this rule. A change smaller than ``threshold`` is not applied (no
+replanning for a few milliseconds), and in the last ``freeze`` seconds of a swing the time is
+kept (a landing does not move under a foot about to touch down).
+
+The controller (:class:`~vhwalkgen.sim.controller.WalkingController`) applies a new landing time
+with :meth:`FootstepPlan.retimed`: the single support ends then, and with ``keep_schedule`` the
+following double support ends on its old time (later steps keep the gait's schedule; it lasts at
+least ``min_double_support``), otherwise every later phase shifts.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen import _validate as v
+from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps.plan import FootstepPlan
+from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
+
+__all__ = ["TimingSettings", "StepTiming"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TimingSettings:
+    """Online step-timing adaptation (the scenario's ``[timing]`` table).
+
+    Attributes:
+        adapt: Adapt the landing time of each swing online (off: the plan's timing, as before).
+        min_single_support: Shortest single support [s] (earliest landing after lift-off).
+        max_single_support: Longest single support [s].
+        min_double_support: Shortest double support after an adapted landing [s].
+        keep_schedule: The double support after an adapted landing ends on its planned time, so
+            later steps keep the schedule; ``False`` shifts every later phase by the change.
+        freeze: In the last ``freeze`` seconds before the landing the time is kept, and a new
+            landing is at least this far ahead [s].
+        threshold: Smallest change of the landing time that is applied [s].
+        deadband: DCM deviations from the plan's up to this size are left to the ZMP and the
+            landing position [m] (tracking errors of an unpushed walk do not move its steps).
+        time_weight: Weight of the landing time's deviation from the plan's [1/s^2].
+        offset_weight: Weight of the DCM offset's deviation at landing [1/m^2] (the landing
+            position's deviation weighs 1 per m^2).
+    """
+
+    adapt: bool = False
+    min_single_support: float = 0.4
+    max_single_support: float = 1.0
+    min_double_support: float = 0.1
+    keep_schedule: bool = True
+    freeze: float = 0.1
+    threshold: float = 0.01
+    deadband: float = 0.03
+    time_weight: float = 1.0
+    offset_weight: float = 10.0
+
+    def __post_init__(self) -> None:
+        for flag in ("adapt", "keep_schedule"):
+            if not isinstance(getattr(self, flag), bool):
+                raise ConfigError(f"timing.{flag}", getattr(self, flag), "true or false")
+        v.real("timing.min_single_support", self.min_single_support, minimum=0.0, exclusive=True)
+        v.real("timing.max_single_support", self.max_single_support, minimum=self.min_single_support)
+        v.real("timing.min_double_support", self.min_double_support, minimum=0.0, exclusive=True)
+        v.real("timing.freeze", self.freeze, minimum=0.0)
+        v.real("timing.threshold", self.threshold, minimum=0.0)
+        v.real("timing.deadband", self.deadband, minimum=0.0)
+        v.real("timing.time_weight", self.time_weight, minimum=0.0)
+        v.real("timing.offset_weight", self.offset_weight, minimum=0.0)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``[timing]`` table."""
+        return asdict(self)
+
+
+class StepTiming:
+    """Chooses each swing's landing time from the DCM (module docstring).
+
+    Args:
+        settings: The ``[timing]`` settings.
+        schedule: The plan as given (its timing is the nominal one; its references give the
+            nominal step and DCM offset).
+        omega: Natural frequency of the nominal pendulum, sqrt(g / h) [1/s].
+        tick: Control period [s]: candidate landing times lie on the tick grid.
+        foot_distance: ``(2, 2)`` limits of left minus right foot along x and y [m].
+    """
+
+    def __init__(
+        self, settings: TimingSettings, schedule: FootstepPlan, omega: float, tick: float, foot_distance: Any
+    ) -> None:
+        self.settings = settings
+        self.schedule = schedule
+        self.omega = float(omega)
+        self.tick = float(tick)
+        self.foot_distance = np.asarray(foot_distance, dtype=float).reshape(2, 2)
+        self._nominal: dict[int, tuple[float, Array, Array]] = {}
+        self.changes = 0  #: Landing times changed so far.
+
+    def _targets(self, index: int, stance: int, swing: int) -> tuple[float, Array, Array]:
+        """Nominal landing time [s], step from the stance foot ``(2,)`` and DCM offset ``(2,)`` [m]."""
+        found = self._nominal.get(index)
+        if found is None:
+            phases = self.schedule.phases
+            phase, after = phases[index], phases[index + 1]
+            landing = after.feet[swing, :2]
+            xi = self.schedule.capture_point(phase.end, self.omega, moving=True)
+            found = (float(phase.end), landing - phase.feet[stance, :2], xi - landing)
+            self._nominal[index] = found
+        return found
+
+    def landing(self, t: float, state: Array, plan: FootstepPlan, index: int, stance_xy: Array) -> float | None:
+        """The landing time [s] for single-support phase ``index`` of ``plan`` at ``t``, or ``None`` to keep it.
+
+        Args:
+            t: Now [s].
+            state: ``(3, 3)`` COM state (rows x, y, z; columns position, velocity, acceleration).
+            plan: The plan followed now (``schedule`` with earlier landings changed).
+            index: The phase under way (a single support; same index in ``schedule``).
+            stance_xy: ``(2,)`` where the stance foot stands [m].
+        """
+        s = self.settings
+        phase = plan.phases[index]
+        if phase.support is Support.DOUBLE or index + 1 >= len(plan.phases) or index >= len(self.schedule.phases) - 1:
+            return None
+        if t > phase.end - s.freeze - 1e-9:
+            return None
+        stance = LEFT if phase.support is Support.LEFT else RIGHT
+        swing = 1 - stance
+        nominal_end, step, offset = self._targets(index, stance, swing)
+        tick = self.tick
+        first = math.ceil((max(phase.start + s.min_single_support, t + s.freeze) - t) / tick - 1e-6)
+        last = math.floor((phase.start + s.max_single_support - t) / tick + 1e-6)
+        if last < first:
+            return None
+        ahead = tick * np.arange(first, last + 1, dtype=float)  # (K,) [s] from now
+        f = np.asarray(stance_xy, dtype=float)
+        omega = self.omega
+        # The plan's DCM now (the pendulum with its ZMP on the stance foot reaches f + step +
+        # offset at the nominal landing) and the measured one's deviation, less the dead band.
+        target = step + offset
+        deviation = state[:2, 0] + state[:2, 1] / omega - (f + target * math.exp(omega * (t - nominal_end)))
+        deviation = np.sign(deviation) * np.maximum(np.abs(deviation) - s.deadband, 0.0)
+        times = t + ahead
+        # (K, 2): the DCM at each landing time beyond its nominal offset from the nominal landing
+        error = target * (np.exp(omega * (times - nominal_end))[:, None] - 1.0)
+        error += deviation * np.exp(omega * ahead)[:, None]
+        # Landings the foot-distance limits allow, relative to the stance foot (left minus right).
+        low, high = self.foot_distance[:, 0], self.foot_distance[:, 1]
+        reach_low, reach_high = (-high, -low) if swing == RIGHT else (low, high)
+        wb = s.offset_weight
+        move = np.clip(wb * error / (1.0 + wb), reach_low - step, reach_high - step)
+        cost = (move**2 + wb * (error - move) ** 2).sum(axis=1) + s.time_weight * (times - nominal_end) ** 2
+        best = float(round(times[int(np.argmin(cost))], 9))
+        if abs(best - phase.end) < s.threshold - 1e-9:
+            return None
+        self.changes += 1
+        return best

@@ -21,6 +21,7 @@ COMMANDS = {
     "plot": ("vhwalkgen.commands.plot", "Redraw the figures of a run folder."),
     "demo": ("vhwalkgen.commands.demo", "Run the paper's two simulations: figures and Table II."),
     "push-map": ("vhwalkgen.commands.push_map", "Map the largest push a scenario recovers from."),
+    "sweep": ("vhwalkgen.commands.sweep", "Walk a grid or random samples of scenario keys (Ray or serial)."),
     "bench": ("vhwalkgen.commands.bench", "Time the generator and write a benchmark report."),
 }
 

@@ -1,4 +1,7 @@
-"""``vhwalkgen push-map SCENARIO --out DIR``: the largest recoverable push, reactive vs frozen footholds."""
+"""``vhwalkgen push-map SCENARIO --out DIR``: the largest recoverable push per mode, on Ray or serially.
+
+Modes: adapted step timing, reactive footholds with the plan's timing, frozen footholds.
+"""
 
 from __future__ import annotations
 
@@ -15,7 +18,32 @@ import click
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True)
 @click.option("--quick", is_flag=True, help="4 directions, 2 push times, 4 bisection steps (about a minute).")
 @click.option(
-    "--jobs", type=click.IntRange(min=1), default=None, help="Worker processes (default: CPU count)."
+    "--jobs", type=click.IntRange(min=1), default=None, help="Workers of a local Ray (default: CPU count)."
+)
+@click.option(
+    "--engine",
+    type=click.Choice(["auto", "ray", "serial"]),
+    default="auto",
+    show_default=True,
+    help="auto: Ray when installed (pip install 'vhwalkgen[sweep]'), else serial.",
+)
+@click.option("--address", default=None, help="A Ray cluster's address (default: a local Ray).")
+@click.option(
+    "--mode",
+    "modes",
+    type=click.Choice(["adaptive", "reactive", "frozen"]),
+    multiple=True,
+    help="Which modes to bisect (repeatable; default all three): adaptive = [timing] adapt on.",
+)
+@click.option(
+    "--mass",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=39.0,
+    show_default=True,
+    help="Robot mass [kg] for the impulse columns (N s = kg * m/s); 39 kg is HRP-4's.",
+)
+@click.option(
+    "--resume", is_flag=True, help="Keep the bisections already done in --out (an interrupted map)."
 )
 @click.option(
     "--directions",
@@ -47,6 +75,11 @@ def push_map(
     out: Path,
     quick: bool,
     jobs: int | None,
+    engine: str,
+    address: str | None,
+    modes: tuple[str, ...],
+    mass: float,
+    resume: bool,
     directions: tuple[float, ...],
     push_times: tuple[float, ...],
     iterations: int | None,
@@ -57,7 +90,9 @@ def push_map(
     """Bisect the largest velocity change [m/s] SCENARIO recovers from, per direction and push time.
 
     Recovered: no fall from the push on (the verdict of `vhwalkgen simulate`) and back to the
-    unpushed walk's speed 2 s after it.
+    unpushed walk's speed 2 s after it. Each bisection is one task on Ray (a local one, or the
+    cluster at --address) or in this process; finished bisections are kept in --out as they
+    arrive, so that --resume carries on an interrupted map.
     """
     import numpy as np
     from tqdm import tqdm
@@ -65,10 +100,13 @@ def push_map(
     from vhwalkgen.io.atomic import check_replaceable, replace_folder, write_atomic
     from vhwalkgen.run_folder import foreign_files
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.push import push_map as compute
+    from vhwalkgen.sim.push import MODES, push_map_rows, push_map_task, push_map_tasks
+    from vhwalkgen.sweep import run_tasks
 
     def foreign(folder: Path) -> str | None:
-        return foreign_files(folder, ("push_map.csv", "push_map.png"), figures=False)
+        if [p.name for p in folder.iterdir()] == [PARTIAL]:
+            return None  # an interrupted map's folder
+        return foreign_files(folder, ("push_map.csv", "push_map.png", TASKS, PARTIAL), figures=False)
 
     sc = load_scenario(scenario, unsafe=unsafe)
     check_replaceable(out, foreign, force=force)
@@ -97,30 +135,79 @@ def push_map(
     duration = max(duration, max(times) + 2.5)
     sc = sc.replace(duration=duration)
     jobs = jobs or os.cpu_count() or 1
-    total = len(chosen) * len(times) * 2
     bisections = iterations or steps
-    with tqdm(total=total, desc="push map", unit="bisection", disable=quiet, leave=False) as bar:
-        rows = compute(sc, chosen, times, iterations=bisections, jobs=jobs, progress=bar.update)
+    chosen_modes = tuple(m for m in MODES if m in modes) if modes else MODES
+    tasks = push_map_tasks(sc, chosen, times, modes=chosen_modes, iterations=bisections)
+    done: dict[tuple[float, float, str], float] = {}
+    partial = out / PARTIAL
+    if resume:
+        for name in (TASKS, PARTIAL):
+            done.update(_read_tasks(out / name, bisections))
+    else:
+        partial.unlink(missing_ok=True)
+    todo = [task for task in tasks if (task[1], task[2], task[3]) not in done]
+    out.mkdir(parents=True, exist_ok=True)
+    with (
+        tqdm(total=len(todo), desc="push map", unit="bisection", disable=quiet, leave=False) as bar,
+        open(partial, "a", newline="", encoding="utf-8") as handle,
+    ):
+        log = csv.writer(handle)
+
+        def arrived(_: int, result: tuple[float, float, str, float]) -> None:
+            done[(result[0], result[1], result[2])] = result[3]
+            log.writerow([*result, bisections])
+            handle.flush()
+            bar.update(1)
+
+        run_tasks(push_map_task, todo, engine=engine, address=address, num_cpus=jobs, on_result=arrived)
+    results = [(t[1], t[2], t[3], done[(t[1], t[2], t[3])]) for t in tasks]
+    rows = push_map_rows(sc, results, mass=mass)
     buffer = io.StringIO()
-    writer = csv.DictWriter(
-        buffer, fieldnames=["direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen", "lip_limit"]
-    )
+    fields = ["direction_deg", "push_time_s"]
+    fields += [f"max_dv_{m}" for m in chosen_modes] + [f"impulse_{m}_Ns" for m in chosen_modes]
+    fields += ["lip_limit", "lip_limit_adapted"]
+    writer = csv.DictWriter(buffer, fieldnames=fields)
     writer.writeheader()
     writer.writerows(rows)
+    record = io.StringIO()
+    csv.writer(record).writerows([["direction_deg", "push_time_s", "mode", "max_dv", "iterations"]])
+    csv.writer(record).writerows([[*r, bisections] for r in results])
 
     def fill(folder: Path) -> None:
         write_atomic(folder / "push_map.csv", buffer.getvalue())
+        write_atomic(folder / TASKS, record.getvalue())
         _polar(rows, folder / "push_map.png", f"{sc.name}: largest recoverable push [m/s]")
 
     replace_folder(out, fill, foreign, force=force)  # an earlier map at --out is replaced whole
     for row in rows:
+        modes_text = "".join(f"  {m} {row[f'max_dv_{m}']:.3f}" for m in chosen_modes)
         click.echo(
-            f"{row['direction_deg']:5.0f} deg  t={row['push_time_s']:.2f} s"
-            f"  reactive {row['max_dv_reactive']:.3f}"
-            f"  frozen {row['max_dv_frozen']:.3f}"
-            f"  pendulum limit {row['lip_limit']:.3f} m/s"
+            f"{row['direction_deg']:5.0f} deg  t={row['push_time_s']:.2f} s{modes_text}"
+            f"  pendulum limit {row['lip_limit']:.3f} (adapted timing {row['lip_limit_adapted']:.3f}) m/s"
         )
     click.echo(f"wrote {out / 'push_map.csv'} and {out / 'push_map.png'}")
+
+
+#: Every bisection's result (``direction_deg, push_time_s, mode, max_dv, iterations``), for --resume.
+TASKS = "push_map_tasks.csv"
+#: The same, appended as bisections finish during a run (hidden; gone once the map is written).
+PARTIAL = ".push_map_tasks.partial.tmp"
+
+
+def _read_tasks(path: Path, iterations: int) -> dict[tuple[float, float, str], float]:
+    """Bisections recorded in ``path`` with this many ``iterations`` (none if it is absent)."""
+    if not path.is_file():
+        return {}
+    out: dict[tuple[float, float, str], float] = {}
+    with open(path, newline="", encoding="utf-8") as handle:
+        for row in csv.reader(handle):
+            try:
+                direction, when, mode, dv, steps = row
+                if int(steps) == iterations:
+                    out[(float(direction), float(when), mode)] = float(dv)
+            except ValueError:
+                continue  # the header, or a line cut short by an interruption
+    return out
 
 
 def _polar(rows: list[dict[str, float]], path: Path, title: str) -> None:
@@ -133,9 +220,12 @@ def _polar(rows: list[dict[str, float]], path: Path, title: str) -> None:
     ax = fig.add_subplot(projection="polar")
     directions = sorted({r["direction_deg"] for r in rows})
     for key, label, colour in (
+        ("max_dv_adaptive", "adapted timing", "C2"),
         ("max_dv_reactive", "reactive stepping", "C0"),
         ("max_dv_frozen", "frozen footholds", "C3"),
     ):
+        if key not in rows[0]:
+            continue
         worst = [min(r[key] for r in rows if r["direction_deg"] == d) for d in directions]
         angles = np.radians(directions + directions[:1])
         ax.plot(angles, worst + worst[:1], "o-", color=colour, label=f"{label} (worst over push times)")
@@ -147,6 +237,17 @@ def _polar(rows: list[dict[str, float]], path: Path, title: str) -> None:
         angles = np.radians(directions + directions[:1])
         label = "pendulum limit (worst over push times)"
         ax.plot(angles, limits + limits[:1], "--", color="0.4", label=label)
+    adapted = [
+        float(
+            np.nanmin(
+                [r.get("lip_limit_adapted", np.nan) for r in rows if r["direction_deg"] == d] + [np.inf]
+            )
+        )
+        for d in directions
+    ]
+    if all(np.isfinite(adapted)):
+        angles = np.radians(directions + directions[:1])
+        ax.plot(angles, adapted + adapted[:1], ":", color="0.2", label="pendulum limit, adapted timing")
     ax.set_title(title)
     ax.legend(loc="upper left", fontsize=8, bbox_to_anchor=(0.0, -0.06))
     fig.tight_layout()

@@ -491,7 +491,9 @@ class FootstepPlan:
             own = self._windows[key] = _WindowPhases(index, support, reference, yaw)
         return own
 
-    def retimed(self, index: int, end: float, *, keep_schedule: bool = True, min_next: float = 0.0) -> FootstepPlan:
+    def retimed(
+        self, index: int, end: float, *, keep_schedule: bool = True, min_next: float = 0.0
+    ) -> FootstepPlan:
         """A copy whose phase ``index`` ends at ``end`` [s] (an early or late landing); feet unchanged.
 
         The next phase starts at ``end``. With ``keep_schedule`` it keeps its own end, so every later
@@ -505,10 +507,14 @@ class FootstepPlan:
         """
         phases = list(self.phases)
         if not 0 <= index < len(phases) - 1:
-            raise ConfigError("plan.retimed.index", index, f"a phase before the final one (0-{len(phases) - 2})")
+            raise ConfigError(
+                "plan.retimed.index", index, f"a phase before the final one (0-{len(phases) - 2})"
+            )
         phase, following = phases[index], phases[index + 1]
         if not (math.isfinite(end) and end > phase.start):
-            raise ConfigError("plan.retimed.end", end, f"a finite time after the phase's start ({phase.start:g} s)")
+            raise ConfigError(
+                "plan.retimed.end", end, f"a finite time after the phase's start ({phase.start:g} s)"
+            )
         if keep_schedule:
             next_end = max(following.end, end + min_next)
         else:
@@ -520,6 +526,30 @@ class FootstepPlan:
             for k in range(index + 2, len(phases)):
                 later = phases[k]
                 phases[k] = dataclasses.replace(later, start=later.start + shift, end=later.end + shift)
+        return FootstepPlan(tuple(phases))
+
+    def followed(self, index: int, side: int, offset: Any, terrain: Terrain) -> FootstepPlan:
+        """A copy in which the steps from phase ``index`` on move by ``offset`` ``(2,)`` [m].
+
+        Foot ``side`` has just landed (phase ``index`` is the double support after its swing)
+        ``offset`` away from its reference: its references from then on, and the other foot's
+        from its next landing on, move by it (heights from ``terrain``). Phases before ``index``
+        and all times are unchanged.
+        """
+        move = np.asarray(offset, dtype=float).reshape(2)
+        phases = list(self.phases)
+        other = 1 - side
+        lifted = False
+        for k in range(index, len(phases)):
+            phase = phases[k]
+            feet = phase.feet.copy()
+            feet[side, :2] += move
+            if lifted:
+                feet[other, :2] += move
+            if not phase.support.contact[other]:
+                lifted = True  # its landing, in the next phase, is a moved step
+            feet[:, 2] = terrain.height(feet[:, 0], feet[:, 1])
+            phases[k] = dataclasses.replace(phase, feet=feet)
         return FootstepPlan(tuple(phases))
 
     @property

@@ -26,11 +26,14 @@ push. Variable height and later steps add a little; it is an estimate, not a pro
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from vhwalkgen.errors import ConfigError
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plant import Impulse
 from vhwalkgen.sim.run import simulate
@@ -43,6 +46,12 @@ __all__ = [
     "RECOVERY_TIME",
     "SPEED_TOLERANCE",
     "lip_push_limit",
+    "MODES",
+    "mode_scenario",
+    "push_map",
+    "push_map_tasks",
+    "push_map_task",
+    "push_map_rows",
 ]
 
 RECOVERY_TIME = 2.0  # [s]
@@ -87,11 +96,24 @@ def recovery_verdict(
     return RecoveryVerdict(True, "", fall)
 
 
-def lip_push_limit(nominal: TrajectoryLog, scenario: Any, direction_deg: float, push_time: float) -> float:
+def lip_push_limit(
+    nominal: TrajectoryLog,
+    scenario: Any,
+    direction_deg: float,
+    push_time: float,
+    *,
+    timing: tuple[float, float] | None = None,
+) -> float:
     """Largest push [m/s] along ``direction_deg`` a pendulum could absorb at ``push_time`` (module doc).
 
     From the unpushed run's logged COM state and feet at ``push_time``, the scenario's ZMP and
     foot-distance bounds, its nominal COM height and its plan's timing. ``nan`` in double support.
+
+    With ``timing`` ``(min, max)`` single-support durations [s] (step timing adaptation), the swing
+    foot lands as early as allowed (``min`` after lift-off, and not before the push), and a second
+    step is also considered: after the plan's double support the stance foot steps too, ``min``
+    after its lift-off, as far as the limits allow from the first landing; the larger of the two
+    bounds counts (the second step is what a push towards the stance side needs).
     """
     plan = scenario.footstep_plan()
     phase = plan.phases[int(plan.phase_at(push_time))]
@@ -103,18 +125,40 @@ def lip_push_limit(nominal: TrajectoryLog, scenario: Any, direction_deg: float, 
     swing_is_right = stance == "left"
     foot = np.array([nominal[f"{stance}_x"][i], nominal[f"{stance}_y"][i]])
     xi = np.array([nominal[f"com_{a}"][i] + nominal[f"com_v{a}"][i] / omega for a in "xy"])
-    shrink = float(np.exp(-omega * (phase.end - push_time)))
+    remaining = phase.end - push_time
+    if timing is not None:
+        remaining = max(phase.start + timing[0] - push_time, 0.0)
+    shrink = float(np.exp(-omega * remaining))
     bounds = scenario.generator.bounds
+    double = plan.phases[int(plan.phase_at(push_time)) + 1]
+    double_time = (double.end - double.start) if math.isfinite(double.end) else 0.0
     angle = np.radians(direction_deg)
     unit = np.array([np.cos(angle), np.sin(angle)])
     limit = np.inf
     for axis in range(2):
         low, high = bounds.zmp[axis]
         near, far = bounds.foot_distance[axis]  # left minus right
-        # Landing range of the swing foot relative to the stance foot, along this axis.
+        # Landing range of the swing foot relative to the stance foot, along this axis (and of the
+        # stance foot's next landing relative to the swing foot's).
         reach = (-far, -near) if swing_is_right else (near, far)
+        back = (near, far) if swing_is_right else (-far, -near)
         upper = foot[axis] + high + max(reach[1], 0.0) * shrink
         lower = foot[axis] + low + min(reach[0], 0.0) * shrink
+        if timing is not None:
+            second = float(np.exp(-omega * timing[0]))
+            hold = float(np.exp(-omega * double_time))
+            for landing in (reach[0], reach[1], min(max(0.0, reach[0]), reach[1])):
+                g = foot[axis] + landing  # the first landing
+                # Upper side: the second landing's box edge, back through its swing, the double
+                # support (ZMP at most at the farther foot's edge) and the rest of this swing.
+                edge = max(foot[axis], g) + high
+                x2 = g + high + (back[1] + 0.0) * second
+                x1 = edge + (x2 - edge) * hold
+                upper = max(upper, foot[axis] + high + (x1 - foot[axis] - high) * shrink)
+                edge = min(foot[axis], g) + low
+                x2 = g + low + back[0] * second
+                x1 = edge + (x2 - edge) * hold
+                lower = min(lower, foot[axis] + low + (x1 - foot[axis] - low) * shrink)
         if unit[axis] > 1e-12:
             limit = min(limit, omega * (upper - xi[axis]) / unit[axis])
         elif unit[axis] < -1e-12:
@@ -164,16 +208,75 @@ def max_recoverable_push(
     return low
 
 
-def _map_point(args: tuple[Any, float, float, bool, int, float]) -> tuple[float, float, bool, float]:
-    scenario, direction, push_time, reactive, iterations, upper = args
-    s = scenario.replace(reactive_stepping=reactive)
+#: The push map's modes: footholds adapted with the plan's timing, with the timing adapted too
+#: (:mod:`vhwalkgen.sim.timing`), and footholds held at the plan's references.
+MODES = ("reactive", "adaptive", "frozen")
+
+
+def mode_scenario(scenario: Any, mode: str) -> Any:
+    """``scenario`` run in one of the push map's :data:`MODES`.
+
+    ``adaptive`` switches the scenario's ``[timing]`` adaptation on (its other settings as given);
+    ``reactive`` and ``frozen`` switch it off.
+    """
+    if mode not in MODES:
+        raise ConfigError("mode", mode, f"one of {', '.join(MODES)}")
+    timing = dataclasses.replace(scenario.timing, adapt=mode == "adaptive")
+    return scenario.replace(reactive_stepping=mode != "frozen", timing=timing)
+
+
+def _map_point(args: tuple[Any, float, float, str, int, float]) -> tuple[float, float, str, float]:
+    scenario, direction, push_time, mode, iterations, upper = args
+    s = mode_scenario(scenario, mode)
     nominal = simulate(s).log
     return (
         direction,
         push_time,
-        reactive,
+        mode,
         max_recoverable_push(s, direction, push_time, nominal=nominal, upper=upper, iterations=iterations),
     )
+
+
+def push_map_tasks(
+    scenario: Any,
+    directions: list[float],
+    push_times: list[float],
+    *,
+    modes: tuple[str, ...] = MODES,
+    iterations: int = 6,
+    upper: float = 1.5,
+) -> list[tuple[Any, float, float, str, int, float]]:
+    """The push map's bisections, one task per (direction, time, mode) (for :func:`push_map_task`)."""
+    return [(scenario, d, t, m, iterations, upper) for d in directions for t in push_times for m in modes]
+
+
+def push_map_task(task: tuple[Any, float, float, str, int, float]) -> tuple[float, float, str, float]:
+    """One bisection of the push map: ``(direction, push time, mode, largest push [m/s])``."""
+    return _map_point(task)
+
+
+def push_map_rows(
+    scenario: Any, results: list[tuple[float, float, str, float]], *, mass: float | None = None
+) -> list[dict[str, float]]:
+    """The push map's rows from its bisections' results (columns: :func:`push_map`)."""
+    table: dict[tuple[float, float], dict[str, float]] = {}
+    for direction, push_time, mode, dv in results:
+        row = table.setdefault((direction, push_time), {"direction_deg": direction, "push_time_s": push_time})
+        row[f"max_dv_{mode}"] = dv
+        if mass is not None:
+            row[f"impulse_{mode}_Ns"] = dv * mass
+    nominal = simulate(mode_scenario(scenario, "reactive")).log
+    timing = scenario.timing
+    for (direction, push_time), row in table.items():
+        row["lip_limit"] = lip_push_limit(nominal, scenario, direction, push_time)
+        row["lip_limit_adapted"] = lip_push_limit(
+            nominal,
+            scenario,
+            direction,
+            push_time,
+            timing=(timing.min_single_support, timing.max_single_support),
+        )
+    return [table[key] for key in sorted(table)]
 
 
 def push_map(
@@ -183,37 +286,33 @@ def push_map(
     *,
     iterations: int = 6,
     upper: float = 1.5,
-    jobs: int = 1,
+    modes: tuple[str, ...] = MODES,
+    mass: float | None = None,
+    engine: str = "serial",
+    address: str | None = None,
+    num_cpus: int | None = None,
     progress: Any = None,
 ) -> list[dict[str, float]]:
-    """The largest recoverable push for each direction and push time, with and without reactive stepping.
+    """The largest recoverable push for each direction and push time, in each of :data:`MODES`.
+
+    The bisections run on :func:`vhwalkgen.sweep.run_tasks` (``engine``: ``"serial"``, ``"ray"``
+    or ``"auto"``; ``address`` a Ray cluster's; ``num_cpus`` a local Ray's workers).
 
     Returns:
-        One row per (direction, time): ``direction_deg``, ``push_time_s``, ``max_dv_reactive``,
-        ``max_dv_frozen`` and ``lip_limit`` (:func:`lip_push_limit`) [m/s].
+        One row per (direction, time): ``direction_deg``, ``push_time_s``, ``max_dv_<mode>`` for
+        each mode [m/s] (with ``mass`` [kg], ``impulse_<mode>_Ns`` too [N s]), ``lip_limit``
+        (:func:`lip_push_limit`, the plan's timing) and ``lip_limit_adapted`` (the same with the
+        landings as early as ``[timing]`` allows, and a second step) [m/s].
     """
-    tasks = [
-        (scenario, d, t, r, iterations, upper) for d in directions for t in push_times for r in (True, False)
-    ]
-    results: list[tuple[float, float, bool, float]] = []
-    if jobs > 1:
-        import multiprocessing
+    from vhwalkgen.sweep import run_tasks
 
-        with multiprocessing.get_context("spawn").Pool(jobs) as pool:
-            for item in pool.imap_unordered(_map_point, tasks):
-                results.append(item)
-                if progress is not None:
-                    progress(1)
-    else:
-        for task in tasks:
-            results.append(_map_point(task))
-            if progress is not None:
-                progress(1)
-    table: dict[tuple[float, float], dict[str, float]] = {}
-    for direction, push_time, reactive, dv in results:
-        row = table.setdefault((direction, push_time), {"direction_deg": direction, "push_time_s": push_time})
-        row["max_dv_reactive" if reactive else "max_dv_frozen"] = dv
-    nominal = simulate(scenario.replace(reactive_stepping=True)).log
-    for (direction, push_time), row in table.items():
-        row["lip_limit"] = lip_push_limit(nominal, scenario, direction, push_time)
-    return [table[key] for key in sorted(table)]
+    tasks = push_map_tasks(scenario, directions, push_times, modes=modes, iterations=iterations, upper=upper)
+    results = run_tasks(
+        push_map_task,
+        tasks,
+        engine=engine,
+        address=address,
+        num_cpus=num_cpus,
+        on_result=None if progress is None else (lambda _i, _r: progress(1)),
+    )
+    return push_map_rows(scenario, results, mass=mass)

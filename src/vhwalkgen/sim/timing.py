@@ -69,6 +69,9 @@ class TimingSettings:
         threshold: Smallest change of the landing time that is applied [s].
         deadband: DCM deviations from the plan's up to this size are left to the ZMP and the
             landing position [m] (tracking errors of an unpushed walk do not move its steps).
+        follow_landings: When a step lands off its reference, the plan's later steps move by the
+            same offset (the walk carries on from where it is instead of stepping back to the old
+            path, as the online planner's ``follow_landings`` does for a joystick walk).
         time_weight: Weight of the landing time's deviation from the plan's [1/s^2].
         offset_weight: Weight of the DCM offset's deviation at landing [1/m^2] (the landing
             position's deviation weighs 1 per m^2).
@@ -82,11 +85,12 @@ class TimingSettings:
     freeze: float = 0.1
     threshold: float = 0.01
     deadband: float = 0.03
+    follow_landings: bool = True
     time_weight: float = 1.0
     offset_weight: float = 10.0
 
     def __post_init__(self) -> None:
-        for flag in ("adapt", "keep_schedule"):
+        for flag in ("adapt", "keep_schedule", "follow_landings"):
             if not isinstance(getattr(self, flag), bool):
                 raise ConfigError(f"timing.{flag}", getattr(self, flag), "true or false")
         v.real("timing.min_single_support", self.min_single_support, minimum=0.0, exclusive=True)
@@ -138,8 +142,10 @@ class StepTiming:
             self._nominal[index] = found
         return found
 
-    def landing(self, t: float, state: Array, plan: FootstepPlan, index: int, stance_xy: Array) -> float | None:
-        """The landing time [s] for single-support phase ``index`` of ``plan`` at ``t``, or ``None`` to keep it.
+    def landing(
+        self, t: float, state: Array, plan: FootstepPlan, index: int, stance_xy: Array
+    ) -> float | None:
+        """The landing time [s] for single support ``index`` of ``plan`` at ``t``; ``None``: keep it.
 
         Args:
             t: Now [s].
@@ -150,7 +156,11 @@ class StepTiming:
         """
         s = self.settings
         phase = plan.phases[index]
-        if phase.support is Support.DOUBLE or index + 1 >= len(plan.phases) or index >= len(self.schedule.phases) - 1:
+        if (
+            phase.support is Support.DOUBLE
+            or index + 1 >= len(plan.phases)
+            or index >= len(self.schedule.phases) - 1
+        ):
             return None
         if t > phase.end - s.freeze - 1e-9:
             return None

@@ -1,0 +1,54 @@
+"""``vhwalkgen sweep SPEC.toml --out DIR``: a grid or random samples of scenario keys, one walk per cell."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+
+@click.command("sweep")
+@click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True)
+@click.option(
+    "--engine",
+    type=click.Choice(["auto", "ray", "serial"]),
+    default="auto",
+    show_default=True,
+    help="auto: Ray when installed (pip install 'vhwalkgen[sweep]'), else serial.",
+)
+@click.option("--address", default=None, help="A Ray cluster's address (default: a local Ray).")
+@click.option(
+    "--jobs", type=click.IntRange(min=1), default=None, help="Workers of a local Ray (default: CPUs)."
+)
+@click.option("--no-plot", is_flag=True, help="Write sweep.csv only.")
+@click.option("--quiet", is_flag=True)
+def sweep(
+    spec: Path, out: Path, engine: str, address: str | None, jobs: int | None, no_plot: bool, quiet: bool
+) -> None:
+    """Walk one closed loop per cell of SPEC (docs/scenarios.md, "Sweeps") and write DIR/sweep.csv.
+
+    One row per cell (its verdict, worst ZMP excursion, steps, SQP statistics, tick times, its
+    parameters) and DIR/sweep.png. Cells already in DIR/sweep.csv are not run again: an
+    interrupted sweep resumes, and a grown one runs only its new cells.
+    """
+    from tqdm import tqdm
+
+    from vhwalkgen.sweep import load_spec, run_sweep
+
+    parsed = load_spec(spec)
+    with tqdm(total=len(parsed.cells), desc="sweep", unit="cell", disable=quiet, leave=False) as bar:
+        rows, ran = run_sweep(
+            parsed,
+            out,
+            engine=engine,
+            address=address,
+            num_cpus=jobs,
+            progress=bar.update,
+            plot=not no_plot,
+        )
+        bar.update(len(parsed.cells) - bar.n)
+    fell = sum(1 for r in rows if r["outcome"] == "fell")
+    click.echo(
+        f"{len(rows)} cells ({ran} run now, {len(rows) - ran} kept), {fell} fell; wrote {out / 'sweep.csv'}"
+    )

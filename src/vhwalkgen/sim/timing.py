@@ -86,7 +86,7 @@ class TimingSettings:
     threshold: float = 0.01
     deadband: float = 0.03
     follow_landings: bool = True
-    time_weight: float = 1.0
+    time_weight: float = 0.1
     offset_weight: float = 10.0
 
     def __post_init__(self) -> None:

@@ -43,6 +43,13 @@ import click
     help="Robot mass [kg] for the impulse columns (N s = kg * m/s); 39 kg is HRP-4's.",
 )
 @click.option(
+    "--push-duration",
+    type=click.FloatRange(min=0.0),
+    default=0.0,
+    show_default=True,
+    help="0: impulses; else constant forces over this long [s] (force columns in N for --mass).",
+)
+@click.option(
     "--resume", is_flag=True, help="Keep the bisections already done in --out (an interrupted map)."
 )
 @click.option(
@@ -79,6 +86,7 @@ def push_map(
     address: str | None,
     modes: tuple[str, ...],
     mass: float,
+    push_duration: float,
     resume: bool,
     directions: tuple[float, ...],
     push_times: tuple[float, ...],
@@ -137,12 +145,14 @@ def push_map(
     jobs = jobs or os.cpu_count() or 1
     bisections = iterations or steps
     chosen_modes = tuple(m for m in MODES if m in modes) if modes else MODES
-    tasks = push_map_tasks(sc, chosen, times, modes=chosen_modes, iterations=bisections)
+    tasks = push_map_tasks(
+        sc, chosen, times, modes=chosen_modes, iterations=bisections, duration=push_duration, mass=mass
+    )
     done: dict[tuple[float, float, str], float] = {}
     partial = out / PARTIAL
     if resume:
         for name in (TASKS, PARTIAL):
-            done.update(_read_tasks(out / name, bisections))
+            done.update(_read_tasks(out / name, bisections, push_duration))
     else:
         partial.unlink(missing_ok=True)
     todo = [task for task in tasks if (task[1], task[2], task[3]) not in done]
@@ -155,23 +165,26 @@ def push_map(
 
         def arrived(_: int, result: tuple[float, float, str, float]) -> None:
             done[(result[0], result[1], result[2])] = result[3]
-            log.writerow([*result, bisections])
+            log.writerow([*result, bisections, push_duration])
             handle.flush()
             bar.update(1)
 
         run_tasks(push_map_task, todo, engine=engine, address=address, num_cpus=jobs, on_result=arrived)
     results = [(t[1], t[2], t[3], done[(t[1], t[2], t[3])]) for t in tasks]
-    rows = push_map_rows(sc, results, mass=mass)
+    rows = push_map_rows(sc, results, mass=mass, duration=push_duration)
     buffer = io.StringIO()
     fields = ["direction_deg", "push_time_s"]
     fields += [f"max_dv_{m}" for m in chosen_modes] + [f"impulse_{m}_Ns" for m in chosen_modes]
+    fields += [f"force_{m}_N" for m in chosen_modes] if push_duration > 0.0 else []
     fields += ["lip_limit", "lip_limit_adapted"]
     writer = csv.DictWriter(buffer, fieldnames=fields)
     writer.writeheader()
     writer.writerows(rows)
     record = io.StringIO()
-    csv.writer(record).writerows([["direction_deg", "push_time_s", "mode", "max_dv", "iterations"]])
-    csv.writer(record).writerows([[*r, bisections] for r in results])
+    csv.writer(record).writerows(
+        [["direction_deg", "push_time_s", "mode", "max_dv", "iterations", "push_duration_s"]]
+    )
+    csv.writer(record).writerows([[*r, bisections, push_duration] for r in results])
 
     def fill(folder: Path) -> None:
         write_atomic(folder / "push_map.csv", buffer.getvalue())
@@ -188,22 +201,23 @@ def push_map(
     click.echo(f"wrote {out / 'push_map.csv'} and {out / 'push_map.png'}")
 
 
-#: Every bisection's result (``direction_deg, push_time_s, mode, max_dv, iterations``), for --resume.
+#: Every bisection's result (``direction_deg, push_time_s, mode, max_dv, iterations, push_duration_s``),
+#: for --resume.
 TASKS = "push_map_tasks.csv"
 #: The same, appended as bisections finish during a run (hidden; gone once the map is written).
 PARTIAL = ".push_map_tasks.partial.tmp"
 
 
-def _read_tasks(path: Path, iterations: int) -> dict[tuple[float, float, str], float]:
-    """Bisections recorded in ``path`` with this many ``iterations`` (none if it is absent)."""
+def _read_tasks(path: Path, iterations: int, duration: float) -> dict[tuple[float, float, str], float]:
+    """Bisections recorded in ``path`` with these ``iterations`` and push ``duration`` (none if absent)."""
     if not path.is_file():
         return {}
     out: dict[tuple[float, float, str], float] = {}
     with open(path, newline="", encoding="utf-8") as handle:
         for row in csv.reader(handle):
             try:
-                direction, when, mode, dv, steps = row
-                if int(steps) == iterations:
+                direction, when, mode, dv, steps, length = row
+                if int(steps) == iterations and float(length) == duration:
                     out[(float(direction), float(when), mode)] = float(dv)
             except ValueError:
                 continue  # the header, or a line cut short by an interruption

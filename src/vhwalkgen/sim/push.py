@@ -35,7 +35,7 @@ import numpy as np
 
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.sim.log import TrajectoryLog
-from vhwalkgen.sim.plant import Impulse
+from vhwalkgen.sim.plant import Force, Impulse
 from vhwalkgen.sim.run import simulate
 from vhwalkgen.sim.verdict import FallMonitor, Verdict, run_verdict
 
@@ -166,11 +166,24 @@ def lip_push_limit(
     return max(float(limit), 0.0)
 
 
-def pushed_run(scenario: Any, velocity_change: tuple[float, float, float], push_time: float) -> TrajectoryLog:
-    """The scenario with one push added, stopped early once it has clearly failed."""
-    pushed = scenario.replace(
-        disturbances=tuple(scenario.disturbances) + (Impulse(push_time, velocity_change),)
-    )
+def pushed_run(
+    scenario: Any,
+    velocity_change: tuple[float, float, float],
+    push_time: float,
+    *,
+    duration: float = 0.0,
+    mass: float = 1.0,
+) -> TrajectoryLog:
+    """The scenario with one push added, stopped early once it has clearly failed.
+
+    With ``duration`` > 0 [s] the push is a constant force from ``push_time`` on, of the size that
+    gives ``velocity_change`` [m/s] to a robot of ``mass`` [kg] (``F = m dv / duration``).
+    """
+    push: Impulse | Force = Impulse(push_time, velocity_change)
+    if duration > 0.0:
+        force = tuple(mass * float(c) / duration for c in velocity_change)
+        push = Force(push_time, push_time + duration, (force[0], force[1], force[2]), mass)
+    pushed = scenario.replace(disturbances=tuple(scenario.disturbances) + (push,))
     return simulate(pushed, stop=FallMonitor(pushed, since=push_time)).log
 
 
@@ -182,6 +195,8 @@ def max_recoverable_push(
     nominal: TrajectoryLog,
     upper: float = 1.5,
     iterations: int = 6,
+    duration: float = 0.0,
+    mass: float = 1.0,
 ) -> float:
     """Largest horizontal velocity change [m/s] along ``direction_deg`` that the walk recovers from.
 
@@ -194,13 +209,18 @@ def max_recoverable_push(
         nominal: The unpushed run's log.
         upper: Largest push tried [m/s].
         iterations: Bisection steps.
+        duration: 0 for an impulse; else the push is a constant force over this long [s]
+            (:func:`pushed_run`), still measured by the velocity change it gives [m/s].
+        mass: Robot mass [kg] (only the force of a push with a ``duration`` depends on it).
     """
     angle = np.radians(direction_deg)
     unit = (float(np.cos(angle)), float(np.sin(angle)), 0.0)
     low, high = 0.0, upper
     for _ in range(iterations):
         mid = 0.5 * (low + high)
-        log = pushed_run(scenario, (mid * unit[0], mid * unit[1], 0.0), push_time)
+        log = pushed_run(
+            scenario, (mid * unit[0], mid * unit[1], 0.0), push_time, duration=duration, mass=mass
+        )
         if recovery_verdict(log, nominal, push_time, scenario).recovered:
             low = mid
         else:
@@ -225,16 +245,24 @@ def mode_scenario(scenario: Any, mode: str) -> Any:
     return scenario.replace(reactive_stepping=mode != "frozen", timing=timing)
 
 
-def _map_point(args: tuple[Any, float, float, str, int, float]) -> tuple[float, float, str, float]:
-    scenario, direction, push_time, mode, iterations, upper = args
+Task = tuple[Any, float, float, str, int, float, float, float]
+
+
+def _map_point(args: Task) -> tuple[float, float, str, float]:
+    scenario, direction, push_time, mode, iterations, upper, duration, mass = args
     s = mode_scenario(scenario, mode)
     nominal = simulate(s).log
-    return (
+    dv = max_recoverable_push(
+        s,
         direction,
         push_time,
-        mode,
-        max_recoverable_push(s, direction, push_time, nominal=nominal, upper=upper, iterations=iterations),
+        nominal=nominal,
+        upper=upper,
+        iterations=iterations,
+        duration=duration,
+        mass=mass,
     )
+    return (direction, push_time, mode, dv)
 
 
 def push_map_tasks(
@@ -245,18 +273,32 @@ def push_map_tasks(
     modes: tuple[str, ...] = MODES,
     iterations: int = 6,
     upper: float = 1.5,
-) -> list[tuple[Any, float, float, str, int, float]]:
-    """The push map's bisections, one task per (direction, time, mode) (for :func:`push_map_task`)."""
-    return [(scenario, d, t, m, iterations, upper) for d in directions for t in push_times for m in modes]
+    duration: float = 0.0,
+    mass: float = 1.0,
+) -> list[Task]:
+    """The push map's bisections, one task per (direction, time, mode) (for :func:`push_map_task`).
+
+    ``duration`` and ``mass``: see :func:`max_recoverable_push`.
+    """
+    return [
+        (scenario, d, t, m, iterations, upper, duration, mass)
+        for d in directions
+        for t in push_times
+        for m in modes
+    ]
 
 
-def push_map_task(task: tuple[Any, float, float, str, int, float]) -> tuple[float, float, str, float]:
+def push_map_task(task: Task) -> tuple[float, float, str, float]:
     """One bisection of the push map: ``(direction, push time, mode, largest push [m/s])``."""
     return _map_point(task)
 
 
 def push_map_rows(
-    scenario: Any, results: list[tuple[float, float, str, float]], *, mass: float | None = None
+    scenario: Any,
+    results: list[tuple[float, float, str, float]],
+    *,
+    mass: float | None = None,
+    duration: float = 0.0,
 ) -> list[dict[str, float]]:
     """The push map's rows from its bisections' results (columns: :func:`push_map`)."""
     table: dict[tuple[float, float], dict[str, float]] = {}
@@ -265,6 +307,8 @@ def push_map_rows(
         row[f"max_dv_{mode}"] = dv
         if mass is not None:
             row[f"impulse_{mode}_Ns"] = dv * mass
+            if duration > 0.0:
+                row[f"force_{mode}_N"] = dv * mass / duration
     nominal = simulate(mode_scenario(scenario, "reactive")).log
     timing = scenario.timing
     for (direction, push_time), row in table.items():

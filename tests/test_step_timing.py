@@ -1,0 +1,182 @@
+"""Step timing adaptation (vhwalkgen.sim.timing): a pushed step lands earlier, within its bounds,
+and recovers a push that the plan's timing does not; with adaptation off the loop is unchanged;
+the retimed walks keep the physics, checked from the logs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps.plan import FootstepPlan, WalkCommand
+from vhwalkgen.footsteps.support import Support
+from vhwalkgen.scenario import load_scenario
+from vhwalkgen.sim.push import lip_push_limit, pushed_run, recovery_verdict
+from vhwalkgen.sim.run import closed_loop, simulate
+from vhwalkgen.sim.timing import TimingSettings
+from vhwalkgen.terrain.flat import FlatTerrain
+
+G = 9.81
+#: A cell of the push map (docs/push-recovery.md): rightwards (270 deg), at the right foot's
+#: lift-off (t = 2.0 s, left stance), 0.4 m/s. The plan's timing: 0.258 m/s is the largest
+#: recovered; adapted timing: 0.352 m/s with time_weight 1, and this push with the default 0.1.
+PUSH_TIME, PUSH = 2.0, (0.0, -0.4, 0.0)
+LIFT_OFF, NOMINAL_LANDING = 2.0, 2.8
+
+
+def test_retimed_plan_keeps_the_schedule_or_shifts_it():
+    plan = FootstepPlan.walk(WalkCommand(steps=4), FlatTerrain())
+    index = int(plan.phase_at(2.1))  # the single support 2.0-2.8
+    early = plan.retimed(index, 2.5)
+    assert early.phases[index].end == 2.5 and early.phases[index + 1].start == 2.5
+    assert early.phases[index + 1].end == plan.phases[index + 1].end  # double support absorbs
+    assert [p.start for p in early.phases[index + 2 :]] == [p.start for p in plan.phases[index + 2 :]]
+    shifted = plan.retimed(index, 2.5, keep_schedule=False)
+    assert [p.start for p in shifted.phases[index + 2 :]] == pytest.approx(
+        [p.start - 0.3 for p in plan.phases[index + 2 :]]
+    )
+    assert math.isinf(shifted.phases[-1].end)
+    late = plan.retimed(index, 2.95, min_next=0.1)  # the double support would be 0.05 s: shifted
+    assert late.phases[index + 1].end == pytest.approx(3.05)
+    assert late.phases[index + 2].start == pytest.approx(3.05)
+    for p, q in zip(plan.phases, early.phases, strict=True):  # feet unchanged
+        assert np.array_equal(p.feet, q.feet) and p.support is q.support
+    with pytest.raises(ConfigError):
+        plan.retimed(index, 1.9)  # before the phase's start
+    with pytest.raises(ConfigError):
+        plan.retimed(len(plan.phases) - 1, 100.0)
+
+
+def test_followed_plan_moves_the_later_steps_only():
+    plan = FootstepPlan.walk(WalkCommand(steps=4), FlatTerrain())
+    index = int(plan.phase_at(2.9))  # the double support after the right foot's landing at 2.8
+    moved = plan.followed(index, 1, (0.05, -0.1), FlatTerrain())
+    for k, (p, q) in enumerate(zip(plan.phases, moved.phases, strict=True)):
+        if k < index:
+            assert np.array_equal(p.feet, q.feet)
+        else:
+            assert np.allclose(q.feet[1, :2] - p.feet[1, :2], (0.05, -0.1))
+    # the left foot moves from its next landing on (the phase after its swing)
+    swing = next(k for k in range(index, len(plan.phases)) if plan.phases[k].support is Support.RIGHT)
+    assert np.array_equal(moved.phases[swing].feet[0], plan.phases[swing].feet[0])
+    assert np.allclose(moved.phases[swing + 1].feet[0, :2] - plan.phases[swing + 1].feet[0, :2], (0.05, -0.1))
+
+
+def test_settings_are_checked():
+    with pytest.raises(ConfigError):
+        TimingSettings(min_single_support=0.6, max_single_support=0.5)
+    with pytest.raises(ConfigError):
+        TimingSettings(adapt="yes")  # type: ignore[arg-type]
+
+
+def test_online_planner_with_adapted_timing_is_refused():
+    from vhwalkgen.footsteps.online import OnlineFootstepPlanner
+    from vhwalkgen.generator import GeneratorConfig
+    from vhwalkgen.sim.controller import WalkingController
+
+    with pytest.raises(ConfigError, match="timing.adapt"):
+        WalkingController.create(
+            GeneratorConfig(), OnlineFootstepPlanner(FlatTerrain()), timing=TimingSettings(adapt=True)
+        )
+
+
+def test_adaptation_off_is_the_plans_timing_tick_for_tick():
+    """Off (the default, or adapt = false with other settings) runs exactly the fixed-timing loop."""
+    base = load_scenario("paper-sim1").replace(duration=2.5)
+    runs = [
+        simulate(base).log,
+        simulate(
+            base.replace(timing=TimingSettings(adapt=False, min_single_support=0.3, time_weight=5.0))
+        ).log,
+    ]
+    controller, _ = closed_loop(base)
+    assert controller.timing is None
+    for name in runs[0].numeric:
+        if name.endswith("_ms"):
+            continue  # measured times
+        assert np.array_equal(runs[0][name], runs[1][name]), name
+    # and the phase ends logged are the plan's own
+    plan = base.footstep_plan()
+    ends = {round(p.end, 9) for p in plan.phases}
+    assert {round(float(e), 9) for e in runs[0]["phase_end"]} <= ends
+
+
+@pytest.fixture(scope="module")
+def pushed():
+    base = load_scenario("paper-sim1").replace(duration=5.0)
+    out = {}
+    for adapt in (False, True):
+        scenario = base.replace(timing=TimingSettings(adapt=adapt))
+        nominal = simulate(scenario).log
+        out[adapt] = (scenario, nominal, pushed_run(scenario, PUSH, PUSH_TIME))
+    return out
+
+
+def test_an_unpushed_walk_keeps_its_timing_with_adaptation_on(pushed):
+    _, nominal, _ = pushed[True]
+    _, fixed, _ = pushed[False]
+    assert np.array_equal(nominal["phase_end"], fixed["phase_end"])
+    assert np.max(np.abs(nominal["com_y"] - fixed["com_y"])) == 0.0
+
+
+def test_the_pushed_step_lands_earlier_and_the_push_is_recovered(pushed):
+    scenario, nominal, log = pushed[True]
+    assert recovery_verdict(log, nominal, PUSH_TIME, scenario).recovered
+    fixed_scenario, fixed_nominal, fixed_log = pushed[False]
+    assert not recovery_verdict(fixed_log, fixed_nominal, PUSH_TIME, fixed_scenario).recovered
+    # The landing time, from the log: the end of the single support under way at the last tick
+    # before the right foot lands, and the tick at which the double support starts.
+    t, support, end = log["t"], log["support"], log["phase_end"]
+    landing = next(i for i in range(1, log.size) if t[i] > PUSH_TIME and support[i] == "double")
+    assert support[landing - 1] == "left"
+    timing = scenario.timing
+    assert LIFT_OFF + timing.min_single_support - 1e-9 <= t[landing] <= LIFT_OFF + timing.max_single_support
+    assert t[landing] == pytest.approx(end[landing - 1], abs=1e-9)
+    assert t[landing] <= NOMINAL_LANDING - 0.2  # at least 0.2 s early
+    # the fixed-timing run lands on the plan's time (if it lands at all before falling)
+    fixed_lands = [i for i in range(1, fixed_log.size) if fixed_log["support"][i] == "double"]
+    late = [fixed_log["t"][i] for i in fixed_lands if fixed_log["t"][i] > PUSH_TIME]
+    assert not late or late[0] == pytest.approx(NOMINAL_LANDING)
+
+
+def _zmp_outside(log, box):
+    lever = (log["com_z"] - log["support_z"]) / (log["com_az"] + G)
+    zx = log["com_x"] - lever * log["com_ax"]
+    zy = log["com_y"] - lever * log["com_ay"]
+    return np.maximum(np.abs(zx - log["support_x"]), np.abs(zy - log["support_y"])) - box
+
+
+def test_retimed_walk_keeps_the_physics(pushed):
+    scenario, _, log = pushed[True]
+    # ZMP by eq. 2 from the logged state inside the box (default mode) at every tick
+    assert _zmp_outside(log, 0.1).max() <= 1e-9
+    assert np.all(log["com_az"] + G > 0.0)
+    terrain = scenario.generator.terrain
+    for side in ("left", "right"):
+        contact = np.array([sup in (side, "double") for sup in log["support"]])
+        xyz = np.column_stack([log[f"{side}_{a}"] for a in "xyz"])
+        # a loaded foot stands still: unchanged between consecutive ticks in contact
+        still = contact[1:] & contact[:-1]
+        assert np.max(np.abs(np.diff(xyz, axis=0)[still]), initial=0.0) <= 1e-12, side
+        # and stands on the terrain
+        height = terrain.height(xyz[contact, 0], xyz[contact, 1])
+        assert np.max(np.abs(xyz[contact, 2] - height)) <= 1e-9, side
+    # every tick planned
+    assert set(log["status"]) <= {"converged", "iteration_limit"}
+
+
+def test_pendulum_limit_with_adapted_timing_is_at_least_the_fixed_one():
+    scenario = load_scenario("paper-sim1").replace(duration=4.0)
+    nominal = simulate(scenario).log
+    timing = (0.4, 1.0)
+    for direction in range(0, 360, 45):
+        for when in (2.0, 2.25, 2.5, 3.0):
+            fixed = lip_push_limit(nominal, scenario, direction, when)
+            adapted = lip_push_limit(nominal, scenario, direction, when, timing=timing)
+            assert adapted >= fixed - 1e-12
+    # towards the swing side at lift-off, an early landing is what the pendulum needs
+    assert lip_push_limit(nominal, scenario, 270.0, 2.0, timing=timing) > 1.5 * lip_push_limit(
+        nominal, scenario, 270.0, 2.0
+    )

@@ -180,6 +180,13 @@ class StepTiming:
         target = step + offset
         deviation = state[:2, 0] + state[:2, 1] / omega - (f + target * math.exp(omega * (t - nominal_end)))
         deviation = np.sign(deviation) * np.maximum(np.abs(deviation) - s.deadband, 0.0)
+        window = (phase.start + s.min_single_support, phase.start + s.max_single_support)
+        if (
+            not deviation.any()
+            and abs(phase.end - nominal_end) < 1e-9
+            and window[0] <= nominal_end <= window[1]
+        ):
+            return None  # on the plan's DCM at the plan's time: the cost's minimum is the plan's
         times = t + ahead
         # (K, 2): the DCM at each landing time beyond its nominal offset from the nominal landing
         error = target * (np.exp(omega * (times - nominal_end))[:, None] - 1.0)

@@ -322,7 +322,7 @@ class WalkingController:
             if window.support[0] is not Support.DOUBLE:
                 window, shift, previous_feet = self._adapt_timing(t, state, window, shift, previous_feet)
             elif shift > 0 and self.timing.settings.follow_landings and self._window is not None:
-                window, shift, previous_feet = self._follow_landing(window, previous_feet)
+                window, shift, previous_feet = self._follow_landing(t, window, shift, previous_feet)
         feet_for_reference = previous_feet if previous_feet is not None else window.foot_reference
         first = int(window.phase_index[0])
         # The window's samples: the preview steps, the extra ZMP samples (K of them), now, next tick.
@@ -432,19 +432,21 @@ class WalkingController:
         )
 
     def _follow_landing(
-        self, window: HorizonWindow, previous_feet: Array | None
+        self, t: float, window: HorizonWindow, shift: int, previous_feet: Array | None
     ) -> tuple[HorizonWindow, int, Array | None]:
-        """A step has just landed: move the plan's later steps by its offset from the reference."""
+        """A step has just landed: move the plan's later steps by its offset from the reference.
+
+        Returns the window, the phase shift and the previous feet, recomputed for the new plan.
+        """
         assert self._window is not None
-        stance = self._window.support[0]
+        stance = self._window.support[0]  # the phase that just ended
         index = int(window.phase_index[0])
         if stance is Support.DOUBLE or previous_feet is None:
-            return window, 1, previous_feet
+            return window, shift, previous_feet
         side = RIGHT if stance is Support.LEFT else LEFT
         offset = self._committed[side] - self.footsteps.phases[index].feet[side, :2]
-        if float(np.max(np.abs(offset))) < 1e-3:
-            return window, 1, previous_feet
-        t = float(window.step_time[0] - self._dt)
+        if float(np.max(np.abs(offset))) < 1e-3:  # [m]: on its reference (within a millimetre)
+            return window, shift, previous_feet
         self._use_plan(self.footsteps.followed(index, side, offset, self._terrain))
         window = self._window_at(t)
         shift, previous_feet = self._shift(window)

@@ -4,7 +4,8 @@ Shipped scenarios (``vhwalkgen scenarios`` lists them, ``vhwalkgen scenarios sho
 one): ``paper-sim1``, ``paper-sim2``, ``flat``, ``stairs``, ... A scenario file has top-level keys
 ``name``, ``description``, ``duration`` [s], ``tick`` [s], ``com_height`` [m], ``paper_faithful``
 and the tables ``horizon``, ``weights``, ``bounds``, ``terrain``, ``walk`` (or an array of
-``footsteps``, or a ``velocity`` command), ``sqp`` and an optional array of ``disturbance``.
+``footsteps``, or a ``velocity`` command), ``sqp``, ``timing`` (online step-timing adaptation,
+off by default) and an optional array of ``disturbance``.
 Every key has a default and a plausible range (:mod:`vhwalkgen.plausible`); the reference of all
 of them is ``docs/scenarios.md``, and :func:`accepted_keys` is the loader's own list.
 """

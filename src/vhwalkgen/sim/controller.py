@@ -218,12 +218,13 @@ class WalkingController:
                 ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``, ``timing``).
         """
         mode = mode or LoopMode.zmp_inside()
+        switches: dict[str, Any] = mode.controller_switches()
         return cls(
             WalkingGenerator(mode.generator_config(config, tick)),
             plan,
             com_height,
             tick=tick,
-            **mode.controller_switches(),
+            **switches,
             **options,
         )
 

@@ -31,7 +31,10 @@ kept (a landing does not move under a foot about to touch down).
 The controller (:class:`~vhwalkgen.sim.controller.WalkingController`) applies a new landing time
 with :meth:`FootstepPlan.retimed`: the single support ends then, and with ``keep_schedule`` the
 following double support ends on its old time (later steps keep the gait's schedule; it lasts at
-least ``min_double_support``), otherwise every later phase shifts.
+least ``min_double_support``), otherwise every later phase shifts. With ``follow_landings`` a step
+that lands off its reference moves the plan's later steps by the same offset
+(:meth:`FootstepPlan.followed`): the walk carries on from where the push left it instead of
+stepping back to the old footholds (docs/push-recovery.md measures why it matters).
 """
 
 from __future__ import annotations

@@ -270,13 +270,21 @@ def test_push_map_command_writes_the_map(tmp_path: Path, capsys: pytest.CaptureF
     """One cell, two bisection steps: the CSV has the documented columns and the polar plot is drawn."""
     out = tmp_path / "push"
     args = ["push-map", "flat", "--directions", "90", "--push-times", "2.5", "--iterations", "2"]
-    code, stdout, _ = run_cli([*args, "--jobs", "1", "--quiet", "--out", str(out)], capsys)
+    code, stdout, _ = run_cli([*args, "--engine", "serial", "--quiet", "--out", str(out)], capsys)
     assert code == 0
     with open(out / "push_map.csv", newline="") as handle:
         rows = list(csv.DictReader(handle))
     assert len(rows) == 1
     row = rows[0]
-    assert list(row) == ["direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen", "lip_limit"]
+    modes = ("reactive", "adaptive", "frozen")
+    assert list(row) == [
+        "direction_deg",
+        "push_time_s",
+        *(f"max_dv_{m}" for m in modes),
+        *(f"impulse_{m}_Ns" for m in modes),
+        "lip_limit",
+        "lip_limit_adapted",
+    ]
     assert float(row["direction_deg"]) == 90.0 and float(row["push_time_s"]) == 2.5
     assert 0.0 < float(row["lip_limit"]) < 1.5
     assert float(row["max_dv_reactive"]) >= float(row["max_dv_frozen"])

@@ -113,16 +113,27 @@ def test_a_push_beyond_the_pendulum_limit_is_not_recovered():
     assert recovery_verdict(below, nominal, push_time, scenario).recovered
 
 
-def test_push_map_rows_bisect_both_modes_and_give_the_pendulum_limit():
+def test_push_map_rows_bisect_every_mode_and_give_the_pendulum_limits():
     from vhwalkgen.sim.push import lip_push_limit, push_map
 
     scenario = load_scenario("paper-sim1").replace(duration=5.5)
-    rows = push_map(scenario, [90.0], [2.5], iterations=2, upper=1.2)
+    rows = push_map(scenario, [90.0], [2.5], iterations=2, upper=1.2, mass=39.0)
     assert len(rows) == 1
     row = rows[0]
-    assert set(row) == {"direction_deg", "push_time_s", "max_dv_reactive", "max_dv_frozen", "lip_limit"}
+    modes = ("reactive", "adaptive", "frozen")
+    assert set(row) == {
+        "direction_deg",
+        "push_time_s",
+        "lip_limit",
+        "lip_limit_adapted",
+        *(f"max_dv_{m}" for m in modes),
+        *(f"impulse_{m}_Ns" for m in modes),
+    }
+    for m in modes:
+        assert row[f"impulse_{m}_Ns"] == pytest.approx(39.0 * row[f"max_dv_{m}"])
+    assert row["lip_limit_adapted"] >= row["lip_limit"]
     # Two bisection steps on [0, 1.2]: each result is one of 0, 0.3, 0.6, 0.9.
-    for key in ("max_dv_reactive", "max_dv_frozen"):
+    for key in ("max_dv_reactive", "max_dv_frozen", "max_dv_adaptive"):
         assert min(abs(row[key] - v) for v in (0.0, 0.3, 0.6, 0.9)) < 1e-12
     nominal = simulate(scenario).log
     assert row["lip_limit"] == pytest.approx(lip_push_limit(nominal, scenario, 90.0, 2.5))

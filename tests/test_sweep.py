@@ -113,3 +113,21 @@ def test_sweep_command_with_a_push(tmp_path):
     assert (tmp_path / "out" / "sweep.png").is_file()
     # again: nothing to run
     assert main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--engine", "serial", "--quiet"]) == 0
+
+
+def test_push_map_resumes_from_an_interrupted_map(tmp_path):
+    """A bisection recorded by an interrupted map is kept with --resume, not run again."""
+    out = tmp_path / "push"
+    out.mkdir()
+    (out / ".push_map_tasks.partial.tmp").write_text("90.0,2.5,reactive,0.123,1,0.0\n90.0,2.5,frozen,0.0")
+    args = ["push-map", "flat", "--directions", "90", "--push-times", "2.5", "--iterations", "1"]
+    assert (
+        main([*args, "--mode", "reactive", "--engine", "serial", "--quiet", "--resume", "--out", str(out)])
+        == 0
+    )
+    (row,) = _rows(out / "push_map.csv")
+    assert float(row["max_dv_reactive"]) == 0.123  # kept (a bisection step gives 0 or 0.75)
+    assert float(row["impulse_reactive_Ns"]) == pytest.approx(0.123 * 39.0)
+    assert not (out / ".push_map_tasks.partial.tmp").exists()
+    (task,) = _rows(out / "push_map_tasks.csv")
+    assert task["mode"] == "reactive" and float(task["max_dv"]) == 0.123

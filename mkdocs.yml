@@ -19,8 +19,10 @@ nav:
       - Method: method.md
       - Problem files: problem-format.md
       - Scenarios and run folders: scenarios.md
+      - Real robots: robot.md
       - Results: results.md
       - Push recovery: push-recovery.md
+      - Viewing: viewing.md
       - Benchmarks: benchmarks.md
       - Reliability: reliability.md
   - API reference:

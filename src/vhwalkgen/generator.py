@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -24,6 +25,7 @@ from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.constraints import HorizonConstraints
 from vhwalkgen.mpc.factor import GoalFactor
+from vhwalkgen.mpc.families.reach import LegReach
 from vhwalkgen.mpc.goal import QuadraticGoal
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.mpc.layout import DecisionLayout
@@ -64,6 +66,10 @@ class GeneratorConfig:
             ``HorizonInput.capture_point``), so that the horizon ends in a recoverable state.
         sqp: Iteration cap and tolerances.
         backend: QP backend name (see :mod:`vhwalkgen.qp`).
+        reach: The legs' reach (hips in the pelvis frame, least and largest hip-to-sole
+            distance): adds the ``reach`` rows, each supporting foot within its leg's reach of
+            its hip at every preview step (docs/robot.md). ``None`` (the default): no such rows,
+            the point mass of the paper. A robot scenario sets it from the robot.
     """
 
     steps: int = 16
@@ -78,6 +84,13 @@ class GeneratorConfig:
     capture_height: float | None = None
     sqp: SQPSettings = field(default_factory=SQPSettings)
     backend: str = DEFAULT_BACKEND
+    reach: LegReach | None = None
+
+    def __repr__(self) -> str:
+        # The generated repr, without ``reach`` while it is unset (so the repr of every
+        # configuration without a reach, as recorded in snapshots, is what it was).
+        shown = [f for f in dataclasses.fields(self) if f.name != "reach" or self.reach is not None]
+        return f"{type(self).__name__}({', '.join(f'{f.name}={getattr(self, f.name)!r}' for f in shown)})"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "steps", v.integer("horizon.steps", self.steps, minimum=1))
@@ -108,6 +121,8 @@ class GeneratorConfig:
                 "capture_height",
                 v.real("capture_height", self.capture_height, minimum=0.0, exclusive=True),
             )
+        if self.reach is not None and not isinstance(self.reach, LegReach):
+            raise ConfigError("reach", self.reach, "a LegReach or None")
         if self.backend not in BACKENDS:
             raise ConfigError("backend", self.backend, f"one of {sorted(BACKENDS)}")
 
@@ -127,7 +142,8 @@ class Plan:
         com_velocity: ``(N, 3)`` [m/s].
         com_acceleration: ``(N, 3)`` [m/s^2].
         zmp: ``(N, 2)`` ZMP at steps 1..N by eq. 2 [m].
-        support_centre: ``(N, 3)`` support-polygon centre at steps 1..N [m].
+        support_centre: ``(N, 3)`` support-polygon centre at steps 1..N [m]: each step's phase's
+            feet (``feet``) weighted by the horizon's centre weights.
         feet: ``(M, 2, 3)`` position of each foot (left, right) in each phase [m].
         decision: ``(n,)`` the decision vector chi (for hot starts).
         stats: One row per SQP iteration.
@@ -137,11 +153,13 @@ class Plan:
         infeasible_families: When ``status`` is ``INFEASIBLE``: the constraint families whose rows,
             dropped alone, make the first QP feasible (the ones at fault), e.g. ``("zmp",)``.
         com_state: ``(3, 3)`` the COM state the plan starts from (rows x, y, z; columns p, v, a).
+        horizon: The horizon planned (its phases and centre weights place the support centre).
         motion_maps: ``(3, 3 N)`` and ``(N, 3 N)`` matrices taking ``com_state`` and ``jerk`` to the
             positions, velocities and accelerations at steps 1..N.
         gravity: [m/s^2], for ``zmp``.
 
-    The COM trajectory and the ZMP are computed on first use (a control loop rarely reads them).
+    The COM trajectory, the support centre and the ZMP are computed on first use (a control loop
+    rarely reads them), from the decision vector and the horizon alone.
     """
 
     status: SolveStatus
@@ -150,7 +168,6 @@ class Plan:
     max_violation: float
     violations: dict[str, float]
     jerk: Array
-    support_centre: Array
     feet: Array
     decision: Array
     stats: tuple[IterationStats, ...]
@@ -159,6 +176,7 @@ class Plan:
     qp_ms: float
     com_state: Array
     motion_maps: tuple[Array, Array] = field(repr=False, compare=False)
+    horizon: HorizonInput | None = field(default=None, repr=False, compare=False)
     infeasible_families: tuple[str, ...] = ()
     gravity: float = 9.81
 
@@ -183,6 +201,19 @@ class Plan:
     def com_acceleration(self) -> Array:
         """``(N, 3)`` COM acceleration at preview steps 1..N [m/s^2]."""
         return self._motion[:, 2 * self.jerk.shape[0] :].T
+
+    @cached_property
+    def support_centre(self) -> Array:
+        """``(N, 3)`` support-polygon centre at steps 1..N [m]."""
+        h = self.horizon
+        assert h is not None
+        N = self.jerk.shape[0]
+        if h.centre_weights is None:
+            weights = np.array([s.centre_weights for s in h.support])[h.preview_phase]
+        else:
+            weights = h.centre_weights[:N]
+        feet = self.feet[h.preview_phase]  # (N, 2, 3): each step's phase's feet
+        return weights[:, 0, None] * feet[:, 0] + weights[:, 1, None] * feet[:, 1]
 
     @cached_property
     def zmp(self) -> Array:
@@ -264,6 +295,7 @@ class WalkingGenerator:
             samples,
             None if c.capture_height is None else float(np.sqrt(c.gravity / c.capture_height)),
             factor,
+            c.reach,
         )
         self.sqp = SQPSolver(self.goal, self.constraints, self.backend)
         P = self.prediction  # the plan's states at steps 1..N: position, velocity, acceleration rows
@@ -343,11 +375,7 @@ class WalkingGenerator:
     ) -> Plan:
         L, chi = self.layout, result.chi
         jerks = L.jerks_of(chi)
-        N = L.steps
         feet = L.feet_of(chi)
-        # The support centre at the grid steps (the first N samples): the SQP leaves the constraints
-        # evaluated at chi.
-        centre = self.constraints.centre[:, :N].T.copy()
         return Plan(
             status=result.status,
             iterations=result.iterations,
@@ -355,7 +383,6 @@ class WalkingGenerator:
             max_violation=result.max_violation,
             violations=result.violations,
             jerk=jerks.copy(),
-            support_centre=centre,
             feet=feet.copy(),
             decision=chi.copy(),
             stats=tuple(result.stats),
@@ -364,6 +391,7 @@ class WalkingGenerator:
             qp_ms=result.qp_ms,
             com_state=horizon.com_state,
             motion_maps=(self._plan_free, self._plan_forced),
+            horizon=horizon,
             infeasible_families=families,
             gravity=self.config.gravity,
         )

@@ -16,6 +16,7 @@ from vhwalkgen.footsteps.plan import FootstepPlan
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.plans import PlanRecord
 from vhwalkgen.sim.plant import PendulumCart
 from vhwalkgen.sim.verdict import in_frame, run_verdict, tolerances_for, worst_values
 
@@ -27,14 +28,19 @@ class SimulationResult:
     """A closed-loop run.
 
     Attributes:
-        scenario: The scenario as run.
+        scenario: The scenario as run (with a robot: its sole, COM height and mass applied).
         log: One row per tick.
         summary: Statistics (the content of ``summary.json``).
+        wholebody: With a robot, the whole-body trajectory
+            (:class:`vhwalkgen.wholebody.WholeBody`; ``joints.csv``), else ``None``.
+        plans: Each tick's plan (the content of ``plans.npz``), or ``None``.
     """
 
     scenario: Any
     log: TrajectoryLog
     summary: dict[str, Any]
+    wholebody: Any = None
+    plans: PlanRecord | None = None
 
 
 def zmp_excursion(log: TrajectoryLog, tick: int | None = None) -> np.ndarray:
@@ -118,10 +124,11 @@ def run_config(scenario: Any) -> Any:
     return scenario.mode.generator_config(scenario.generator, scenario.tick)
 
 
-def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
+def closed_loop(scenario: Any, swing: Any = None) -> tuple[WalkingController, PendulumCart]:
     """The controller and the plant of a closed-loop run of ``scenario``, at their initial state.
 
-    The COM starts at rest above the midpoint of the feet, ``com_height`` above it.
+    The COM starts at rest above the midpoint of the feet, ``com_height`` above it. ``swing``: the
+    logged swing foot's :class:`~vhwalkgen.footsteps.swing.SwingProfile` (default: the default sole).
     """
     plan = scenario.footstep_plan()
     velocity = scenario.velocity
@@ -137,6 +144,7 @@ def closed_loop(scenario: Any) -> tuple[WalkingController, PendulumCart]:
         tick=scenario.tick,
         freeze_landing=scenario.freeze_landing,
         frozen_footholds=not scenario.reactive_stepping,
+        swing=swing,
         timing=scenario.timing if scenario.timing.adapt else None,
     )
     first = plan.phases[0].feet
@@ -162,13 +170,26 @@ def simulate(
     Returns:
         The log and its summary. Solver failures are logged per tick, never raised; the
         summary's ``outcome`` (``"completed"`` or ``"fell"``, with a ``fall`` object when fell)
-        is the fall criterion of :mod:`vhwalkgen.sim.verdict` applied to the log.
+        is the fall criterion of :mod:`vhwalkgen.sim.verdict` applied to the log. With
+        ``scenario.robot``, the scenario runs with the robot's sole, COM height and mass
+        (:func:`vhwalkgen.robot.scenario.with_robot`), and the whole-body trajectory is computed
+        from the log after the loop (``result.wholebody``, ``summary["robot"]``; docs/robot.md).
     """
-    controller, plant = closed_loop(scenario)
+    robot = swing = None
+    if getattr(scenario, "robot", None) is not None:
+        from vhwalkgen.robot import load_robot
+        from vhwalkgen.robot.scenario import swing_profile, with_robot
+
+        robot = load_robot(scenario.robot)
+        scenario = with_robot(scenario, robot.description)
+        swing = swing_profile(robot.description)
+    controller, plant = closed_loop(scenario, swing)
     joystick = _joystick(scenario, controller)
     bounds = scenario.generator.bounds
     g = scenario.generator.gravity
     log = TrajectoryLog(scenario.ticks)
+    config = controller.generator.config
+    plans = PlanRecord.empty(scenario.ticks, config.steps, config.phases, config.dt)
     n, t_start = log.numeric, time.perf_counter()
     for i in range(scenario.ticks):
         t = i * scenario.tick
@@ -206,12 +227,14 @@ def simulate(
         n["build_ms"][i] = outcome.build_ms
         n["solve_ms"][i] = p.solve_ms
         n["qp_ms"][i] = p.qp_ms
+        plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
         n["phase_end"][i] = outcome.phase_end
         plant.advance(outcome.jerk)
         if progress is not None and (i + 1) % 100 == 0:
             progress(i + 1)
         if stop is not None and stop(i, log):
             log.truncate(i + 1)
+            plans.truncate(i + 1)
             break
     wall = time.perf_counter() - t_start
     n = log.numeric  # (cut short by ``stop``, perhaps)
@@ -252,7 +275,19 @@ def simulate(
             "worst": worst_values(log, scenario),
         },
     }
-    return SimulationResult(scenario, log, summary)
+    body = None
+    if robot is not None:
+        from vhwalkgen.wholebody import whole_body
+
+        body = whole_body(robot, log, scenario.generator.terrain, controller.swing, scenario.tick)
+        description = robot.description
+        summary["robot"] = {
+            "name": description.name,
+            "model": description.model,
+            "description": description.to_dict(),
+            "wholebody": body.metrics,
+        }
+    return SimulationResult(scenario, log, summary, body, plans)
 
 
 def _joystick(scenario: Any, controller: WalkingController) -> Callable[[float], None] | None:

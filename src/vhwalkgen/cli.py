@@ -21,6 +21,7 @@ COMMANDS = {
     "plot": ("vhwalkgen.commands.plot", "Redraw the figures of a run folder."),
     "demo": ("vhwalkgen.commands.demo", "Run the paper's two simulations: figures and Table II."),
     "push-map": ("vhwalkgen.commands.push_map", "Map the largest push a scenario recovers from."),
+    "sweep": ("vhwalkgen.commands.sweep", "Walk a grid or random samples of scenario keys (Ray or serial)."),
     "bench": ("vhwalkgen.commands.bench", "Time the generator and write a benchmark report."),
     "view": ("vhwalkgen.commands.view", "Serve a run folder as an interactive 3D scene in the browser."),
     "report": ("vhwalkgen.commands.report", "Write a run folder's self-contained HTML report."),

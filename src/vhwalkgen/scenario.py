@@ -4,7 +4,8 @@ Shipped scenarios (``vhwalkgen scenarios`` lists them, ``vhwalkgen scenarios sho
 one): ``paper-sim1``, ``paper-sim2``, ``flat``, ``stairs``, ... A scenario file has top-level keys
 ``name``, ``description``, ``duration`` [s], ``tick`` [s], ``com_height`` [m], ``paper_faithful``
 and the tables ``horizon``, ``weights``, ``bounds``, ``terrain``, ``walk`` (or an array of
-``footsteps``, or a ``velocity`` command), ``sqp`` and an optional array of ``disturbance``.
+``footsteps``, or a ``velocity`` command), ``sqp``, ``timing`` (online step-timing adaptation,
+off by default) and an optional array of ``disturbance``.
 Every key has a default and a plausible range (:mod:`vhwalkgen.plausible`); the reference of all
 of them is ``docs/scenarios.md``, and :func:`accepted_keys` is the loader's own list.
 """
@@ -27,6 +28,7 @@ from vhwalkgen.generator import GeneratorConfig
 from vhwalkgen.mapping import Key, Table
 from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sim.plant import Force, Impulse
+from vhwalkgen.sim.timing import TimingSettings
 from vhwalkgen.sqp.settings import SQPSettings
 
 if sys.version_info >= (3, 11):
@@ -70,6 +72,7 @@ class Scenario:
             ``None`` for the point mass. With a robot, :func:`vhwalkgen.sim.run.simulate` runs
             the scenario with the robot's sole as ZMP box, its COM height and mass
             (:func:`vhwalkgen.robot.scenario.with_robot`) and adds the whole-body trajectory.
+        timing: Online step-timing adaptation (the ``[timing]`` table; off by default).
     """
 
     name: str = "custom"
@@ -86,6 +89,7 @@ class Scenario:
     freeze_landing: float = 0.0
     velocity: VelocityCommand | None = None
     robot: str | None = None
+    timing: TimingSettings = field(default_factory=TimingSettings)
 
     def __post_init__(self) -> None:
         if self.robot is not None and (not isinstance(self.robot, str) or not self.robot):

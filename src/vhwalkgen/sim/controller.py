@@ -35,6 +35,7 @@ from vhwalkgen.generator import GeneratorConfig, Plan, WalkingGenerator
 from vhwalkgen.model.zmp import clamp_next_zmp
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.sim.mode import LoopMode
+from vhwalkgen.sim.timing import StepTiming, TimingSettings
 from vhwalkgen.sqp.status import SolveStatus
 
 __all__ = ["WalkingController", "TickOutcome", "FALLBACK_SETTLE"]
@@ -69,6 +70,8 @@ class TickOutcome:
         support_yaw: Yaw of the ZMP box now [rad].
         feet_yaw: ``(2,)`` yaw of the left and right foot now [rad] (a swinging foot: turning
             towards its landing yaw).
+        phase_end: End of the phase under way [s] as planned at this tick (in a single support:
+            the swing foot's landing time, adapted when the timing is; ``inf`` standing for good).
     """
 
     jerk: Array
@@ -85,6 +88,7 @@ class TickOutcome:
     solve_status: SolveStatus | None = None
     support_yaw: float = 0.0
     feet_yaw: Array | None = None
+    phase_end: float = float("nan")
 
 
 class WalkingController:
@@ -116,6 +120,10 @@ class WalkingController:
         swing: How the logged swing foot moves (:class:`~vhwalkgen.footsteps.swing.SwingProfile`:
             minimum-jerk lift, move and lower, the whole sole clear of the terrain); it does not
             affect the plan.
+        timing: Online step-timing adaptation (:mod:`vhwalkgen.sim.timing`): each swing's landing
+            time is chosen every tick from the DCM within the settings' bounds, and the plan is
+            retimed (:meth:`FootstepPlan.retimed`). ``None`` or ``adapt = false``: the plan's timing.
+            Only with a fixed plan (not an online planner, not with :meth:`set_plan`).
     """
 
     def __init__(
@@ -132,6 +140,7 @@ class WalkingController:
         max_fallback_ticks: int = 100,
         swing_height: float = 0.05,
         swing: SwingProfile | None = None,
+        timing: TimingSettings | None = None,
     ) -> None:
         self.max_fallback_ticks = max_fallback_ticks
         self.consecutive_failures = 0
@@ -168,6 +177,18 @@ class WalkingController:
         self._window_start = -np.inf  # start time of the previous tick's first window phase
         # (plan, its phase at _window_start), kept until either changes
         self._window_first: tuple[FootstepPlan, int] | None = None
+        self.timing: StepTiming | None = None
+        if timing is not None and timing.adapt:
+            if self.planner is not None:
+                raise ConfigError("timing.adapt", True, "a fixed footstep plan (not an online planner, yet)")
+            bounds = config.bounds
+            self.timing = StepTiming(
+                timing,
+                plan,
+                float(np.sqrt(config.gravity / com_height)),
+                tick,
+                (bounds.foot_distance_x, bounds.foot_distance_y),
+            )
 
     @property
     def tick_period(self) -> float:
@@ -200,7 +221,8 @@ class WalkingController:
             com_height: Nominal COM height above the support centre [m].
             tick: Control period [s].
             options: Further keyword arguments of the constructor (``freeze_landing``,
-                ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``, ``swing``).
+                ``frozen_footholds``, ``max_fallback_ticks``, ``swing_height``, ``swing``,
+                ``timing``).
         """
         mode = mode or LoopMode.zmp_inside()
         switches: dict[str, Any] = mode.controller_switches()
@@ -235,8 +257,10 @@ class WalkingController:
         start carry over; later phases may differ in every respect.
 
         Raises:
-            ConfigError: The plans differ in the phase under way.
+            ConfigError: The plans differ in the phase under way, or the timing is adapted online.
         """
+        if self.timing is not None:
+            raise ConfigError("plan", "a replaced plan", "no replanning while the step timing adapts")
         old, new = self.footsteps.phases, plan.phases
         a, b = old[int(self.footsteps.phase_at(t))], new[int(plan.phase_at(t))]
         same_times = np.allclose([a.start, a.end], [b.start, b.end], rtol=0.0, atol=1e-9)  # inf == inf
@@ -302,6 +326,11 @@ class WalkingController:
                 self.set_plan(replanned, t)
                 window = self._window_at(t)
                 shift, previous_feet = self._shift(window)
+        if self.timing is not None:
+            if window.support[0] is not Support.DOUBLE:
+                window, shift, previous_feet = self._adapt_timing(t, state, window, shift, previous_feet)
+            elif shift > 0 and self.timing.settings.follow_landings and self._window is not None:
+                window, shift, previous_feet = self._follow_landing(t, window, shift, previous_feet)
         feet_for_reference = previous_feet if previous_feet is not None else window.foot_reference
         first = int(window.phase_index[0])
         # The window's samples: the preview steps, the extra ZMP samples (K of them), now, next tick.
@@ -407,7 +436,51 @@ class WalkingController:
             solve_status,
             yaw_now,
             self._feet_yaw_now(t, window),
+            float(self.footsteps.phases[first].end),
         )
+
+    def _follow_landing(
+        self, t: float, window: HorizonWindow, shift: int, previous_feet: Array | None
+    ) -> tuple[HorizonWindow, int, Array | None]:
+        """A step has just landed: move the plan's later steps by its offset from the reference.
+
+        Returns the window, the phase shift and the previous feet, recomputed for the new plan.
+        """
+        assert self._window is not None
+        stance = self._window.support[0]  # the phase that just ended
+        index = int(window.phase_index[0])
+        if stance is Support.DOUBLE or previous_feet is None:
+            return window, shift, previous_feet
+        side = RIGHT if stance is Support.LEFT else LEFT
+        offset = self._committed[side] - self.footsteps.phases[index].feet[side, :2]
+        if float(np.max(np.abs(offset))) < 1e-3:  # [m]: on its reference (within a millimetre)
+            return window, shift, previous_feet
+        self._use_plan(self.footsteps.followed(index, side, offset, self._terrain))
+        window = self._window_at(t)
+        shift, previous_feet = self._shift(window)
+        return window, shift, previous_feet
+
+    def _adapt_timing(
+        self, t: float, state: Array, window: HorizonWindow, shift: int, previous_feet: Array | None
+    ) -> tuple[HorizonWindow, int, Array | None]:
+        """Retime the single support under way if :class:`StepTiming` moves its landing.
+
+        Returns the window, the phase shift and the previous feet, recomputed for the new plan.
+        """
+        assert self.timing is not None
+        index = int(window.phase_index[0])
+        stance = LEFT if window.support[0] is Support.LEFT else RIGHT
+        end = self.timing.landing(t, state, self.footsteps, index, self._committed[stance])
+        if end is None:
+            return window, shift, previous_feet
+        settings = self.timing.settings
+        plan = self.footsteps.retimed(
+            index, end, keep_schedule=settings.keep_schedule, min_next=settings.min_double_support
+        )
+        self._use_plan(plan)
+        window = self._window_at(t)
+        shift, previous_feet = self._shift(window)
+        return window, shift, previous_feet
 
     def _next_centre(self, window: HorizonWindow, planned: Array, weights: Array) -> Array:
         """Support centre at the next tick, from that time's centre ``weights``.

@@ -145,6 +145,7 @@ def closed_loop(scenario: Any, swing: Any = None) -> tuple[WalkingController, Pe
         freeze_landing=scenario.freeze_landing,
         frozen_footholds=not scenario.reactive_stepping,
         swing=swing,
+        timing=scenario.timing if scenario.timing.adapt else None,
     )
     first = plan.phases[0].feet
     state = np.zeros((3, 3))
@@ -227,6 +228,7 @@ def simulate(
         n["solve_ms"][i] = p.solve_ms
         n["qp_ms"][i] = p.qp_ms
         plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
+        n["phase_end"][i] = outcome.phase_end
         plant.advance(outcome.jerk)
         if progress is not None and (i + 1) % 100 == 0:
             progress(i + 1)

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from vhwalkgen._extras import require
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.viz.scene import (
     FOOT_SIZE,
@@ -234,11 +235,7 @@ TOPICS = {
 
 def require_mcap() -> Any:
     """Import mcap's writer, or explain how to install it."""
-    try:
-        from mcap import writer
-    except ImportError:
-        raise ConfigError("export", "mcap", "the mcap extra: pip install 'vhwalkgen[mcap]'") from None
-    return writer
+    return require("mcap.writer", "mcap", "export")
 
 
 # -- messages ------------------------------------------------------------------------------------

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from vhwalkgen._extras import require
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.robot.description import JointLimits, RobotDescription
 
@@ -83,15 +84,7 @@ PRESETS: dict[str, Preset] = {
 
 def require_pinocchio() -> Any:
     """The ``pinocchio`` module, or a :class:`ConfigError` saying which extra installs it."""
-    try:
-        import pinocchio
-    except ImportError:
-        raise ConfigError(
-            "robot",
-            "pinocchio",
-            "the robot extra installed: pip install 'vhwalkgen[robot]' (pin, example-robot-data-loaders)",
-        ) from None
-    return pinocchio
+    return require("pinocchio", "robot", "robot", "pin, example-robot-data-loaders")
 
 
 class RobotModel:

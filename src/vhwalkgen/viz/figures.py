@@ -46,7 +46,9 @@ def require_matplotlib() -> Any:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise ConfigError("plot", "matplotlib", "the plot extra: pip install 'vhwalkgen[plot]'") from None
+        raise ConfigError(
+            "plot", "matplotlib", "matplotlib, a dependency of vhwalkgen: pip install matplotlib"
+        ) from None
     return plt
 
 

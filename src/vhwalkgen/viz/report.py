@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from vhwalkgen.errors import ConfigError
+from vhwalkgen._extras import require
 from vhwalkgen.io.atomic import write_atomic
 from vhwalkgen.viz.scene import (
     FOOT_SIZE,
@@ -46,11 +46,7 @@ COLOURS = {
 
 def require_plotly() -> Any:
     """Import plotly, or explain how to install it."""
-    try:
-        import plotly.graph_objects as go
-    except ImportError:
-        raise ConfigError("report", "plotly", "the report extra: pip install 'vhwalkgen[report]'") from None
-    return go
+    return require("plotly.graph_objects", "report", "report")
 
 
 def _esc(text: Any) -> str:

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from vhwalkgen._extras import require
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.viz.scene import (
     FOOT_SIZE,
@@ -68,11 +69,7 @@ class PortInUseError(ConfigError):
 
 def require_viser() -> Any:
     """Import viser, or explain how to install it."""
-    try:
-        import viser
-    except ImportError:
-        raise ConfigError("view", "viser", "the view extra: pip install 'vhwalkgen[view]'") from None
-    return viser
+    return require("viser", "view", "view")
 
 
 def _check_port(host: str, port: int) -> None:

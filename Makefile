@@ -4,6 +4,9 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= out
+# Test processes: one per core (pytest-xdist); each test module stays on one worker, so its
+# module-scoped runs are made once. TEST_WORKERS=0 runs the suite in this process.
+TEST_WORKERS ?= auto
 
 .PHONY: help venv demo test lint docs dist-check bench clean browser
 
@@ -35,7 +38,7 @@ demo: $(BIN)/.installed-core
 	$(BIN)/vhwalkgen demo --out $(OUT)
 
 test: lint browser
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadscope --durations=15
 
 browser:  # headless Chromium for tests/test_browser.py: Debian's package, installed as root when missing
 	@command -v chromium >/dev/null 2>&1 || { if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; else echo "no chromium and not root: the browser tests will be skipped"; fi; }

@@ -8,7 +8,7 @@ import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import IO, TypeVar
+from typing import IO, Any, TypeVar
 
 from vhwalkgen.errors import ConfigError
 
@@ -17,12 +17,20 @@ __all__ = ["write_atomic", "replace_folder", "check_replaceable"]
 T = TypeVar("T")
 
 
-def write_atomic(path: str | os.PathLike[str], body: str | Callable[[IO[str]], None]) -> Path:
-    """Write text to ``path`` through a temporary sibling, ``fsync`` and ``os.replace``.
+def write_atomic(
+    path: str | os.PathLike[str],
+    body: str | bytes | Callable[[IO[Any]], None],
+    *,
+    binary: bool = False,
+    field: str = "output file",
+) -> Path:
+    """Write ``body`` to ``path`` through a temporary sibling, ``fsync`` and ``os.replace``.
 
     Args:
         path: Target file, in an existing folder.
-        body: The text, or a function that writes it to the open file.
+        body: The text (bytes), or a function that writes it to the open file.
+        binary: Open the file for bytes (implied by a ``bytes`` body).
+        field: What the error names when the location is not writable.
 
     Raises:
         ConfigError: The location is not writable (named, with the reason).
@@ -32,14 +40,14 @@ def write_atomic(path: str | os.PathLike[str], body: str | Callable[[IO[str]], N
     try:
         fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
     except OSError as error:
-        raise ConfigError(
-            "output file", str(target), f"a writable path ({error.strerror or error})"
-        ) from None
+        raise _unwritable(field, target, error) from None
     try:
         umask = os.umask(0)
         os.umask(umask)
         os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes 0600; a result file is as readable as any other
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+        binary = binary or isinstance(body, bytes)
+        text: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
+        with os.fdopen(fd, "wb" if binary else "w", **text) as handle:
             if callable(body):
                 body(handle)
             else:
@@ -50,9 +58,7 @@ def write_atomic(path: str | os.PathLike[str], body: str | Callable[[IO[str]], N
     except BaseException as error:
         Path(temporary).unlink(missing_ok=True)
         if isinstance(error, OSError):
-            raise ConfigError(
-                "output file", str(target), f"a writable path ({error.strerror or error})"
-            ) from None
+            raise _unwritable(field, target, error) from None
         raise
     return target
 

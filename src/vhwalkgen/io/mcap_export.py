@@ -24,27 +24,15 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from vhwalkgen._extras import require
-from vhwalkgen.errors import ConfigError
-from vhwalkgen.viz.scene import (
-    FOOT_SIZE,
-    RunData,
-    box_outline,
-    extent,
-    landed_footholds,
-    planned_footholds,
-    pushes,
-    region_at,
-    support_regions,
-    terrain_mesh,
-)
+from vhwalkgen.io.atomic import write_atomic
+from vhwalkgen.viz import scene
+from vhwalkgen.viz.scene import FOOT_SIZE, RunData
 
 __all__ = ["export_mcap", "require_mcap", "SCHEMAS", "TOPICS"]
 
@@ -301,18 +289,10 @@ def _foot_cube(
     return {"pose": _pose(centre, yaw), "size": _v((length, width, height)), "color": _colour(rgb, alpha)}
 
 
-def _footprint(position: Any, yaw: float) -> np.ndarray:
-    length, width = FOOT_SIZE
-    xy = box_outline(
-        np.asarray(position)[:2], yaw, (-0.5 * length, 0.5 * length), (-0.5 * width, 0.5 * width)
-    )
-    return np.column_stack([xy, np.full(4, float(position[2]) + 0.004)])
-
-
 def _static_scene(data: RunData) -> dict[str, Any]:
     from vhwalkgen.viz.viewer import COLOURS
 
-    vertices, faces = terrain_mesh(data.terrain, *extent(data), spacing=0.08, max_vertices=6000)
+    vertices, faces = scene.terrain_mesh(data.terrain, *scene.extent(data), spacing=0.08, max_vertices=6000)
     terrain = {
         "pose": _pose(),
         "points": [_v(p) for p in vertices.astype(float)],
@@ -322,15 +302,17 @@ def _static_scene(data: RunData) -> dict[str, Any]:
     }
     regions = [
         _line(r.outline + [0.0, 0.0, 0.002], COLOURS[r.support], loop=True, thickness=0.006)
-        for r in support_regions(data)
+        for r in scene.support_regions(data)
     ]
     planned = [
-        _line(_footprint(f.position, f.yaw), COLOURS[f.side], loop=True, thickness=0.005)
-        for f in planned_footholds(data.summary)
+        _line(scene.foot_outline(f.position, f.yaw), COLOURS[f.side], loop=True, thickness=0.005)
+        for f in scene.planned_footholds(data.summary)
     ]
-    landed = [_foot_cube(f.position, f.yaw, COLOURS[f.side], 0.01, 0.6) for f in landed_footholds(data.log)]
+    landed = [
+        _foot_cube(f.position, f.yaw, COLOURS[f.side], 0.01, 0.6) for f in scene.landed_footholds(data.log)
+    ]
     arrows, texts = [], []
-    for push in pushes(data):
+    for push in scene.pushes(data):
         length = float(np.linalg.norm(push.vector))
         if length == 0:
             continue
@@ -390,91 +372,54 @@ def export_mcap(folder: Path, out: Path) -> dict[str, int]:
 
     data = load_run_data(folder)
     log, plans = data.log, data.plans
-    out = Path(out)
-    fd, temporary = tempfile.mkstemp(
-        dir=out.parent if str(out.parent) else ".", prefix=f".{out.name}.", suffix=".tmp"
-    )
     counts = dict.fromkeys(TOPICS, 0)
-    try:
-        with os.fdopen(fd, "wb") as stream:
-            writer = writer_module.Writer(stream, compression=writer_module.CompressionType.ZSTD)
-            writer.start(profile="", library="vhwalkgen")
-            schema_ids = {
-                name: writer.register_schema(
-                    name=name, encoding="jsonschema", data=json.dumps(schema).encode()
-                )
-                for name, schema in SCHEMAS.items()
-            }
-            channels = {
-                topic: writer.register_channel(
-                    topic=topic, message_encoding="json", schema_id=schema_ids[name]
-                )
-                for topic, name in TOPICS.items()
-            }
 
-            def put(topic: str, ns: int, message: Any) -> None:
-                body = json.dumps(message, separators=(",", ":"), allow_nan=False).encode()
-                writer.add_message(
-                    channels[topic], log_time=ns, data=body, publish_time=ns, sequence=counts[topic]
-                )
-                counts[topic] += 1
+    def write(stream: Any) -> None:
+        writer = writer_module.Writer(stream, compression=writer_module.CompressionType.ZSTD)
+        writer.start(profile="", library="vhwalkgen")
+        schema_ids = {
+            name: writer.register_schema(name=name, encoding="jsonschema", data=json.dumps(schema).encode())
+            for name, schema in SCHEMAS.items()
+        }
+        channels = {
+            topic: writer.register_channel(topic=topic, message_encoding="json", schema_id=schema_ids[name])
+            for topic, name in TOPICS.items()
+        }
 
-            writer.add_metadata("vhwalkgen", {"scenario": data.name, "ticks": str(log.size)})
-            put("/summary", 0, _plain(data.summary))
-            put("/scene/static", 0, _static_scene(data))
-            ground = np.asarray(data.terrain.height(log["com_x"], log["com_y"]), dtype=float)
-            for i in range(log.size):
-                ns = int(round(float(log["t"][i]) * 1e9))
-                com = (log["com_x"][i], log["com_y"][i], log["com_z"][i])
-                feet = [(log[f"{s}_x"][i], log[f"{s}_y"][i], log[f"{s}_z"][i]) for s in ("left", "right")]
-                zmp = (log["zmp_x"][i], log["zmp_y"][i], log["support_z"][i] + 0.003)
-                spheres = [_sphere(com, 0.1, COLOURS["com"]), _sphere(zmp, 0.04, COLOURS["zmp"])]
-                lines = [
-                    _line(
-                        region_at(data, i) + [0.0, 0.0, 0.006],
-                        COLOURS["region_now"],
-                        loop=True,
-                        thickness=0.015,
-                    )
-                ]
-                if plans is not None and i < plans.ticks:
-                    lines.append(_line(np.vstack([com, plans.com[i]]), COLOURS["horizon"], thickness=0.012))
-                    spheres += [_sphere(p, 0.05, COLOURS["horizon"]) for p in plans.feet[i].reshape(-1, 3)]
-                cubes = [
-                    _foot_cube(feet[s], float(log[f"{side}_yaw"][i]), COLOURS[side], 0.03, 1.0)
-                    for s, side in enumerate(("left", "right"))
-                ]
-                put(
-                    "/scene/now",
-                    ns,
-                    {
-                        "deletions": [],
-                        "entities": [_entity(ns, "now", spheres=spheres, lines=lines, cubes=cubes)],
-                    },
-                )
-                put(
-                    "/tf",
-                    ns,
-                    {
-                        "timestamp": _time(ns),
-                        "parent_frame_id": FRAME,
-                        "child_frame_id": "com",
-                        "translation": _v(com),
-                        "rotation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
-                    },
-                )
-                put("/com/pose", ns, {"timestamp": _time(ns), "frame_id": FRAME, "pose": _pose(com)})
-                put("/metrics", ns, _metrics(data, i, ground[i]))
-            writer.finish()
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, out)
-    except BaseException as error:
-        Path(temporary).unlink(missing_ok=True)
-        if isinstance(error, OSError):
-            raise ConfigError("--mcap", str(out), f"a writable path ({error.strerror or error})") from None
-        raise
+        def put(topic: str, ns: int, message: Any) -> None:
+            body = json.dumps(message, separators=(",", ":"), allow_nan=False).encode()
+            writer.add_message(
+                channels[topic], log_time=ns, data=body, publish_time=ns, sequence=counts[topic]
+            )
+            counts[topic] += 1
+
+        writer.add_metadata("vhwalkgen", {"scenario": data.name, "ticks": str(log.size)})
+        put("/summary", 0, _plain(data.summary))
+        put("/scene/static", 0, _static_scene(data))
+        ground = np.asarray(data.terrain.height(log["com_x"], log["com_y"]), dtype=float)
+        coms = scene.points(log, "com_")
+        feet = {side: scene.points(log, f"{side}_") for side in ("left", "right")}
+        identity = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+        for i in range(log.size):
+            ns = int(round(float(log["t"][i]) * 1e9))
+            com = coms[i]
+            zmp = (log["zmp_x"][i], log["zmp_y"][i], log["support_z"][i] + 0.003)
+            spheres = [_sphere(com, 0.1, COLOURS["com"]), _sphere(zmp, 0.04, COLOURS["zmp"])]
+            region = scene.region_at(data, i) + [0.0, 0.0, 0.006]
+            lines = [_line(region, COLOURS["region_now"], loop=True, thickness=0.015)]
+            if plans is not None and i < plans.ticks:
+                lines.append(_line(np.vstack([com, plans.com[i]]), COLOURS["horizon"], thickness=0.012))
+                spheres += [_sphere(p, 0.05, COLOURS["horizon"]) for p in plans.feet[i].reshape(-1, 3)]
+            cubes = [_foot_cube(feet[s][i], float(log[f"{s}_yaw"][i]), COLOURS[s], 0.03, 1.0) for s in feet]
+            entity = _entity(ns, "now", spheres=spheres, lines=lines, cubes=cubes)
+            put("/scene/now", ns, {"deletions": [], "entities": [entity]})
+            frames = {"parent_frame_id": FRAME, "child_frame_id": "com"}
+            put("/tf", ns, {"timestamp": _time(ns), **frames, "translation": _v(com), "rotation": identity})
+            put("/com/pose", ns, {"timestamp": _time(ns), "frame_id": FRAME, "pose": _pose(com)})
+            put("/metrics", ns, _metrics(data, i, ground[i]))
+        writer.finish()
+
+    write_atomic(out, write, binary=True, field="--mcap")
     return counts
 
 

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import fields
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Terrain", "ClosedForm", "as_arrays", "trusted_closed_form"]
+__all__ = ["Terrain", "ClosedFormTerrain", "ClosedForm", "as_arrays", "trusted_closed_form"]
 
 Array = NDArray[np.float64]
 
@@ -60,6 +61,54 @@ class Terrain(ABC):
     @abstractmethod
     def to_dict(self) -> dict[str, Any]:
         """The dictionary that :func:`vhwalkgen.terrain.terrain_from_dict` turns back into this terrain."""
+
+
+class ClosedFormTerrain(Terrain):
+    """A plane plus two sines (flat, slope, sine, 2-D sine): every method evaluates :meth:`closed_form`.
+
+    The terms are added in the compiled kernel's order with zero terms left out, so the methods and
+    the kernel give the same values bit for bit (tested); each sine's argument is computed once.
+    """
+
+    @abstractmethod
+    def closed_form(self) -> ClosedForm:
+        """Coefficients ``(z0, sx, sy, ax, kx, ay, ky)`` (see :meth:`Terrain.closed_form`)."""
+
+    def height(self, x: ArrayLike, y: ArrayLike) -> Array:
+        """Height [m]."""
+        return self._evaluate(x, y)[0]
+
+    def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array]:
+        """``(sx + ax kx cos(kx x), sy + ay ky cos(ky y))`` [m/m]."""
+        _, dzdx, dzdy = self._evaluate(x, y)
+        return dzdx, dzdy
+
+    def height_and_gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array, Array]:
+        """Height [m] and partial derivatives ``(dz/dx, dz/dy)`` [m/m]."""
+        return self._evaluate(x, y)
+
+    def _evaluate(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array, Array]:
+        xa, ya = as_arrays(x, y)
+        z0, sx, sy, ax, kx, ay, ky = self.closed_form()
+        height, dzdx, dzdy = np.full(xa.shape, z0), np.full(xa.shape, sx), np.full(xa.shape, sy)
+        if sx != 0.0:
+            height = height + sx * xa
+        if sy != 0.0:
+            height = height + sy * ya
+        waves = None
+        if ax != 0.0:
+            phase = kx * xa
+            waves = ax * np.sin(phase)
+            dzdx = dzdx + ax * kx * np.cos(phase)
+        if ay != 0.0:
+            phase = ky * ya
+            waves = ay * np.sin(phase) if waves is None else waves + ay * np.sin(phase)
+            dzdy = dzdy + ay * ky * np.cos(phase)
+        return (height if waves is None else height + waves), dzdx, dzdy
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"kind": kind, field: value, ...}`` with the dataclass's fields in their order."""
+        return {"kind": self.kind, **{f.name: getattr(self, f.name) for f in fields(self)}}  # type: ignore[arg-type]
 
 
 def trusted_closed_form(terrain: Terrain) -> ClosedForm | None:

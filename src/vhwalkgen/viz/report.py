@@ -87,35 +87,25 @@ def support_extent(data: RunData) -> dict[str, np.ndarray]:
 
 def _push_lines(fig: Any, data: RunData, rows: int = 1) -> None:
     """Mark each push on the time axes of ``fig`` (a vertical line, or a band for a force), and a fall."""
+    cells = [{"row": row, "col": 1} for row in range(1, rows + 1)] if rows > 1 else [{}]
     fall = data.summary.get("fall") or {}
     if isinstance(fall.get("time"), (int, float)):
-        for row in range(1, rows + 1):
-            kwargs = {"row": row, "col": 1} if rows > 1 else {}
-            fig.add_vline(x=fall["time"], line_color="#cf222e", line_width=2, **kwargs)
+        for cell in cells:
+            fig.add_vline(x=fall["time"], line_color="#cf222e", line_width=2, **cell)
         fig.add_annotation(
             x=fall["time"], y=0.0, yref="paper", text="fell", showarrow=False, font={"color": "#cf222e"}
         )
     for push in pushes(data):
-        for row in range(1, rows + 1):
-            kwargs = {"row": row, "col": 1} if rows > 1 else {}
+        for cell in cells:
             if push.end > push.start:
                 fig.add_vrect(
-                    x0=push.start,
-                    x1=push.end,
-                    fillcolor=COLOURS["push"],
-                    opacity=0.15,
-                    line_width=0,
-                    **kwargs,
+                    x0=push.start, x1=push.end, fillcolor=COLOURS["push"], opacity=0.15, line_width=0, **cell
                 )
             else:
-                fig.add_vline(x=push.start, line_color=COLOURS["push"], line_dash="dot", **kwargs)
+                fig.add_vline(x=push.start, line_color=COLOURS["push"], line_dash="dot", **cell)
+        font = {"color": COLOURS["push"]}
         fig.add_annotation(
-            x=push.start,
-            y=1.0,
-            yref="paper",
-            text=_esc(push.label),
-            showarrow=False,
-            font={"color": COLOURS["push"]},
+            x=push.start, y=1.0, yref="paper", text=_esc(push.label), showarrow=False, font=font
         )
 
 
@@ -130,6 +120,20 @@ def _layout(fig: Any, title: str, height: int = PLOT_HEIGHT) -> Any:
     return fig
 
 
+def _line(go: Any, x: Any, y: Any, name: str, colour: str, **style: Any) -> Any:
+    """A 2-D line trace: ``style`` goes into its ``line`` (``dash``, ``width``)."""
+    return go.Scatter(x=x, y=y, name=name, line={"color": colour, **style})
+
+
+def _time_axes(fig: Any, data: RunData, axes: str, title: str, height: int) -> Any:
+    """Label ``fig``'s one row per axis of ``axes`` (``[m]``) over time, mark the pushes, lay it out."""
+    for row, axis in enumerate(axes, start=1):
+        fig.update_yaxes(title_text=f"{axis} [m]", row=row, col=1)
+    fig.update_xaxes(title_text="t [s]", row=len(axes), col=1)
+    _push_lines(fig, data, rows=len(axes))
+    return _layout(fig, f"{data.name}: {title}", height)
+
+
 def figure_com_3d(data: RunData) -> Any:
     """The COM path and its reference in 3D over the terrain, the landed footholds and the pushes."""
     go = require_plotly()
@@ -138,76 +142,42 @@ def figure_com_3d(data: RunData) -> Any:
     gx, gy = np.meshgrid(np.linspace(xa, xb, 80), np.linspace(ya, yb, 30))
     gz = np.asarray(data.terrain.height(gx.ravel(), gy.ravel())).reshape(gx.shape)
     fig = go.Figure()
-    fig.add_trace(
-        go.Surface(
-            x=gx,
-            y=gy,
-            z=gz,
-            colorscale="Greens",
-            showscale=False,
-            opacity=0.7,
-            name="terrain",
-            hoverinfo="skip",
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            x=log["com_x"],
-            y=log["com_y"],
-            z=log["com_z"],
-            mode="lines",
-            name="COM",
-            line={"color": COLOURS["com"], "width": 5},
-        )
-    )
-    fig.add_trace(
-        go.Scatter3d(
-            x=log["com_ref_x"],
-            y=log["com_ref_y"],
-            z=log["com_ref_z"],
-            mode="lines",
-            name="COM reference",
-            line={"color": COLOURS["ref"], "width": 3, "dash": "dash"},
-        )
-    )
+    surface = {
+        "colorscale": "Greens",
+        "showscale": False,
+        "opacity": 0.7,
+        "name": "terrain",
+        "hoverinfo": "skip",
+    }
+    fig.add_trace(go.Surface(x=gx, y=gy, z=gz, **surface))
+
+    def path(xyz: Any, mode: str, name: str, **style: Any) -> None:
+        fig.add_trace(go.Scatter3d(x=xyz[0], y=xyz[1], z=xyz[2], mode=mode, name=name, **style))
+
+    for prefix, name, line in (
+        ("com", "COM", {"color": COLOURS["com"], "width": 5}),
+        ("com_ref", "COM reference", {"color": COLOURS["ref"], "width": 3, "dash": "dash"}),
+    ):
+        path([log[f"{prefix}_{a}"] for a in "xyz"], "lines", name, line=line)
     for side in ("left", "right"):
-        feet = [f for f in landed_footholds(log) if f.side == side]
+        feet = [f.position for f in landed_footholds(log) if f.side == side]
         if feet:
-            p = np.array([f.position for f in feet])
-            fig.add_trace(
-                go.Scatter3d(
-                    x=p[:, 0],
-                    y=p[:, 1],
-                    z=p[:, 2],
-                    mode="markers",
-                    name=f"{side} foot landed",
-                    marker={"size": 4, "color": COLOURS[side]},
-                )
-            )
-    for k, push in enumerate(pushes(data)):
-        a, b = push.origin, push.origin + push.vector
-        fig.add_trace(
-            go.Scatter3d(
-                x=[a[0], b[0]],
-                y=[a[1], b[1]],
-                z=[a[2], b[2]],
-                mode="lines+markers",
-                name=_esc(push.label),
-                line={"color": COLOURS["push"], "width": 8},
-                marker={"size": [0, 6], "color": COLOURS["push"]},
-                showlegend=k == 0 or True,
-            )
-        )
+            marker = {"size": 4, "color": COLOURS[side]}
+            path(np.array(feet).T, "markers", f"{side} foot landed", marker=marker)
+    for push in pushes(data):
+        arrow = {
+            "line": {"color": COLOURS["push"], "width": 8},
+            "marker": {"size": [0, 6], "color": COLOURS["push"]},
+        }
+        ends = list(zip(push.origin, push.origin + push.vector, strict=True))
+        path(ends, "lines+markers", _esc(push.label), showlegend=True, **arrow)
     dz = max(float(np.ptp(gz)), float(log["com_z"].max() - gz.min()), 0.5)
     scale = max(xb - xa, yb - ya, dz)
+    ratio = {"x": 2.0 * (xb - xa) / scale, "y": 2.0 * (yb - ya) / scale, "z": max(2.0 * dz / scale, 0.5)}
     fig.update_layout(
         scene={
             "aspectmode": "manual",
-            "aspectratio": {
-                "x": 2.0 * (xb - xa) / scale,
-                "y": 2.0 * (yb - ya) / scale,
-                "z": max(2.0 * dz / scale, 0.5),
-            },
+            "aspectratio": ratio,
             "camera": {"eye": {"x": -1.0, "y": -1.6, "z": 0.9}},
             "xaxis_title": "x [m]",
             "yaxis_title": "y [m]",
@@ -225,34 +195,13 @@ def figure_com_axes(data: RunData) -> Any:
     log = data.log
     fig = make_subplots(rows=3, cols=1, shared_xaxes=True, vertical_spacing=0.05)
     for row, axis in enumerate("xyz", start=1):
-        fig.add_trace(
-            go.Scatter(
-                x=log["t"],
-                y=log[f"com_{axis}"],
-                name="COM",
-                line={"color": COLOURS["com"]},
-                showlegend=row == 1,
-                legendgroup="com",
-            ),
-            row=row,
-            col=1,
-        )
-        fig.add_trace(
-            go.Scatter(
-                x=log["t"],
-                y=log[f"com_ref_{axis}"],
-                name="reference",
-                line={"color": COLOURS["ref"], "dash": "dash"},
-                showlegend=row == 1,
-                legendgroup="ref",
-            ),
-            row=row,
-            col=1,
-        )
-        fig.update_yaxes(title_text=f"{axis} [m]", row=row, col=1)
-    fig.update_xaxes(title_text="t [s]", row=3, col=1)
-    _push_lines(fig, data, rows=3)
-    return _layout(fig, f"{data.name}: COM per axis (x, y, z) and its reference vs time", 620)
+        for key, name, group, style in (
+            (f"com_{axis}", "COM", "com", {}),
+            (f"com_ref_{axis}", "reference", "ref", {"dash": "dash"}),
+        ):
+            trace = _line(go, log["t"], log[key], name, COLOURS[group], **style)
+            fig.add_trace(trace.update(showlegend=row == 1, legendgroup=group), row=row, col=1)
+    return _time_axes(fig, data, "xyz", "COM per axis (x, y, z) and its reference vs time", 620)
 
 
 def figure_zmp(data: RunData) -> Any:
@@ -262,50 +211,18 @@ def figure_zmp(data: RunData) -> Any:
 
     log, band = data.log, support_extent(data)
     fig = make_subplots(rows=2, cols=1, shared_xaxes=True, vertical_spacing=0.07)
+    edge = {"width": 0, "shape": "hv"}
     for row, axis in enumerate("xy", start=1):
-        t = log["t"]
-        fig.add_trace(
-            go.Scatter(
-                x=t,
-                y=band[f"{axis}_max"],
-                line={"width": 0, "shape": "hv"},
-                showlegend=False,
-                hoverinfo="skip",
-                legendgroup="band",
-            ),
-            row=row,
-            col=1,
+        t, first = log["t"], row == 1
+        upper = go.Scatter(x=t, y=band[f"{axis}_max"], line=edge, showlegend=False, hoverinfo="skip")
+        lower = go.Scatter(
+            x=t, y=band[f"{axis}_min"], fill="tonexty", fillcolor="rgba(148,103,189,0.25)", line=edge
         )
-        fig.add_trace(
-            go.Scatter(
-                x=t,
-                y=band[f"{axis}_min"],
-                fill="tonexty",
-                fillcolor="rgba(148,103,189,0.25)",
-                line={"width": 0, "shape": "hv"},
-                name="support region",
-                showlegend=row == 1,
-                legendgroup="band",
-            ),
-            row=row,
-            col=1,
-        )
-        fig.add_trace(
-            go.Scatter(
-                x=t,
-                y=log[f"zmp_{axis}"],
-                name="ZMP",
-                line={"color": COLOURS["zmp"]},
-                showlegend=row == 1,
-                legendgroup="zmp",
-            ),
-            row=row,
-            col=1,
-        )
-        fig.update_yaxes(title_text=f"{axis} [m]", row=row, col=1)
-    fig.update_xaxes(title_text="t [s]", row=2, col=1)
-    _push_lines(fig, data, rows=2)
-    return _layout(fig, f"{data.name}: ZMP vs the support region, per axis (x, y) vs time", 520)
+        lower.update(name="support region", showlegend=first)
+        zmp = _line(go, t, log[f"zmp_{axis}"], "ZMP", COLOURS["zmp"]).update(showlegend=first)
+        for trace, group in ((upper, "band"), (lower, "band"), (zmp, "zmp")):
+            fig.add_trace(trace.update(legendgroup=group), row=row, col=1)
+    return _time_axes(fig, data, "xy", "ZMP vs the support region, per axis (x, y) vs time", 520)
 
 
 def _outline_trace(go: Any, footholds: list[Any], side: str, name: str, dash: str, width: float) -> Any:
@@ -321,9 +238,7 @@ def _outline_trace(go: Any, footholds: list[Any], side: str, name: str, dash: st
         closed = np.vstack([corners, corners[:1]])
         xs += [*closed[:, 0].tolist(), None]
         ys += [*closed[:, 1].tolist(), None]
-    return go.Scatter(
-        x=xs, y=ys, mode="lines", name=name, line={"color": COLOURS[side], "dash": dash, "width": width}
-    )
+    return _line(go, xs, ys, name, COLOURS[side], dash=dash, width=width).update(mode="lines")
 
 
 def figure_footholds(data: RunData) -> Any:
@@ -335,40 +250,14 @@ def figure_footholds(data: RunData) -> Any:
     for side in ("left", "right"):
         fig.add_trace(_outline_trace(go, planned, side, f"{side} planned", "dash", 1))
         fig.add_trace(_outline_trace(go, landed, side, f"{side} landed", "solid", 2.5))
-    fig.add_trace(
-        go.Scatter(
-            x=log["zmp_x"],
-            y=log["zmp_y"],
-            mode="lines",
-            name="ZMP",
-            line={"color": COLOURS["zmp"], "width": 1},
-        )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=log["com_x"],
-            y=log["com_y"],
-            mode="lines",
-            name="COM",
-            line={"color": COLOURS["com"], "width": 2},
-        )
-    )
+    for key, name, width in (("zmp", "ZMP", 1), ("com", "COM", 2)):
+        trace = _line(go, log[f"{key}_x"], log[f"{key}_y"], name, COLOURS[key], width=width)
+        fig.add_trace(trace.update(mode="lines"))
     for push in pushes(data):
-        fig.add_annotation(
-            x=push.origin[0] + push.vector[0],
-            y=push.origin[1] + push.vector[1],
-            ax=push.origin[0],
-            ay=push.origin[1],
-            xref="x",
-            yref="y",
-            axref="x",
-            ayref="y",
-            showarrow=True,
-            arrowhead=3,
-            arrowcolor=COLOURS["push"],
-            text=_esc(push.label),
-            font={"color": COLOURS["push"]},
-        )
+        (x0, y0), (x1, y1) = push.origin[:2], push.origin[:2] + push.vector[:2]
+        axes = {"xref": "x", "yref": "y", "axref": "x", "ayref": "y"}
+        style = {"arrowhead": 3, "arrowcolor": COLOURS["push"], "font": {"color": COLOURS["push"]}}
+        fig.add_annotation(x=x1, y=y1, ax=x0, ay=y0, showarrow=True, text=_esc(push.label), **axes, **style)
     fig.update_xaxes(title_text="x [m]")
     fig.update_yaxes(title_text="y [m]", scaleanchor="x", scaleratio=1)
     return _layout(fig, f"{data.name}: footholds planned (dashed) vs landed (solid), top view", 520)
@@ -380,28 +269,11 @@ def figure_height(data: RunData) -> Any:
     log = data.log
     ground = np.asarray(data.terrain.height(log["com_x"], log["com_y"]), dtype=float)
     fig = go.Figure()
-    fig.add_trace(
-        go.Scatter(
-            x=log["t"],
-            y=log["com_z"] - ground,
-            name="COM z - terrain under the COM",
-            line={"color": COLOURS["com"]},
-        )
-    )
-    fig.add_trace(
-        go.Scatter(
-            x=log["t"],
-            y=log["com_z"] - log["support_z"],
-            name="COM z - support centre z",
-            line={"color": COLOURS["ref"]},
-        )
-    )
-    bounds = data.summary.get("scenario", {}).get("bounds", {}).get("com_height")
-    if bounds:
-        for value in bounds:
-            fig.add_hline(
-                y=value, line_dash="dot", line_color="#9467bd", annotation_text=f"bound {value:g} m"
-            )
+    fig.add_trace(_line(go, log["t"], log["com_z"] - ground, "COM z - terrain under the COM", COLOURS["com"]))
+    centre = log["com_z"] - log["support_z"]
+    fig.add_trace(_line(go, log["t"], centre, "COM z - support centre z", COLOURS["ref"]))
+    for value in data.summary.get("scenario", {}).get("bounds", {}).get("com_height") or ():
+        fig.add_hline(y=value, line_dash="dot", line_color="#9467bd", annotation_text=f"bound {value:g} m")
     _push_lines(fig, data)
     fig.update_xaxes(title_text="t [s]")
     fig.update_yaxes(title_text="height [m]")
@@ -411,14 +283,11 @@ def figure_height(data: RunData) -> Any:
 def figure_ticks(data: RunData) -> Any:
     """Histogram of the tick time (building + solving) with the control period."""
     go = require_plotly()
-    log = data.log
-    total = log["build_ms"] + log["solve_ms"]
+    total = data.log["build_ms"] + data.log["solve_ms"]
     fig = go.Figure(go.Histogram(x=total, nbinsx=60, name="ticks", marker={"color": "#1f77b4"}))
+    period = 1e3 * data.tick
     fig.add_vline(
-        x=1e3 * data.tick,
-        line_dash="dash",
-        line_color="#d62728",
-        annotation_text=f"tick period {1e3 * data.tick:g} ms",
+        x=period, line_dash="dash", line_color="#d62728", annotation_text=f"tick period {period:g} ms"
     )
     fig.update_xaxes(title_text="tick time: build + solve [ms]")
     fig.update_yaxes(title_text="ticks")

@@ -27,6 +27,8 @@ __all__ = [
     "Push",
     "terrain_mesh",
     "box_outline",
+    "foot_outline",
+    "points",
     "convex_hull",
     "region_outline",
     "region_at",
@@ -227,6 +229,20 @@ def box_outline(
     local = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
     c, s = np.cos(yaw), np.sin(yaw)
     return local @ np.array([[c, s], [-s, c]]) + np.asarray(centre, dtype=float)[:2]
+
+
+def foot_outline(position: Array, yaw: float, lift: float = 0.004) -> Array:
+    """``(4, 3)`` corners [m] of the footprint drawn at ``position`` ``(3,)``, turned by ``yaw`` [rad]."""
+    length, width = FOOT_SIZE
+    xy = box_outline(
+        np.asarray(position)[:2], yaw, (-0.5 * length, 0.5 * length), (-0.5 * width, 0.5 * width)
+    )
+    return np.column_stack([xy, np.full(4, float(position[2]) + lift)])
+
+
+def points(log: TrajectoryLog, prefix: str) -> Array:
+    """``(ticks, 3)`` the logged columns ``{prefix}x``, ``{prefix}y``, ``{prefix}z`` [m]."""
+    return np.column_stack([log[f"{prefix}{a}"] for a in "xyz"])
 
 
 def convex_hull(points: Array) -> Array:

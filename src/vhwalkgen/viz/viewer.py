@@ -28,18 +28,8 @@ from numpy.typing import NDArray
 
 from vhwalkgen._extras import require
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.viz.scene import (
-    FOOT_SIZE,
-    RunData,
-    box_outline,
-    extent,
-    landed_footholds,
-    planned_footholds,
-    pushes,
-    region_at,
-    support_regions,
-    terrain_mesh,
-)
+from vhwalkgen.viz import scene
+from vhwalkgen.viz.scene import FOOT_SIZE, RunData
 
 __all__ = ["RunViewer", "open_server", "stop_server", "url_of", "require_viser", "PortInUseError", "COLOURS"]
 
@@ -137,15 +127,6 @@ def _loop(outline: Array) -> Array:
     return np.stack([p, np.roll(p, -1, axis=0)], axis=1)
 
 
-def _foot_outline(position: Array, yaw: float) -> Array:
-    """``(4, 3)`` corners of the drawn footprint at ``position`` ``(3,)`` turned by ``yaw``."""
-    length, width = FOOT_SIZE
-    xy = box_outline(
-        np.asarray(position)[:2], yaw, (-0.5 * length, 0.5 * length), (-0.5 * width, 0.5 * width)
-    )
-    return np.column_stack([xy, np.full(4, float(position[2]) + 0.004)])
-
-
 class _Scene:
     """The scene objects both viewers draw, on one viser server."""
 
@@ -184,7 +165,7 @@ class _Scene:
     def add_footholds(self, name: str, footholds: list[Any], filled: bool) -> None:
         self.add_outlines(
             name,
-            [_foot_outline(f.position, f.yaw) for f in footholds],
+            [scene.foot_outline(f.position, f.yaw) for f in footholds],
             [COLOURS[f.side] for f in footholds],
             thickness=0.012 if filled else 0.005,
         )
@@ -284,30 +265,22 @@ class RunViewer:
         self._scene = _Scene(server)
         self._drawing = threading.Lock()
         self.current = 0
-        com = np.column_stack([log["com_x"], log["com_y"], log["com_z"]])
-        self._com = com
+        self._com = com = scene.points(log, "com_")
         self._zmp = np.column_stack([log["zmp_x"], log["zmp_y"], log["support_z"] + 0.003])
-        self._feet = np.stack(
-            [np.column_stack([log[f"{s}_x"], log[f"{s}_y"], log[f"{s}_z"]]) for s in ("left", "right")],
-            axis=1,
-        )
+        self._feet = np.stack([scene.points(log, f"{s}_") for s in ("left", "right")], axis=1)
         self._feet_yaw = np.column_stack([log["left_yaw"], log["right_yaw"]])
-        x_range, y_range = extent(data)
-        self._scene.add_terrain(*terrain_mesh(data.terrain, x_range, y_range))
+        self._scene.add_terrain(*scene.terrain_mesh(data.terrain, *scene.extent(data)))
         self._scene.add_path("/com/path", com, COLOURS["com"])
-        ref = np.column_stack([log["com_ref_x"], log["com_ref_y"], log["com_ref_z"]])
-        self._scene.add_path("/com/reference", ref, COLOURS["com_ref"], thickness=0.004)
-        self._scene.add_path("/zmp/trace", self._zmp, COLOURS["zmp"], thickness=0.005)
-        regions = support_regions(data)
-        self.regions = regions
-        self._scene.add_outlines(
-            "/support_regions",
-            [r.outline + [0.0, 0.0, 0.002] for r in regions],
-            [COLOURS[r.support] for r in regions],
+        self._scene.add_path(
+            "/com/reference", scene.points(log, "com_ref_"), COLOURS["com_ref"], thickness=0.004
         )
-        self._scene.add_footholds("/footholds/planned", planned_footholds(data.summary), filled=False)
-        self._scene.add_footholds("/footholds/landed", landed_footholds(log), filled=True)
-        self._scene.add_pushes(pushes(data))
+        self._scene.add_path("/zmp/trace", self._zmp, COLOURS["zmp"], thickness=0.005)
+        self.regions = regions = scene.support_regions(data)
+        outlines = [r.outline + [0.0, 0.0, 0.002] for r in regions]
+        self._scene.add_outlines("/support_regions", outlines, [COLOURS[r.support] for r in regions])
+        self._scene.add_footholds("/footholds/planned", scene.planned_footholds(data.summary), filled=False)
+        self._scene.add_footholds("/footholds/landed", scene.landed_footholds(log), filled=True)
+        self._scene.add_pushes(scene.pushes(data))
         plans = data.plans
         steps, phases = (plans.com.shape[1], plans.feet.shape[1]) if plans is not None else (1, 1)
         self._scene.add_dynamic(steps, phases)
@@ -408,7 +381,7 @@ class RunViewer:
             self._zmp[tick],
             self._feet[tick],
             self._feet_yaw[tick],
-            region_at(self.data, tick),
+            scene.region_at(self.data, tick),
             horizon_com,
             horizon_feet,
         )

@@ -4,6 +4,7 @@ there is no chromium; `make test` installs it first when run as root."""
 
 from __future__ import annotations
 
+import contextlib
 import time
 
 import numpy as np
@@ -68,12 +69,14 @@ def test_report_in_the_browser(run_dir, browser, tmp_path):
         page.close()
 
 
-def test_viewer_in_the_browser(run_dir, browser, tmp_path):
+@contextlib.contextmanager
+def _viewer_page(browser, folder):
+    """A RunViewer of ``folder`` on a free port and a page that has loaded it: ``(viewer, page, url)``."""
     from vhwalkgen.viz.scene import load_run_data
     from vhwalkgen.viz.viewer import RunViewer, open_server, stop_server, url_of
 
     server = open_server("127.0.0.1", 0)
-    viewer = RunViewer(load_run_data(run_dir), server)
+    viewer = RunViewer(load_run_data(folder), server)
     page = browser.new_page()
     try:
         url = url_of(server)
@@ -82,105 +85,75 @@ def test_viewer_in_the_browser(run_dir, browser, tmp_path):
             "document.querySelector('canvas') !== null && document.querySelector('[role=slider]') !== null",
             60,
         )
+        yield viewer, page, url
+        page.pump(0.5)
+        assert page.console_errors() == []
+        assert _only_local(page.requested_urls(), (url, "data:", f"blob:{url}")) == []
+    finally:
+        page.close()
+        viewer.close()
+        stop_server(server)
+
+
+def _readout_shows(page, text: str, timeout: float) -> None:
+    page.wait_for(
+        f"Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('{text}'))", timeout
+    )
+
+
+def _slide_to_the_end(page, viewer, tmp_path, name: str, settle: float):
+    """Press End on the focused slider, as a person would; the screenshots before and after."""
+    before = page.screenshot()
+    (tmp_path / f"{name}_start.png").write_bytes(page.last_png)
+    assert pixel_spread(before) > 10, "blank screenshot"
+    page.evaluate("document.querySelector('[role=slider]').focus()")
+    for kind in ("keyDown", "keyUp"):
+        page.send(
+            "Input.dispatchKeyEvent", {"type": kind, "key": "End", "code": "End", "windowsVirtualKeyCode": 35}
+        )
+    deadline = time.monotonic() + 20
+    while viewer.current == 0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert viewer.current == viewer.data.log.size - 1
+    _readout_shows(page, "tick 399/399", 20)
+    time.sleep(settle)
+    after = page.screenshot()
+    (tmp_path / f"{name}_end.png").write_bytes(page.last_png)
+    assert np.abs(after.astype(float) - before.astype(float)).mean() > 0.05, "the scene did not change"
+
+
+def test_viewer_in_the_browser(run_dir, browser, tmp_path):
+    with _viewer_page(browser, run_dir) as (viewer, page, url):
         deadline = time.monotonic() + 30
-        while not server.get_clients() and time.monotonic() < deadline:
+        while not viewer.server.get_clients() and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert server.get_clients(), "the page never connected"
+        assert viewer.server.get_clients(), "the page never connected"
         # The scenario's text is shown as text (in read-only fields), and none of it ran.
         fields = page.evaluate("Array.from(document.querySelectorAll('textarea, input')).map(e => e.value)")
         assert HOSTILE in fields and NAME in fields and "completed" in fields  # the verdict too
         assert page.evaluate("String(window.__pwned)") == "undefined"
         time.sleep(1.0)
-        before = page.screenshot()
-        (tmp_path / "viewer_start.png").write_bytes(page.last_png)
-        assert pixel_spread(before) > 10, "blank screenshot"
         com_before = np.array(viewer.com_at(viewer.current))
         ball_before = np.array(viewer._scene.dynamic["com"].position)
-        # Move the slider from the page, as a person would: focus it, press End.
-        page.evaluate("document.querySelector('[role=slider]').focus()")
-        for kind in ("keyDown", "keyUp"):
-            page.send(
-                "Input.dispatchKeyEvent",
-                {"type": kind, "key": "End", "code": "End", "windowsVirtualKeyCode": 35},
-            )
-        deadline = time.monotonic() + 20
-        while viewer.current == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert viewer.current == viewer.data.log.size - 1
+        _slide_to_the_end(page, viewer, tmp_path, "viewer", settle=1.0)
         ball_after = np.array(viewer._scene.dynamic["com"].position)
         np.testing.assert_allclose(ball_after, viewer.com_at(viewer.current), atol=1e-6)
         assert np.linalg.norm(ball_after - ball_before) > 0.1  # the COM walked ~0.16 m in 2 s
         assert np.linalg.norm(ball_before - com_before) < 1e-6
-        page.wait_for(
-            "Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('tick 399/399'))",
-            20,
-        )
-        time.sleep(1.0)
-        after = page.screenshot()
-        (tmp_path / "viewer_end.png").write_bytes(page.last_png)
-        assert np.abs(after.astype(float) - before.astype(float)).mean() > 0.05, "the scene did not change"
-        page.pump(0.5)
-        assert page.console_errors() == []
-        assert _only_local(page.requested_urls(), (url, "data:", f"blob:{url}")) == []
-    finally:
-        page.close()
-        viewer.close()
-        stop_server(server)
 
 
 def test_viewer_with_the_robot_in_the_browser(tmp_path_factory, browser, tmp_path):
     pytest.importorskip("pinocchio")
     pytest.importorskip("example_robot_data")
-    from vhwalkgen.viz.scene import load_run_data
-    from vhwalkgen.viz.viewer import RunViewer, open_server, stop_server, url_of
-
-    server = open_server("127.0.0.1", 0)
-    viewer = RunViewer(load_run_data(talos_run(tmp_path_factory)), server)
-    assert viewer.robot is not None
-    page = browser.new_page()
-    try:
-        url = url_of(server)
-        page.navigate(url, timeout=60)
-        page.wait_for(
-            "document.querySelector('canvas') !== null && document.querySelector('[role=slider]') !== null",
-            60,
-        )
-        page.wait_for(
-            "Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('tick 0/399'))", 60
-        )
+    with _viewer_page(browser, talos_run(tmp_path_factory)) as (viewer, page, url):
+        assert viewer.robot is not None
+        _readout_shows(page, "tick 0/399", 60)
         time.sleep(2.0)  # the meshes (about 160 000 triangles) reach the page
-        before = page.screenshot()
-        (tmp_path / "robot_start.png").write_bytes(page.last_png)
-        assert pixel_spread(before) > 10, "blank screenshot"
-        page.evaluate("document.querySelector('[role=slider]').focus()")
-        for kind in ("keyDown", "keyUp"):
-            page.send(
-                "Input.dispatchKeyEvent",
-                {"type": kind, "key": "End", "code": "End", "windowsVirtualKeyCode": 35},
-            )
-        deadline = time.monotonic() + 20
-        while viewer.current == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert viewer.current == viewer.data.log.size - 1
+        _slide_to_the_end(page, viewer, tmp_path, "robot", settle=1.5)
         sole = np.array(viewer.robot.handles["/robot/left_sole_link"].position)
         np.testing.assert_allclose(
             sole, viewer.robot.positions[-1, viewer.robot.links.index("/robot/left_sole_link")]
         )
-        page.wait_for(
-            "Array.from(document.querySelectorAll('textarea')).some(e => e.value.includes('tick 399/399'))",
-            20,
-        )
-        time.sleep(1.5)
-        after = page.screenshot()
-        (tmp_path / "robot_end.png").write_bytes(page.last_png)
-        assert np.abs(after.astype(float) - before.astype(float)).mean() > 0.05, "the scene did not change"
-        page.pump(0.5)
-        assert page.console_errors() == []
-        assert _only_local(page.requested_urls(), (url, "data:", f"blob:{url}")) == []
-    finally:
-        page.close()
-        viewer.close()
-        stop_server(server)
 
 
 def test_live_viewer_in_the_browser(browser, tmp_path):

@@ -7,13 +7,12 @@ from pathlib import Path
 
 import click
 
+from vhwalkgen.commands import options
+
 
 @click.command()
 @click.option(
-    "--out",
-    type=click.Path(file_okay=False, path_type=Path),
-    required=True,
-    help="Folder for report.md, results.csv and ticks.csv.",
+    "--out", type=options.NEW_FOLDER, required=True, help="Folder for report.md, results.csv and ticks.csv."
 )
 @click.option("--quick", is_flag=True, help="Shorter walks and fewer horizons: well under a minute.")
 def bench(out: Path, quick: bool) -> None:

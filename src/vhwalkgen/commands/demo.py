@@ -11,14 +11,14 @@ from typing import Any
 
 import click
 
+from vhwalkgen.commands import options
+
 
 @click.command()
-@click.option(
-    "--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"), show_default=True
-)
+@click.option("--out", type=options.NEW_FOLDER, default=Path("out"), show_default=True)
 @click.option("--plot/--no-plot", default=True, show_default=True)
 @click.option("--quiet", is_flag=True, help="No progress bars.")
-@click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier demo's folder.")
+@options.force("an earlier demo")
 @click.option(
     "--duration",
     type=click.FloatRange(min=0.0, min_open=True),

@@ -6,13 +6,15 @@ from pathlib import Path
 
 import click
 
+from vhwalkgen.commands import options
+
 
 @click.command()
-@click.argument("run_dir", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@options.run_dir
 @click.option(
     "--mcap",
     "mcap_file",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=options.NEW_FILE,
     required=True,
     help="The MCAP file to write (Foxglove's JSON schemas; opens without ROS).",
 )

@@ -6,15 +6,12 @@ from pathlib import Path
 
 import click
 
+from vhwalkgen.commands import options
+
 
 @click.command()
-@click.argument("folder", type=click.Path(exists=True, file_okay=False, path_type=Path))
-@click.option(
-    "--compare",
-    type=click.Path(exists=True, file_okay=False, path_type=Path),
-    default=None,
-    help="A loose-bound run to superimpose on FOLDER's (Fig. 4).",
-)
+@click.argument("folder", type=options.FOLDER)
+@options.compare("A loose-bound run to superimpose on FOLDER's (Fig. 4).")
 def plot(folder: Path, compare: Path | None) -> None:
     """Redraw Fig. 2 and 3 of FOLDER (from trajectory.csv and summary.json); with --compare, Fig. 4 too."""
     from vhwalkgen.run_folder import draw_run_figures, load_run

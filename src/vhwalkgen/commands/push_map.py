@@ -12,22 +12,14 @@ from pathlib import Path
 
 import click
 
+from vhwalkgen.commands import options
+
 
 @click.command("push-map")
 @click.argument("scenario")
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True)
+@click.option("--out", type=options.NEW_FOLDER, required=True)
 @click.option("--quick", is_flag=True, help="4 directions, 2 push times, 4 bisection steps (about a minute).")
-@click.option(
-    "--jobs", type=click.IntRange(min=1), default=None, help="Workers of a local Ray (default: CPU count)."
-)
-@click.option(
-    "--engine",
-    type=click.Choice(["auto", "ray", "serial"]),
-    default="auto",
-    show_default=True,
-    help="auto: Ray when installed (pip install 'vhwalkgen[sweep]'), else serial.",
-)
-@click.option("--address", default=None, help="A Ray cluster's address (default: a local Ray).")
+@options.ray
 @click.option(
     "--mode",
     "modes",
@@ -70,13 +62,9 @@ import click
     default=None,
     help="Bisection steps (default 6; 4 with --quick).",
 )
-@click.option("--quiet", is_flag=True)
-@click.option(
-    "--unsafe",
-    is_flag=True,
-    help="Run values beyond the plausible ranges of docs/scenarios.md (research runs).",
-)
-@click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier push map's folder.")
+@options.quiet
+@options.unsafe
+@options.force("an earlier push map")
 def push_map(
     scenario: str,
     out: Path,

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import click
 
+from vhwalkgen.commands import options
 from vhwalkgen.qp import BACKENDS
 
 
@@ -29,8 +30,7 @@ class Fell(click.ClickException):
 @click.argument("scenario")
 @click.option(
     "--out",
-    "out",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=options.NEW_FOLDER,
     required=True,
     help="Folder for trajectory.csv, summary.json and the figures.",
 )
@@ -48,13 +48,9 @@ class Fell(click.ClickException):
 @click.option(
     "--plot/--no-plot", default=True, show_default=True, help="Draw the figures (needs matplotlib)."
 )
-@click.option("--quiet", is_flag=True, help="No progress bar.")
-@click.option(
-    "--unsafe",
-    is_flag=True,
-    help="Run values beyond the plausible ranges of docs/scenarios.md (research runs).",
-)
-@click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier run's folder.")
+@options.quiet
+@options.unsafe
+@options.force("an earlier run")
 @click.option(
     "--robot",
     default=None,

@@ -6,23 +6,15 @@ from pathlib import Path
 
 import click
 
+from vhwalkgen.commands import options
+
 
 @click.command("sweep")
 @click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), required=True)
-@click.option(
-    "--engine",
-    type=click.Choice(["auto", "ray", "serial"]),
-    default="auto",
-    show_default=True,
-    help="auto: Ray when installed (pip install 'vhwalkgen[sweep]'), else serial.",
-)
-@click.option("--address", default=None, help="A Ray cluster's address (default: a local Ray).")
-@click.option(
-    "--jobs", type=click.IntRange(min=1), default=None, help="Workers of a local Ray (default: CPUs)."
-)
+@click.option("--out", type=options.NEW_FOLDER, required=True)
+@options.ray
 @click.option("--no-plot", is_flag=True, help="Write sweep.csv only.")
-@click.option("--quiet", is_flag=True)
+@options.quiet
 def sweep(
     spec: Path, out: Path, engine: str, address: str | None, jobs: int | None, no_plot: bool, quiet: bool
 ) -> None:
@@ -39,13 +31,7 @@ def sweep(
     parsed = load_spec(spec)
     with tqdm(total=len(parsed.cells), desc="sweep", unit="cell", disable=quiet, leave=False) as bar:
         rows, ran = run_sweep(
-            parsed,
-            out,
-            engine=engine,
-            address=address,
-            num_cpus=jobs,
-            progress=bar.update,
-            plot=not no_plot,
+            parsed, out, engine=engine, address=address, num_cpus=jobs, progress=bar.update, plot=not no_plot
         )
         bar.update(len(parsed.cells) - bar.n)
     fell = sum(1 for r in rows if r["outcome"] == "fell")

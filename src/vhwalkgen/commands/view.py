@@ -10,9 +10,11 @@ from types import FrameType
 
 import click
 
+from vhwalkgen.commands import options
+
 
 @click.command()
-@click.argument("run_dir", type=click.Path(exists=True, file_okay=False, path_type=Path))
+@options.run_dir
 @click.option(
     "--port", type=click.IntRange(0, 65535), default=8080, show_default=True, help="Port (0: any free one)."
 )

@@ -34,9 +34,6 @@ __all__ = [
     "Push",
 ]
 
-#: Drawn footprint, length along the foot's heading and width [m] (cosmetic).
-FOOTPRINT = (0.2, 0.1)
-
 
 def require_matplotlib() -> Any:
     """Import matplotlib with the headless backend, or explain how to install it."""
@@ -132,10 +129,6 @@ class RunMarks:
 NO_MARKS = RunMarks()
 
 
-def _contact_segments(log: TrajectoryLog, side: str) -> np.ndarray:
-    return (log["support"] == side) | (log["support"] == "double")
-
-
 def figure_feet(
     log: TrajectoryLog,
     reference: list[dict[str, Any]],
@@ -148,7 +141,7 @@ def figure_feet(
     plt = require_matplotlib()
     fig, (ax_t, ax_x) = plt.subplots(1, 2, figsize=(12, 4.2))
     t = log["t"]
-    contact = _contact_segments(log, "left")
+    contact = (log["support"] == "left") | (log["support"] == "double")
     ref_t, ref_x, ref_z = [], [], []
     for phase in reference:
         end = min(phase["end"], float(t[-1]))
@@ -285,18 +278,6 @@ def figure_bounds_comparison(
     plt.close(fig)
 
 
-def _stance_starts(log: TrajectoryLog, side: str) -> np.ndarray:
-    """``(K,)`` the first tick of each distinct stance of foot ``side`` in the log."""
-    contact = _contact_segments(log, side)
-    return np.flatnonzero(contact & ~np.concatenate([[False], contact[:-1]]))
-
-
-def _footholds(log: TrajectoryLog, side: str) -> np.ndarray:
-    """``(K, 3)`` x, y, yaw of each distinct stance of foot ``side`` in the log."""
-    starts = _stance_starts(log, side)
-    return np.column_stack([log[f"{side}_x"][starts], log[f"{side}_y"][starts], log[f"{side}_yaw"][starts]])
-
-
 def figure_top_view(log: TrajectoryLog, path: Path, title: str, marks: RunMarks = NO_MARKS) -> None:
     """Top view: footprints (turned by their yaw), the COM path and the ZMP, in the x-y plane.
 
@@ -308,15 +289,17 @@ def figure_top_view(log: TrajectoryLog, path: Path, title: str, marks: RunMarks 
     plt = require_matplotlib()
     from matplotlib.patches import Polygon
 
-    length, width = FOOTPRINT
-    corners = 0.5 * np.array([[length, width], [-length, width], [-length, -width], [length, -width]])
+    from vhwalkgen.viz.scene import foot_outline, landed_footholds
+
     t = log["t"]
     shown = np.ones(t.shape, dtype=bool) if marks.fall_time is None else t <= marks.fall_time + 1e-9
-    outlines = []
-    for side, colour in (("left", "C0"), ("right", "C3")):
-        for x, y, yaw in _footholds(log, side)[shown[_stance_starts(log, side)]]:
-            c, s = np.cos(yaw), np.sin(yaw)
-            outlines.append((side, colour, corners @ np.array([[c, s], [-s, c]]) + (x, y)))
+    landed = [f for f in landed_footholds(log) if marks.fall_time is None or f.time <= marks.fall_time + 1e-9]
+    outlines = [
+        (side, colour, foot_outline(f.position, f.yaw)[:, :2])
+        for side, colour in (("left", "C0"), ("right", "C3"))
+        for f in landed
+        if f.side == side
+    ]
     arrows = []
     for push in marks.pushes:
         i = min(int(np.searchsorted(t, push.start)), t.size - 1)

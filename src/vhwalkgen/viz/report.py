@@ -62,27 +62,17 @@ def support_extent(data: RunData) -> dict[str, np.ndarray]:
         the hull of both feet's boxes).
     """
     log = data.log
-    (x0, x1), (y0, y1) = data.zmp_bounds
-    local = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])  # (4, 2)
 
-    def corners(cx: np.ndarray, cy: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-        return cx[:, None] + c * local[:, 0] - s * local[:, 1], cy[:, None] + s * local[:, 0] + c * local[
-            :, 1
-        ]
+    def boxes(prefix: str) -> np.ndarray:  # (ticks, 4, 2)
+        centres = np.column_stack([log[f"{prefix}_x"], log[f"{prefix}_y"]])
+        return box_outline(centres, log[f"{prefix}_yaw"], *data.zmp_bounds)
 
-    sx, sy = corners(log["support_x"], log["support_y"], log["support_yaw"])
-    lx, ly = corners(log["left_x"], log["left_y"], log["left_yaw"])
-    rx, ry = corners(log["right_x"], log["right_y"], log["right_yaw"])
-    double = (log["support"] == "double")[:, None]
-    xs = np.where(double, np.hstack([lx, rx]), np.hstack([sx, sx]))
-    ys = np.where(double, np.hstack([ly, ry]), np.hstack([sy, sy]))
-    return {
-        "x_min": xs.min(axis=1),
-        "x_max": xs.max(axis=1),
-        "y_min": ys.min(axis=1),
-        "y_max": ys.max(axis=1),
-    }
+    single, double = boxes("support"), (log["support"] == "double")[:, None, None]
+    corners = np.where(
+        double, np.concatenate([boxes("left"), boxes("right")], axis=1), np.tile(single, (1, 2, 1))
+    )
+    low, high = corners.min(axis=1), corners.max(axis=1)
+    return {"x_min": low[:, 0], "x_max": high[:, 0], "y_min": low[:, 1], "y_max": high[:, 1]}
 
 
 def _push_lines(fig: Any, data: RunData, rows: int = 1) -> None:

@@ -219,16 +219,18 @@ def terrain_mesh(
 
 
 def box_outline(
-    centre: Array, yaw: float, x_bounds: tuple[float, float], y_bounds: tuple[float, float]
+    centre: Array, yaw: Any, x_bounds: tuple[float, float], y_bounds: tuple[float, float]
 ) -> Array:
-    """``(4, 2)`` corners [m], counter-clockwise, of a box turned by ``yaw`` [rad].
+    """``(..., 4, 2)`` corners [m], counter-clockwise, of boxes turned by ``yaw`` ``(...)`` [rad].
 
-    The box spans ``x_bounds`` x ``y_bounds`` [m] around ``centre`` ``(2,)`` in its own frame.
+    Each box spans ``x_bounds`` x ``y_bounds`` [m] around its centre (``centre[..., :2]``) in its
+    own frame: one box for a ``(2,)`` centre and a scalar yaw, one per row for ``(K, 2)`` and ``(K,)``.
     """
     (x0, x1), (y0, y1) = x_bounds, y_bounds
-    local = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
-    c, s = np.cos(yaw), np.sin(yaw)
-    return local @ np.array([[c, s], [-s, c]]) + np.asarray(centre, dtype=float)[:2]
+    lx, ly = np.array([x0, x1, x1, x0], dtype=float), np.array([y0, y0, y1, y1], dtype=float)
+    c, s = np.cos(yaw)[..., None], np.sin(yaw)[..., None]
+    centre = np.asarray(centre, dtype=float)[..., :2]
+    return np.stack([lx * c - ly * s + centre[..., 0:1], lx * s + ly * c + centre[..., 1:2]], axis=-1)
 
 
 def foot_outline(position: Array, yaw: float, lift: float = 0.004) -> Array:
@@ -310,25 +312,13 @@ def region_at(data: RunData, tick: int) -> Array:
 
 def support_regions(data: RunData) -> list[Region]:
     """The support region of every phase of the log (one per run of equal ``support``)."""
-    support = data.log["support"]
-    t, tick = data.log["t"], data.tick
-    out: list[Region] = []
-    if len(support) == 0:
-        return out
-    starts = [0] + [i for i in range(1, len(support)) if support[i] != support[i - 1]]
-    ends = starts[1:] + [len(support)]
-    for first, stop in zip(starts, ends, strict=True):
-        out.append(
-            Region(
-                float(t[first]),
-                float(t[stop - 1]) + tick,
-                str(support[first]),
-                region_at(data, first),
-                first,
-                stop - 1,
-            )
-        )
-    return out
+    support, t = data.log["support"], data.log["t"]
+    starts = [i for i in range(len(support)) if i == 0 or support[i] != support[i - 1]]
+    lasts = [s - 1 for s in starts[1:]] + [len(support) - 1] * bool(starts)
+    return [
+        Region(float(t[a]), float(t[b]) + data.tick, str(support[a]), region_at(data, a), a, b)
+        for a, b in zip(starts, lasts, strict=True)
+    ]
 
 
 def planned_footholds(summary: dict[str, Any]) -> list[Foothold]:

@@ -1,13 +1,22 @@
-"""Optional dependencies: import one, or say in one line which extra installs it."""
+"""Optional dependencies: import one, or say in one line which extra installs it; and ``tomllib``.
+
+``tomllib`` is the standard library's TOML reader, or its backport ``tomli`` before Python 3.11.
+"""
 
 from __future__ import annotations
 
 import importlib
+import sys
 from typing import Any
 
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["require"]
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["require", "tomllib"]
 
 
 def require(module: str, extra: str, field: str, detail: str = "") -> Any:

@@ -13,7 +13,6 @@ of them is ``docs/scenarios.md``, and :func:`accepted_keys` is the loader's own 
 from __future__ import annotations
 
 import dataclasses
-import sys
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -21,6 +20,7 @@ from typing import Any
 
 from vhwalkgen import _validate as v
 from vhwalkgen import plausible
+from vhwalkgen._extras import tomllib
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, WalkCommand
 from vhwalkgen.footsteps.velocity import VelocityCommand
@@ -30,11 +30,6 @@ from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sim.plant import Force, Impulse
 from vhwalkgen.sim.timing import TimingSettings
 from vhwalkgen.sqp.settings import SQPSettings
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 __all__ = [
     "Scenario",
@@ -115,26 +110,18 @@ class Scenario:
 
     def footstep_plan(self) -> FootstepPlan:
         """The plan this scenario walks."""
-        terrain = self.generator.terrain
+        terrain, x = self.generator.terrain, self.walk.start_x
         if self.velocity is not None:
-            half = self.velocity.step_width / 2
-            return FootstepPlan.from_footsteps(
-                self.velocity.footsteps((self.walk.start_x, 0.0)),
-                terrain,
-                left=(self.walk.start_x, half),
-                right=(self.walk.start_x, -half),
-                initial_double_support=self.velocity.initial_double_support,
-            )
-        if self.footsteps:
-            half = self.walk.step_width / 2
-            return FootstepPlan.from_footsteps(
-                self.footsteps,
-                terrain,
-                left=(self.walk.start_x, half),
-                right=(self.walk.start_x, -half),
-                initial_double_support=self.walk.initial_double_support,
-            )
-        return FootstepPlan.walk(self.walk, terrain)
+            steps, width = tuple(self.velocity.footsteps((x, 0.0))), self.velocity.step_width
+            standing = self.velocity.initial_double_support
+        elif self.footsteps:
+            steps, width, standing = self.footsteps, self.walk.step_width, self.walk.initial_double_support
+        else:
+            return FootstepPlan.walk(self.walk, terrain)
+        left, right = (x, width / 2), (x, -width / 2)
+        return FootstepPlan.from_footsteps(
+            steps, terrain, left=left, right=right, initial_double_support=standing
+        )
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with fields changed (``generator`` fields too: ``bounds=..., sqp=...``)."""

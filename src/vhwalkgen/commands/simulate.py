@@ -84,17 +84,10 @@ def simulate(
 
     sc = load_scenario(scenario, unsafe=unsafe)
     check_run_folder(out, force=force)
-    changes: dict[str, object] = {}
-    if paper_faithful is not None:
-        changes["paper_faithful"] = paper_faithful
-    if duration is not None:
-        changes["duration"] = duration
+    given = {"paper_faithful": paper_faithful, "duration": duration, "backend": backend, "robot": robot}
+    changes: dict[str, object] = {key: value for key, value in given.items() if value is not None}
     if iterations is not None:
         changes["sqp"] = dataclasses.replace(sc.generator.sqp, max_iterations=iterations)
-    if backend is not None:
-        changes["backend"] = backend
-    if robot is not None:
-        changes["robot"] = robot
     sc = sc.replace(**changes)
     with tqdm(total=sc.ticks, desc=sc.name, unit="tick", disable=quiet, leave=False) as bar:
         done = [0]

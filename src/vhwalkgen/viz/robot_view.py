@@ -12,19 +12,14 @@ too (``/robot/<sole frame>``, small axes). All poses are computed once, when the
 from __future__ import annotations
 
 import csv
-import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from vhwalkgen._extras import tomllib
 from vhwalkgen.errors import ConfigError
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 __all__ = ["RobotView", "robot_of_run", "read_joints", "visual_model", "configurations", "JOINTS_FILE"]
 
@@ -226,18 +221,13 @@ class RobotView:
             # The geometry's placement is in its parent joint's frame; the node is the link frame.
             local = model.frames[f].placement.inverse() * geometry.placement
             colour = tuple(int(round(255 * float(c))) for c in np.asarray(geometry.meshColor)[:3])
-            self.meshes.append(
-                scene.add_mesh_simple(
-                    f"{self.links[frames.index(f)]}/{geometry.name}",
-                    drawn[0],
-                    drawn[1],
-                    color=colour,
-                    cast_shadow=False,
-                    receive_shadow=False,
-                    position=tuple(float(x) for x in local.translation),
-                    wxyz=tuple(float(x) for x in _wxyz(local.rotation[None])[0]),
-                )
-            )
+            placement = {
+                "position": tuple(float(x) for x in local.translation),
+                "wxyz": tuple(float(x) for x in _wxyz(local.rotation[None])[0]),
+            }
+            name = f"{self.links[frames.index(f)]}/{geometry.name}"
+            shading = {"color": colour, "cast_shadow": False, "receive_shadow": False}
+            self.meshes.append(scene.add_mesh_simple(name, drawn[0], drawn[1], **shading, **placement))
 
     @property
     def ticks(self) -> int:

@@ -154,13 +154,11 @@ class _Scene:
         if not outlines:
             return
         segments = np.concatenate([_loop(o) for o in outlines])
-        colour = np.concatenate(
-            [
-                np.tile(np.array(c, dtype=np.uint8), (len(o), 2, 1))
-                for o, c in zip(outlines, colours, strict=True)
-            ]
-        )
-        self.scene.add_line_segments(name, segments, colour, thickness=thickness)
+        rgb = [
+            np.tile(np.array(c, dtype=np.uint8), (len(o), 2, 1))
+            for o, c in zip(outlines, colours, strict=True)
+        ]
+        self.scene.add_line_segments(name, segments, np.concatenate(rgb), thickness=thickness)
 
     def add_footholds(self, name: str, footholds: list[Any], filled: bool) -> None:
         self.add_outlines(
@@ -172,26 +170,15 @@ class _Scene:
         if filled:
             length, width = FOOT_SIZE
             for k, f in enumerate(footholds):
-                self.scene.add_box(
-                    f"{name}/{k}",
-                    COLOURS[f.side],
-                    (length, width, 0.01),
-                    opacity=0.5,
-                    position=(float(f.position[0]), float(f.position[1]), float(f.position[2]) + 0.005),
-                    wxyz=_yaw_quaternion(f.yaw),
-                )
+                position = (float(f.position[0]), float(f.position[1]), float(f.position[2]) + 0.005)
+                pose = {"position": position, "wxyz": _yaw_quaternion(f.yaw)}
+                self.scene.add_box(f"{name}/{k}", COLOURS[f.side], (length, width, 0.01), opacity=0.5, **pose)
 
     def add_pushes(self, items: list[Any]) -> None:
         for k, push in enumerate(items):
             points = np.array([[push.origin, push.origin + push.vector]], dtype=np.float32)
-            self.scene.add_arrows(
-                f"/pushes/{k}",
-                points,
-                COLOURS["push"],
-                shaft_radius=0.012,
-                head_radius=0.035,
-                head_length=0.08,
-            )
+            shape = {"shaft_radius": 0.012, "head_radius": 0.035, "head_length": 0.08}
+            self.scene.add_arrows(f"/pushes/{k}", points, COLOURS["push"], **shape)
             self.scene.add_label(f"/pushes/{k}/label", push.label, position=tuple(push.origin + push.vector))
 
     def add_dynamic(self, steps: int, phases: int) -> None:
@@ -201,26 +188,17 @@ class _Scene:
         self.dynamic["zmp"] = s.add_icosphere("/now/zmp", radius=0.02, color=COLOURS["zmp"])
         for side in ("left", "right"):
             self.dynamic[side] = s.add_box(f"/now/{side}_foot", COLOURS[side], (length, width, 0.03))
-        self.dynamic["region"] = s.add_line_segments(
-            "/now/support_region",
-            np.zeros((4, 2, 3), dtype=np.float32),
-            COLOURS["region_now"],
-            thickness=0.015,
-        )
-        self.dynamic["horizon_com"] = s.add_line_segments(
-            "/now/horizon/com",
-            np.zeros((max(steps, 1), 2, 3), dtype=np.float32),
-            COLOURS["horizon"],
-            thickness=0.012,
-        )
-        self.dynamic["horizon_feet"] = s.add_point_cloud(
-            "/now/horizon/footholds",
-            np.zeros((2 * max(phases, 1), 3), dtype=np.float32),
-            np.tile(np.array(COLOURS["horizon"], dtype=np.uint8), (2 * max(phases, 1), 1)),
-            point_size=0.05,
-            point_shape="circle",
-            precision="float32",
-        )
+        for key, name, count, colour, thickness in (
+            ("region", "/now/support_region", 4, COLOURS["region_now"], 0.015),
+            ("horizon_com", "/now/horizon/com", max(steps, 1), COLOURS["horizon"], 0.012),
+        ):
+            segments = np.zeros((count, 2, 3), dtype=np.float32)
+            self.dynamic[key] = s.add_line_segments(name, segments, colour, thickness=thickness)
+        feet = 2 * max(phases, 1)
+        rgb = np.tile(np.array(COLOURS["horizon"], dtype=np.uint8), (feet, 1))
+        style = {"point_size": 0.05, "point_shape": "circle", "precision": "float32"}
+        points = np.zeros((feet, 3), dtype=np.float32)
+        self.dynamic["horizon_feet"] = s.add_point_cloud("/now/horizon/footholds", points, rgb, **style)
 
     def draw(
         self,
@@ -376,15 +354,8 @@ class RunViewer:
         if plans is not None and self.show_horizon.value and tick < plans.ticks:
             horizon_com = np.vstack([self._com[tick], plans.com[tick]])
             horizon_feet = plans.feet[tick].reshape(-1, 3) + np.array([0.0, 0.0, 0.02], dtype=np.float32)
-        self._scene.draw(
-            self._com[tick],
-            self._zmp[tick],
-            self._feet[tick],
-            self._feet_yaw[tick],
-            scene.region_at(self.data, tick),
-            horizon_com,
-            horizon_feet,
-        )
+        now = (self._com[tick], self._zmp[tick], self._feet[tick], self._feet_yaw[tick])
+        self._scene.draw(*now, scene.region_at(self.data, tick), horizon_com, horizon_feet)
         if self.robot is not None:
             self.robot.show(tick)
         tick_ms = log["build_ms"][tick] + log["solve_ms"][tick]

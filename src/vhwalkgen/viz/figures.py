@@ -151,35 +151,20 @@ def figure_feet(
         ref_x += [phase["left"][0]] * 2
         ref_z += [phase["left"][2]] * 2
     ax_t.plot(ref_t, ref_x, "--", color="0.4", label="left foot x, reference")
-    ax_t.plot(
-        t,
-        np.where(contact, log["left_x"], np.nan),
-        color="C0",
-        lw=2,
-        label="left foot x, result (in contact)",
-    )
+    in_contact = np.where(contact, log["left_x"], np.nan)
+    ax_t.plot(t, in_contact, color="C0", lw=2, label="left foot x, result (in contact)")
     ax_t.plot(t, log["left_x"], color="C0", lw=0.6, alpha=0.5, label="left foot x, swing")
     marks.mark_times(ax_t)
     ax_t.set_xlabel("time [s]")
     ax_t.set_ylabel("left foot x [m]")
     ax_t.legend(loc="upper left", fontsize=8)
     ax_t.grid(alpha=0.3)
-    span = np.linspace(
-        min(log["left_x"].min(), log["right_x"].min()) - 0.2,
-        max(log["left_x"].max(), log["right_x"].max()) + 0.2,
-        400,
-    )
+    feet_x = np.concatenate([log["left_x"], log["right_x"]])
+    span = np.linspace(feet_x.min() - 0.2, feet_x.max() + 0.2, 400)
     ax_x.plot(span, terrain.height(span, 0.0), color="0.5", label="terrain")
     ax_x.plot(ref_x[::2], ref_z[::2], "x", color="0.2", ms=8, label="left foot, reference")
-    ax_x.plot(
-        log["left_x"][contact],
-        log["left_z"][contact],
-        "o",
-        color="C0",
-        ms=4,
-        mfc="none",
-        label="left foot, result",
-    )
+    landed = (log["left_x"][contact], log["left_z"][contact])
+    ax_x.plot(*landed, "o", color="C0", ms=4, mfc="none", label="left foot, result")
     ax_x.set_xlabel("x [m]")
     ax_x.set_ylabel("height z [m]")
     ax_x.legend(loc="best", fontsize=8)
@@ -206,15 +191,8 @@ def figure_tracking(log: TrajectoryLog, path: Path, title: str, marks: RunMarks 
     for row, axis in enumerate("xy"):
         ax = axes[row, 1]
         centre = log[f"support_{axis}"]
-        ax.fill_between(
-            t,
-            centre + log[f"zmp_{axis}_min"],
-            centre + log[f"zmp_{axis}_max"],
-            color="C2",
-            alpha=0.25,
-            step="post",
-            label="support region (bounds)",
-        )
+        band = (centre + log[f"zmp_{axis}_min"], centre + log[f"zmp_{axis}_max"])
+        ax.fill_between(t, *band, color="C2", alpha=0.25, step="post", label="support region (bounds)")
         ax.plot(t, log[f"zmp_{axis}"], color="C3", lw=1, label=f"ZMP {axis}")
         marks.mark_times(ax, label=False)
         ax.set_ylabel(f"ZMP {axis} [m]")
@@ -257,14 +235,9 @@ def figure_bounds_comparison(
     for ax, axis in zip(axes, "xy", strict=True):
         for log, label, colour, alpha in ((loose, labels[1], "C0", 0.12), (tight, labels[0], "C2", 0.3)):
             c = log[f"support_{axis}"]
+            band = (c + log[f"zmp_{axis}_min"], c + log[f"zmp_{axis}_max"])
             ax.fill_between(
-                log["t"],
-                c + log[f"zmp_{axis}_min"],
-                c + log[f"zmp_{axis}_max"],
-                color=colour,
-                alpha=alpha,
-                step="post",
-                label=f"support region {label}",
+                log["t"], *band, color=colour, alpha=alpha, step="post", label=f"support region {label}"
             )
         ax.plot(loose["t"], loose[f"zmp_{axis}"], color="C0", lw=1, label=f"ZMP {axis} {labels[1]}")
         ax.plot(tight["t"], tight[f"zmp_{axis}"], color="C3", lw=1, label=f"ZMP {axis} {labels[0]}")
@@ -328,24 +301,13 @@ def figure_top_view(log: TrajectoryLog, path: Path, title: str, marks: RunMarks 
     ax.plot(log["zmp_x"], log["zmp_y"], color="C2", lw=0.6, alpha=0.8, label="ZMP")
     ax.plot(log["com_x"], log["com_y"], color="k", lw=1.2, label="COM")
     for push, start, tip in arrows:
-        ax.annotate(
-            "",
-            xy=tuple(tip),
-            xytext=tuple(start),
-            arrowprops={"arrowstyle": "-|>", "color": "C1", "lw": 2},
-        )
+        arrow = {"arrowstyle": "-|>", "color": "C1", "lw": 2}
+        ax.annotate("", xy=tuple(tip), xytext=tuple(start), arrowprops=arrow)
         ax.plot(*start, "o", color="C1", ms=5, label=push.label)
     if marks.fall_time is not None:
         i = min(int(np.searchsorted(t, marks.fall_time)), t.size - 1)
-        ax.plot(
-            log["com_x"][i],
-            log["com_y"][i],
-            "x",
-            color="red",
-            ms=12,
-            mew=2.5,
-            label=f"fell ({marks.fall_criterion}) at {marks.fall_time:.2f} s",
-        )
+        label = f"fell ({marks.fall_criterion}) at {marks.fall_time:.2f} s"
+        ax.plot(log["com_x"][i], log["com_y"][i], "x", color="red", ms=12, mew=2.5, label=label)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlim(low[0], high[0])
     ax.set_ylim(low[1], high[1])

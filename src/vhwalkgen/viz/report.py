@@ -299,6 +299,12 @@ def _table(rows: list[tuple[str, Any]]) -> str:
     return f"<table class='kv'>{body}</table>"
 
 
+def _details(summary: str, value: Any) -> str:
+    """``value`` as indented JSON, folded under ``summary``."""
+    text = html.escape(json.dumps(value, indent=2, default=str))
+    return f"<details><summary>{summary}</summary><pre>{text}</pre></details>"
+
+
 def _scenario_html(data: RunData) -> str:
     s = data.summary.get("scenario", {})
     horizon = s.get("horizon", {})
@@ -316,8 +322,7 @@ def _scenario_html(data: RunData) -> str:
         ("pushes", "; ".join(p.label for p in pushes(data)) or "none"),
         ("disturbance entries", len(disturbances)),
     ]
-    full = html.escape(json.dumps(s, indent=2, default=str))
-    return _table(rows) + f"<details><summary>the whole scenario as run</summary><pre>{full}</pre></details>"
+    return _table(rows) + _details("the whole scenario as run", s)
 
 
 def _outcome_html(data: RunData) -> str:
@@ -340,8 +345,9 @@ def _outcome_html(data: RunData) -> str:
             parts.append("<h3>verdict</h3>" + _table(rows))
         else:
             parts.append(f"<h3>verdict</h3><p class='verdict'>{_esc(outcome)}</p>")
-    exc = s.get("zmp_excursion", {})
+    exc, sqp = s.get("zmp_excursion", {}), s.get("sqp_iterations", {})
     timing = s.get("timing", {}).get("tick", {})
+    tick_ms = " / ".join(f"{timing.get(k, 0):.3f}" for k in ("mean_ms", "p99_ms", "max_ms"))
     rows = [
         ("ticks", s.get("ticks")),
         ("steps landed / planned", f"{s.get('steps_landed')} / {s.get('steps_planned')}"),
@@ -349,21 +355,13 @@ def _outcome_html(data: RunData) -> str:
             "ZMP worst excursion [mm]",
             f"{1e3 * exc.get('worst_m', 0.0):.2f} ({exc.get('ticks_out', 0)} ticks > 1 mm)",
         ),
-        (
-            "tick time mean / p99 / max [ms]",
-            f"{timing.get('mean_ms', 0):.3f} / {timing.get('p99_ms', 0):.3f} / {timing.get('max_ms', 0):.3f}",
-        ),
+        ("tick time mean / p99 / max [ms]", tick_ms),
         ("statuses", ", ".join(f"{k}: {v}" for k, v in s.get("status_counts", {}).items())),
-        (
-            "SQP iterations mean / max",
-            f"{s.get('sqp_iterations', {}).get('mean', 0):.2f} / {s.get('sqp_iterations', {}).get('max', 0)}",
-        ),
+        ("SQP iterations mean / max", f"{sqp.get('mean', 0):.2f} / {sqp.get('max', 0)}"),
     ]
     parts.append(_table(rows))
     if "fall_checks" in s:
-        checks = html.escape(json.dumps(s["fall_checks"], indent=2, default=str))
-        summary_line = "fall criterion: tolerances and worst values"
-        parts.append(f"<details><summary>{summary_line}</summary><pre>{checks}</pre></details>")
+        parts.append(_details("fall criterion: tolerances and worst values", s["fall_checks"]))
     return "".join(parts)
 
 

@@ -98,12 +98,8 @@ class LiveViewer:
         plan = controller.footsteps.to_dict()
         footholds = planned_footholds({"plan": plan})
         xy = np.array([f.position[:2] for f in footholds]) if footholds else np.zeros((1, 2))
-        margin = 1.5
-        vertices, faces = terrain_mesh(
-            config.terrain,
-            (float(xy[:, 0].min()) - margin, float(xy[:, 0].max()) + margin),
-            (float(xy[:, 1].min()) - margin, float(xy[:, 1].max()) + margin),
-        )
+        low, high = xy.min(axis=0) - 1.5, xy.max(axis=0) + 1.5
+        vertices, faces = terrain_mesh(config.terrain, (low[0], high[0]), (low[1], high[1]))
         spec = {
             "host": host,
             "port": port,
@@ -195,23 +191,14 @@ class LiveViewer:
         feet_yaw = (0.0, 0.0) if outcome.feet_yaw is None else outcome.feet_yaw
         trail = self._trail[self._sent : self._size]
         # One flat float64 frame (see _unpack): a few microseconds, where pickling would take ~100.
-        frame = np.concatenate(
-            [
-                (
-                    t,
-                    _SUPPORTS.index(outcome.support.value),
-                    _STATUSES.index(plan.status.value),
-                    outcome.support_yaw,
-                ),
-                np.ravel(state),
-                outcome.support_centre,
-                np.ravel(outcome.feet),
-                feet_yaw,
-                np.ravel(plan.com_position),
-                np.ravel(plan.feet),
-                np.ravel(trail),
-            ]
+        head = (
+            t,
+            _SUPPORTS.index(outcome.support.value),
+            _STATUSES.index(plan.status.value),
+            outcome.support_yaw,
         )
+        parts = (state, outcome.support_centre, outcome.feet, feet_yaw, plan.com_position, plan.feet, trail)
+        frame = np.concatenate([head, *map(np.ravel, parts)])
         self._sock.send(b"F" + frame.tobytes())
         self._sent = self._size
         self._waiting = True
@@ -315,11 +302,8 @@ def _serve(fd: int) -> int:
     try:
         server = open_server(spec["host"], spec["port"])
     except ConfigError as error:
-        sock.send(
-            pickle.dumps(
-                ("error", error.field, error.value, error.allowed, isinstance(error, PortInUseError))
-            )
-        )
+        reply = ("error", error.field, error.value, error.allowed, isinstance(error, PortInUseError))
+        sock.send(pickle.dumps(reply))
         return 2
     try:
         scene = _LiveScene(server, spec)

@@ -39,18 +39,12 @@ def foreign_files(folder: Path, files: tuple[str, ...], figures: bool = True) ->
     entries = sorted(folder.iterdir())
     if not entries:
         return None
-    others = [
-        p.name + ("/" if p.is_dir() else "")
-        for p in entries
-        if not (
-            p.is_file()
-            and (
-                p.name in files
-                or (figures and p.suffix == ".png")
-                or (p.name[0] == "." and p.suffix == ".tmp")
-            )
-        )
-    ]
+
+    def ours(p: Path) -> bool:
+        hidden_temporary = p.name[0] == "." and p.suffix == ".tmp"
+        return p.is_file() and (p.name in files or (figures and p.suffix == ".png") or hidden_temporary)
+
+    others = [p.name + ("/" if p.is_dir() else "") for p in entries if not ours(p)]
     if others:
         return f"it holds {others[0]}, which this command does not write"
     if not any(p.name in files for p in entries):

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import click
 
+from vhwalkgen.commands import options
 from vhwalkgen.qp import BACKENDS
 
 
@@ -29,8 +30,7 @@ class Fell(click.ClickException):
 @click.argument("scenario")
 @click.option(
     "--out",
-    "out",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=options.NEW_FOLDER,
     required=True,
     help="Folder for trajectory.csv, summary.json and the figures.",
 )
@@ -48,13 +48,9 @@ class Fell(click.ClickException):
 @click.option(
     "--plot/--no-plot", default=True, show_default=True, help="Draw the figures (needs matplotlib)."
 )
-@click.option("--quiet", is_flag=True, help="No progress bar.")
-@click.option(
-    "--unsafe",
-    is_flag=True,
-    help="Run values beyond the plausible ranges of docs/scenarios.md (research runs).",
-)
-@click.option("--force", is_flag=True, help="Replace --out even if it is not an earlier run's folder.")
+@options.quiet
+@options.unsafe
+@options.force("an earlier run")
 @click.option(
     "--robot",
     default=None,
@@ -88,17 +84,10 @@ def simulate(
 
     sc = load_scenario(scenario, unsafe=unsafe)
     check_run_folder(out, force=force)
-    changes: dict[str, object] = {}
-    if paper_faithful is not None:
-        changes["paper_faithful"] = paper_faithful
-    if duration is not None:
-        changes["duration"] = duration
+    given = {"paper_faithful": paper_faithful, "duration": duration, "backend": backend, "robot": robot}
+    changes: dict[str, object] = {key: value for key, value in given.items() if value is not None}
     if iterations is not None:
         changes["sqp"] = dataclasses.replace(sc.generator.sqp, max_iterations=iterations)
-    if backend is not None:
-        changes["backend"] = backend
-    if robot is not None:
-        changes["robot"] = robot
     sc = sc.replace(**changes)
     with tqdm(total=sc.ticks, desc=sc.name, unit="tick", disable=quiet, leave=False) as bar:
         done = [0]

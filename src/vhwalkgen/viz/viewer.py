@@ -28,18 +28,8 @@ from numpy.typing import NDArray
 
 from vhwalkgen._extras import require
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.viz.scene import (
-    FOOT_SIZE,
-    RunData,
-    box_outline,
-    extent,
-    landed_footholds,
-    planned_footholds,
-    pushes,
-    region_at,
-    support_regions,
-    terrain_mesh,
-)
+from vhwalkgen.viz import scene
+from vhwalkgen.viz.scene import FOOT_SIZE, RunData
 
 __all__ = ["RunViewer", "open_server", "stop_server", "url_of", "require_viser", "PortInUseError", "COLOURS"]
 
@@ -137,15 +127,6 @@ def _loop(outline: Array) -> Array:
     return np.stack([p, np.roll(p, -1, axis=0)], axis=1)
 
 
-def _foot_outline(position: Array, yaw: float) -> Array:
-    """``(4, 3)`` corners of the drawn footprint at ``position`` ``(3,)`` turned by ``yaw``."""
-    length, width = FOOT_SIZE
-    xy = box_outline(
-        np.asarray(position)[:2], yaw, (-0.5 * length, 0.5 * length), (-0.5 * width, 0.5 * width)
-    )
-    return np.column_stack([xy, np.full(4, float(position[2]) + 0.004)])
-
-
 class _Scene:
     """The scene objects both viewers draw, on one viser server."""
 
@@ -173,44 +154,31 @@ class _Scene:
         if not outlines:
             return
         segments = np.concatenate([_loop(o) for o in outlines])
-        colour = np.concatenate(
-            [
-                np.tile(np.array(c, dtype=np.uint8), (len(o), 2, 1))
-                for o, c in zip(outlines, colours, strict=True)
-            ]
-        )
-        self.scene.add_line_segments(name, segments, colour, thickness=thickness)
+        rgb = [
+            np.tile(np.array(c, dtype=np.uint8), (len(o), 2, 1))
+            for o, c in zip(outlines, colours, strict=True)
+        ]
+        self.scene.add_line_segments(name, segments, np.concatenate(rgb), thickness=thickness)
 
     def add_footholds(self, name: str, footholds: list[Any], filled: bool) -> None:
         self.add_outlines(
             name,
-            [_foot_outline(f.position, f.yaw) for f in footholds],
+            [scene.foot_outline(f.position, f.yaw) for f in footholds],
             [COLOURS[f.side] for f in footholds],
             thickness=0.012 if filled else 0.005,
         )
         if filled:
             length, width = FOOT_SIZE
             for k, f in enumerate(footholds):
-                self.scene.add_box(
-                    f"{name}/{k}",
-                    COLOURS[f.side],
-                    (length, width, 0.01),
-                    opacity=0.5,
-                    position=(float(f.position[0]), float(f.position[1]), float(f.position[2]) + 0.005),
-                    wxyz=_yaw_quaternion(f.yaw),
-                )
+                position = (float(f.position[0]), float(f.position[1]), float(f.position[2]) + 0.005)
+                pose = {"position": position, "wxyz": _yaw_quaternion(f.yaw)}
+                self.scene.add_box(f"{name}/{k}", COLOURS[f.side], (length, width, 0.01), opacity=0.5, **pose)
 
     def add_pushes(self, items: list[Any]) -> None:
         for k, push in enumerate(items):
             points = np.array([[push.origin, push.origin + push.vector]], dtype=np.float32)
-            self.scene.add_arrows(
-                f"/pushes/{k}",
-                points,
-                COLOURS["push"],
-                shaft_radius=0.012,
-                head_radius=0.035,
-                head_length=0.08,
-            )
+            shape = {"shaft_radius": 0.012, "head_radius": 0.035, "head_length": 0.08}
+            self.scene.add_arrows(f"/pushes/{k}", points, COLOURS["push"], **shape)
             self.scene.add_label(f"/pushes/{k}/label", push.label, position=tuple(push.origin + push.vector))
 
     def add_dynamic(self, steps: int, phases: int) -> None:
@@ -220,26 +188,17 @@ class _Scene:
         self.dynamic["zmp"] = s.add_icosphere("/now/zmp", radius=0.02, color=COLOURS["zmp"])
         for side in ("left", "right"):
             self.dynamic[side] = s.add_box(f"/now/{side}_foot", COLOURS[side], (length, width, 0.03))
-        self.dynamic["region"] = s.add_line_segments(
-            "/now/support_region",
-            np.zeros((4, 2, 3), dtype=np.float32),
-            COLOURS["region_now"],
-            thickness=0.015,
-        )
-        self.dynamic["horizon_com"] = s.add_line_segments(
-            "/now/horizon/com",
-            np.zeros((max(steps, 1), 2, 3), dtype=np.float32),
-            COLOURS["horizon"],
-            thickness=0.012,
-        )
-        self.dynamic["horizon_feet"] = s.add_point_cloud(
-            "/now/horizon/footholds",
-            np.zeros((2 * max(phases, 1), 3), dtype=np.float32),
-            np.tile(np.array(COLOURS["horizon"], dtype=np.uint8), (2 * max(phases, 1), 1)),
-            point_size=0.05,
-            point_shape="circle",
-            precision="float32",
-        )
+        for key, name, count, colour, thickness in (
+            ("region", "/now/support_region", 4, COLOURS["region_now"], 0.015),
+            ("horizon_com", "/now/horizon/com", max(steps, 1), COLOURS["horizon"], 0.012),
+        ):
+            segments = np.zeros((count, 2, 3), dtype=np.float32)
+            self.dynamic[key] = s.add_line_segments(name, segments, colour, thickness=thickness)
+        feet = 2 * max(phases, 1)
+        rgb = np.tile(np.array(COLOURS["horizon"], dtype=np.uint8), (feet, 1))
+        style = {"point_size": 0.05, "point_shape": "circle", "precision": "float32"}
+        points = np.zeros((feet, 3), dtype=np.float32)
+        self.dynamic["horizon_feet"] = s.add_point_cloud("/now/horizon/footholds", points, rgb, **style)
 
     def draw(
         self,
@@ -284,30 +243,22 @@ class RunViewer:
         self._scene = _Scene(server)
         self._drawing = threading.Lock()
         self.current = 0
-        com = np.column_stack([log["com_x"], log["com_y"], log["com_z"]])
-        self._com = com
+        self._com = com = scene.points(log, "com_")
         self._zmp = np.column_stack([log["zmp_x"], log["zmp_y"], log["support_z"] + 0.003])
-        self._feet = np.stack(
-            [np.column_stack([log[f"{s}_x"], log[f"{s}_y"], log[f"{s}_z"]]) for s in ("left", "right")],
-            axis=1,
-        )
+        self._feet = np.stack([scene.points(log, f"{s}_") for s in ("left", "right")], axis=1)
         self._feet_yaw = np.column_stack([log["left_yaw"], log["right_yaw"]])
-        x_range, y_range = extent(data)
-        self._scene.add_terrain(*terrain_mesh(data.terrain, x_range, y_range))
+        self._scene.add_terrain(*scene.terrain_mesh(data.terrain, *scene.extent(data)))
         self._scene.add_path("/com/path", com, COLOURS["com"])
-        ref = np.column_stack([log["com_ref_x"], log["com_ref_y"], log["com_ref_z"]])
-        self._scene.add_path("/com/reference", ref, COLOURS["com_ref"], thickness=0.004)
-        self._scene.add_path("/zmp/trace", self._zmp, COLOURS["zmp"], thickness=0.005)
-        regions = support_regions(data)
-        self.regions = regions
-        self._scene.add_outlines(
-            "/support_regions",
-            [r.outline + [0.0, 0.0, 0.002] for r in regions],
-            [COLOURS[r.support] for r in regions],
+        self._scene.add_path(
+            "/com/reference", scene.points(log, "com_ref_"), COLOURS["com_ref"], thickness=0.004
         )
-        self._scene.add_footholds("/footholds/planned", planned_footholds(data.summary), filled=False)
-        self._scene.add_footholds("/footholds/landed", landed_footholds(log), filled=True)
-        self._scene.add_pushes(pushes(data))
+        self._scene.add_path("/zmp/trace", self._zmp, COLOURS["zmp"], thickness=0.005)
+        self.regions = regions = scene.support_regions(data)
+        outlines = [r.outline + [0.0, 0.0, 0.002] for r in regions]
+        self._scene.add_outlines("/support_regions", outlines, [COLOURS[r.support] for r in regions])
+        self._scene.add_footholds("/footholds/planned", scene.planned_footholds(data.summary), filled=False)
+        self._scene.add_footholds("/footholds/landed", scene.landed_footholds(log), filled=True)
+        self._scene.add_pushes(scene.pushes(data))
         plans = data.plans
         steps, phases = (plans.com.shape[1], plans.feet.shape[1]) if plans is not None else (1, 1)
         self._scene.add_dynamic(steps, phases)
@@ -403,15 +354,8 @@ class RunViewer:
         if plans is not None and self.show_horizon.value and tick < plans.ticks:
             horizon_com = np.vstack([self._com[tick], plans.com[tick]])
             horizon_feet = plans.feet[tick].reshape(-1, 3) + np.array([0.0, 0.0, 0.02], dtype=np.float32)
-        self._scene.draw(
-            self._com[tick],
-            self._zmp[tick],
-            self._feet[tick],
-            self._feet_yaw[tick],
-            region_at(self.data, tick),
-            horizon_com,
-            horizon_feet,
-        )
+        now = (self._com[tick], self._zmp[tick], self._feet[tick], self._feet_yaw[tick])
+        self._scene.draw(*now, scene.region_at(self.data, tick), horizon_com, horizon_feet)
         if self.robot is not None:
             self.robot.show(tick)
         tick_ms = log["build_ms"][tick] + log["solve_ms"][tick]

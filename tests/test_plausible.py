@@ -232,3 +232,33 @@ def test_every_range_key_is_a_scenario_key() -> None:
         assert r.low < r.high and r.unit and r.hint
         for factor, slip in r.slips:
             assert factor > 1 and " typed as " in slip
+
+
+def test_timing_keys_are_ranged() -> None:
+    """The ``[timing]`` table's durations, dead band and weights have ranges like the gait's."""
+    error = None
+    for key, value, meant in (
+        ("min_single_support", 400, 0.4),
+        ("max_single_support", 1000, 1.0),
+        ("min_double_support", 100, 0.1),
+        ("freeze", 100, 0.1),
+        ("threshold", 10, 0.01),
+    ):
+        table = {"adapt": True, key: value}
+        if key == "min_single_support":  # the hard check wants max >= min: both slipped
+            table["max_single_support"] = 1000
+        with pytest.raises(ImplausibleValueError) as caught:
+            scenario_from_dict({"timing": table})
+        error = caught.value
+        assert error.field == f"timing.{key}" and error.value == value
+        assert error.range is RANGES[f"timing.{key}"]
+        assert error.suggestions == [(meant, "ms typed as s")]
+    with pytest.raises(ImplausibleValueError) as caught:
+        scenario_from_dict({"timing": {"deadband": 30}})
+    assert caught.value.field == "timing.deadband" and (0.03, "mm typed as m") in caught.value.suggestions
+    with pytest.raises(ImplausibleValueError) as caught:
+        scenario_from_dict({"timing": {"offset_weight": 1e7}})
+    assert caught.value.field == "timing.offset_weight" and not caught.value.suggestions
+    assert scenario_from_dict({"timing": {"deadband": 30}}, unsafe=True).timing.deadband == 30
+    # the defaults and a plausible table pass
+    assert scenario_from_dict({"timing": {"adapt": True, "min_single_support": 0.3}}).timing.adapt

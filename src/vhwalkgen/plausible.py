@@ -163,6 +163,15 @@ RANGES: dict[str, Plausible] = {
     "disturbance[].impulse": Plausible(-2000.0, 2000.0, "N s", "a push a biped could survive"),
     "disturbance[].force": Plausible(-1e4, 1e4, "N", "a steady push a biped could lean into"),
     "disturbance[].mass": Plausible(1.0, 500.0, "kg", "a humanoid's mass", MASS),
+    # [timing]
+    "timing.min_single_support": Plausible(0.05, 10.0, "seconds", _SS, TIME),
+    "timing.max_single_support": Plausible(0.05, 10.0, "seconds", _SS, TIME),
+    "timing.min_double_support": Plausible(0.005, 10.0, "seconds", _DS, TIME),
+    "timing.freeze": Plausible(0.0, 2.0, "seconds", "the end of a swing", TIME),
+    "timing.threshold": Plausible(0.0, 1.0, "seconds", "a change of a landing time", TIME),
+    "timing.deadband": Plausible(0.0, 0.5, "metres", "a DCM error a foot's box could hold", LENGTH),
+    "timing.time_weight": Plausible(0.0, 1e6, "(a cost weight)", "the default is 0.1 per s^2"),
+    "timing.offset_weight": Plausible(0.0, 1e6, "(a cost weight)", "the default is 10 per m^2"),
 }
 
 

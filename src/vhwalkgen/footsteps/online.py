@@ -11,6 +11,13 @@ the walk end, and it forgets steps that landed more than ``history`` seconds ago
 stay the same size however long the walk: each :class:`FootstepPlan` it returns starts at the
 double support after the last forgotten step.
 
+With online step-timing adaptation (:mod:`vhwalkgen.sim.timing`) the controller moves the landing
+of the swing under way with :meth:`OnlineFootstepPlanner.retime`: that step keeps its position and
+lands then, its double support ends on its planned time (or later ones shift, as
+:meth:`FootstepPlan.retimed` does), and a later command keeps the new timing of the step in the air.
+:meth:`OnlineFootstepPlanner.nominal_plan` is the plan with the gait's timing, from which the
+timing rule takes the step and DCM offset the gait meant.
+
 Typical use, with :class:`~vhwalkgen.sim.controller.WalkingController` (which asks the planner for
 its plan every tick)::
 
@@ -129,6 +136,9 @@ class OnlineFootstepPlanner:
         self._plan: FootstepPlan | None = None
         self._forgotten = 0  # steps dropped from the front so far
         self._halted = False
+        #: Lift-off time (rounded to 1 ns) -> (single support, double support, the nominal pair) [s]
+        #: of a step whose landing was moved (:meth:`retime`); kept when the step is replanned.
+        self._retimed: dict[float, tuple[float, float, float, float]] = {}
         self.replans = 0  #: Plans built so far (each command change or extension builds one).
 
     @property
@@ -182,8 +192,7 @@ class OnlineFootstepPlanner:
             return
         self._anchor = advance_pose(self._anchor, self._velocity, t - self._anchor_time)
         self._anchor_time, self._velocity = t, np.zeros(3)
-        lift_off = self.gait.single_support
-        keep = [s for s in self._steps if s.landing - lift_off <= t + 1e-9]  # landed or in the air
+        keep = [s for s in self._steps if s.landing - s.step.single_support <= t + 1e-9]  # landed or in the air
         self._steps = keep
         if keep and keep[-1].landing > t + 1e-9:  # in the air: land beside the standing foot
             planned = keep[-1]
@@ -209,6 +218,59 @@ class OnlineFootstepPlanner:
             lift_off = max(t + gait.double_support, self._base_start + self._base_double)
             self._base_double = lift_off - self._base_start
         self._halted = False
+
+    def retime(
+        self, t: float, landing: float, *, keep_schedule: bool = True, min_double_support: float = 0.0
+    ) -> None:
+        """The step in the air at ``t`` [s] lands at ``landing`` [s] instead (step timing adaptation).
+
+        Its position is kept. With ``keep_schedule`` its double support ends on its planned time
+        (at least ``min_double_support`` [s] after the landing; otherwise the later steps shift by
+        as much), without it every later step shifts by the change. Later steps are replanned at
+        the next :meth:`plan`; a later :meth:`command` keeps this step's timing.
+
+        Raises:
+            ConfigError: No step is in the air at ``t``, or ``landing`` is not after its lift-off.
+        """
+        t = v.real("retime.t", t)
+        for k, planned in enumerate(self._steps):
+            lift_off = planned.landing - planned.step.single_support
+            if lift_off <= t + 1e-9 < planned.landing:
+                break
+        else:
+            raise ConfigError("retime.t", t, "a time at which a foot is in the air")
+        landing = v.real("retime.landing", landing, minimum=lift_off, exclusive=True)
+        step = planned.step
+        key = round(lift_off, 9)
+        nominal = self._retimed.get(key, (0.0, 0.0, step.single_support, step.double_support))[2:]
+        end = planned.landing + step.double_support  # the planned lift-off of the next step
+        if keep_schedule:
+            double = max(end - landing, min_double_support)
+        else:
+            double = step.double_support
+        single = landing - lift_off
+        self._retimed[key] = (single, double, *nominal)
+        moved = dataclasses.replace(step, single_support=single, double_support=double)
+        self._steps[k] = _PlannedStep(moved, landing)
+        del self._steps[k + 1 :]  # replanned from the new times
+        self._plan = None
+
+    def nominal_plan(self) -> FootstepPlan:
+        """The steps planned so far with the gait's timing (no :meth:`retime`), from the same start.
+
+        Raises:
+            ConfigError: Nothing planned yet (call :meth:`plan` first).
+        """
+        if self._plan is None and not self._steps:
+            raise ConfigError("planner.nominal_plan", "no steps", "a plan built by plan() first")
+        steps = []
+        for planned in self._steps:
+            step = planned.step
+            found = self._retimed.get(round(planned.landing - step.single_support, 9))
+            if found is not None:
+                step = dataclasses.replace(step, single_support=found[2], double_support=found[3])
+            steps.append(step)
+        return self._build(steps)
 
     def landed(self, t: float, side: int, position: Sequence[float]) -> None:
         """Foot ``side`` (0 left, 1 right) has landed at ``position`` ``(x, y)`` [m] by time ``t`` [s].
@@ -250,15 +312,26 @@ class OnlineFootstepPlanner:
         else:
             landing = self._base_start + self._base_double + gait.single_support
         while not self._halted and landing < horizon_end + period:
+            single, double = gait.single_support, gait.double_support
+            retimed = self._retimed.get(round(landing - single, 9))
+            if retimed is not None:  # a step in the air, replanned: it keeps its moved landing
+                single, double = retimed[0], retimed[1]
+                landing += single - gait.single_support
             pose = advance_pose(self._anchor, self._velocity, landing - self._anchor_time)
             standing = self._foot(1 - side)
             x, y, yaw = place_footstep(side, pose, self._velocity, period, gait.step_width, standing)
-            step = Footstep(FOOT_NAMES[side], x, y, gait.single_support, gait.double_support, yaw)
+            step = Footstep(FOOT_NAMES[side], x, y, single, double, yaw)
             self._steps.append(_PlannedStep(step, landing))
-            side, landing = 1 - side, landing + period
+            side, landing = 1 - side, landing + double + gait.single_support
         self._forget(t)
-        self._plan = FootstepPlan.from_footsteps(
-            [s.step for s in self._steps],
+        self._plan = self._build([s.step for s in self._steps])
+        self.replans += 1
+        return self._plan
+
+    def _build(self, steps: list[Footstep]) -> FootstepPlan:
+        """The plan of ``steps`` from the stance after the last forgotten step."""
+        return FootstepPlan.from_footsteps(
+            steps,
             self.terrain,
             left=self._base_feet[LEFT],
             right=self._base_feet[RIGHT],
@@ -266,8 +339,6 @@ class OnlineFootstepPlanner:
             yaw=(float(self._base_yaw[LEFT]), float(self._base_yaw[RIGHT])),
             start=self._base_start,
         )
-        self.replans += 1
-        return self._plan
 
     def _foot(self, side: int) -> tuple[float, float, float]:
         """Where foot ``side`` stands after the steps planned so far: x [m], y [m], yaw [rad]."""
@@ -288,4 +359,5 @@ class OnlineFootstepPlanner:
             self._base_feet[side] = (old.step.x, old.step.y)
             self._base_yaw[side] = old.step.yaw
             self._base_start, self._base_double = old.landing, old.step.double_support
+            self._retimed.pop(round(old.landing - old.step.single_support, 9), None)
             self._forgotten += 1

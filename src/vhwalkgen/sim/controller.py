@@ -122,8 +122,10 @@ class WalkingController:
             affect the plan.
         timing: Online step-timing adaptation (:mod:`vhwalkgen.sim.timing`): each swing's landing
             time is chosen every tick from the DCM within the settings' bounds, and the plan is
-            retimed (:meth:`FootstepPlan.retimed`). ``None`` or ``adapt = false``: the plan's timing.
-            Only with a fixed plan (not an online planner, not with :meth:`set_plan`).
+            retimed (:meth:`FootstepPlan.retimed`; with an online planner, the planner's
+            :meth:`~vhwalkgen.footsteps.online.OnlineFootstepPlanner.retime`, which keeps the new
+            time through later commands). ``None`` or ``adapt = false``: the plan's timing. With a
+            fixed plan, not with :meth:`set_plan`.
     """
 
     def __init__(
@@ -179,12 +181,10 @@ class WalkingController:
         self._window_first: tuple[FootstepPlan, int] | None = None
         self.timing: StepTiming | None = None
         if timing is not None and timing.adapt:
-            if self.planner is not None:
-                raise ConfigError("timing.adapt", True, "a fixed footstep plan (not an online planner, yet)")
             bounds = config.bounds
             self.timing = StepTiming(
                 timing,
-                plan,
+                plan if self.planner is None else self.planner.nominal_plan,
                 float(np.sqrt(config.gravity / com_height)),
                 tick,
                 (bounds.foot_distance_x, bounds.foot_distance_y),
@@ -257,9 +257,10 @@ class WalkingController:
         start carry over; later phases may differ in every respect.
 
         Raises:
-            ConfigError: The plans differ in the phase under way, or the timing is adapted online.
+            ConfigError: The plans differ in the phase under way, or the timing is adapted online
+                along a fixed plan (with an online planner, the planner retimes its own plans).
         """
-        if self.timing is not None:
+        if self.timing is not None and self.planner is None:
             raise ConfigError("plan", "a replaced plan", "no replanning while the step timing adapts")
         old, new = self.footsteps.phases, plan.phases
         a, b = old[int(self.footsteps.phase_at(t))], new[int(plan.phase_at(t))]
@@ -329,7 +330,12 @@ class WalkingController:
         if self.timing is not None:
             if window.support[0] is not Support.DOUBLE:
                 window, shift, previous_feet = self._adapt_timing(t, state, window, shift, previous_feet)
-            elif shift > 0 and self.timing.settings.follow_landings and self._window is not None:
+            elif (
+                shift > 0
+                and self.timing.settings.follow_landings
+                and self._window is not None
+                and self.planner is None  # a planner follows the landings itself (landed())
+            ):
                 window, shift, previous_feet = self._follow_landing(t, window, shift, previous_feet)
         feet_for_reference = previous_feet if previous_feet is not None else window.foot_reference
         first = int(window.phase_index[0])
@@ -474,9 +480,15 @@ class WalkingController:
         if end is None:
             return window, shift, previous_feet
         settings = self.timing.settings
-        plan = self.footsteps.retimed(
-            index, end, keep_schedule=settings.keep_schedule, min_next=settings.min_double_support
-        )
+        if self.planner is not None:
+            self.planner.retime(
+                t, end, keep_schedule=settings.keep_schedule, min_double_support=settings.min_double_support
+            )
+            plan = self.planner.plan(t)
+        else:
+            plan = self.footsteps.retimed(
+                index, end, keep_schedule=settings.keep_schedule, min_next=settings.min_double_support
+            )
         self._use_plan(plan)
         window = self._window_at(t)
         shift, previous_feet = self._shift(window)

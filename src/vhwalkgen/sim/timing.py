@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -116,33 +117,60 @@ class StepTiming:
     Args:
         settings: The ``[timing]`` settings.
         schedule: The plan as given (its timing is the nominal one; its references give the
-            nominal step and DCM offset).
+            nominal step and DCM offset), or, for an online planner whose plans change as the
+            walk goes, a function that returns the plan with the gait's timing
+            (:meth:`~vhwalkgen.footsteps.online.OnlineFootstepPlanner.nominal_plan`); its phases
+            are then matched to the followed plan's by their start time.
         omega: Natural frequency of the nominal pendulum, sqrt(g / h) [1/s].
         tick: Control period [s]: candidate landing times lie on the tick grid.
         foot_distance: ``(2, 2)`` limits of left minus right foot along x and y [m].
     """
 
     def __init__(
-        self, settings: TimingSettings, schedule: FootstepPlan, omega: float, tick: float, foot_distance: Any
+        self,
+        settings: TimingSettings,
+        schedule: FootstepPlan | Callable[[], FootstepPlan],
+        omega: float,
+        tick: float,
+        foot_distance: Any,
     ) -> None:
         self.settings = settings
         self.schedule = schedule
         self.omega = float(omega)
         self.tick = float(tick)
         self.foot_distance = np.asarray(foot_distance, dtype=float).reshape(2, 2)
-        self._nominal: dict[int, tuple[float, Array, Array]] = {}
+        self._nominal: dict[Any, tuple[float, Array, Array]] = {}
         self.changes = 0  #: Landing times changed so far.
 
-    def _targets(self, index: int, stance: int, swing: int) -> tuple[float, Array, Array]:
-        """Nominal landing time [s], step from the stance foot ``(2,)`` and DCM offset ``(2,)`` [m]."""
-        found = self._nominal.get(index)
+    def _targets(
+        self, plan: FootstepPlan, index: int, stance: int, swing: int
+    ) -> tuple[float, Array, Array] | None:
+        """Nominal landing time [s], step from the stance foot ``(2,)`` and DCM offset ``(2,)`` [m]
+        of single support ``index`` of ``plan``; ``None`` when the schedule has no such step."""
+        if isinstance(self.schedule, FootstepPlan):
+            key: Any = index  # the followed plan is the schedule retimed: same phase indices
+        else:  # an online plan: the step is its lift-off time and reference landing
+            phase = plan.phases[index]
+            key = (round(phase.start, 9), *np.round(plan.phases[index + 1].feet[swing, :2], 9))
+        found = self._nominal.get(key)
         if found is None:
-            phases = self.schedule.phases
-            phase, after = phases[index], phases[index + 1]
+            if isinstance(self.schedule, FootstepPlan):
+                schedule, k = self.schedule, index
+            else:
+                schedule = self.schedule()
+                start = plan.phases[index].start
+                k = int(schedule.phase_at(start + 1e-9))
+                ours = schedule.phases[k]
+                if ours.support is not plan.phases[index].support or abs(ours.start - start) > 1e-9:
+                    return None
+                if k + 1 >= len(schedule.phases):
+                    return None
+            phases = schedule.phases
+            phase, after = phases[k], phases[k + 1]
             landing = after.feet[swing, :2]
-            xi = self.schedule.capture_point(phase.end, self.omega, moving=True)
+            xi = schedule.capture_point(phase.end, self.omega, moving=True)
             found = (float(phase.end), landing - phase.feet[stance, :2], xi - landing)
-            self._nominal[index] = found
+            self._nominal[key] = found
         return found
 
     def landing(
@@ -159,17 +187,18 @@ class StepTiming:
         """
         s = self.settings
         phase = plan.phases[index]
-        if (
-            phase.support is Support.DOUBLE
-            or index + 1 >= len(plan.phases)
-            or index >= len(self.schedule.phases) - 1
-        ):
+        if phase.support is Support.DOUBLE or index + 1 >= len(plan.phases):
+            return None
+        if isinstance(self.schedule, FootstepPlan) and index >= len(self.schedule.phases) - 1:
             return None
         if t > phase.end - s.freeze - 1e-9:
             return None
         stance = LEFT if phase.support is Support.LEFT else RIGHT
         swing = 1 - stance
-        nominal_end, step, offset = self._targets(index, stance, swing)
+        targets = self._targets(plan, index, stance, swing)
+        if targets is None:
+            return None
+        nominal_end, step, offset = targets
         tick = self.tick
         first = math.ceil((max(phase.start + s.min_single_support, t + s.freeze) - t) / tick - 1e-6)
         last = math.floor((phase.start + s.max_single_support - t) / tick + 1e-6)

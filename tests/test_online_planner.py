@@ -376,3 +376,56 @@ def test_gait_of_a_velocity_command_takes_its_five_fields() -> None:
     )
     assert Gait.of(command) == Gait(0.25, 0.7, 0.3, 0.5, "right")
     assert Gait.of(Gait()) == Gait()
+
+
+def test_retime_moves_the_landing_of_the_step_in_the_air_and_keeps_it_through_commands():
+    planner = OnlineFootstepPlanner(FlatTerrain())
+    planner.command(0.0, 0.3)
+    before = planner.plan(1.2)  # the left foot swings 1.0-1.8
+    k = int(before.phase_at(1.2))
+    landing = before.phases[k + 1].feet[0].copy()
+    planner.retime(1.2, 1.5)
+    after = planner.plan(1.2)
+    j = int(after.phase_at(1.2))
+    assert (after.phases[j].start, after.phases[j].end) == (1.0, 1.5)
+    assert after.phases[j + 1].start == 1.5 and after.phases[j + 1].end == pytest.approx(2.0)
+    assert np.array_equal(after.phases[j + 1].feet[0], landing)  # the position is kept
+    later = [(p.support, round(p.start, 9), round(p.end, 9)) for p in after.phases[j + 2 :]]
+    assert later == [(p.support, round(p.start, 9), round(p.end, 9)) for p in before.phases[k + 2 :]]
+    # the plan with the gait's timing is the one before the retime
+    nominal = planner.nominal_plan()
+    assert all(same_phase(a, b) for a, b in zip(nominal.phases, before.phases, strict=True))
+    # a command while the retimed foot is in the air keeps its landing time, replans the rest
+    planner.command(1.3, 0.1, 0.0, 0.2)
+    turned = planner.plan(1.3)
+    j = int(turned.phase_at(1.3))
+    assert turned.phases[j].end == pytest.approx(1.5) and turned.phases[j + 1].end == pytest.approx(2.0)
+    assert not np.allclose(turned.phases[j + 1].feet[0], landing)
+    # the landing is found where it happened (follow_landings) and the walk goes on
+    planner.landed(1.5, 0, turned.phases[j + 1].feet[0, :2] + (0.02, 0.0))
+    assert planner.plan(1.6).phases[int(planner.plan(1.6).phase_at(1.6))].feet[0, 0] == pytest.approx(
+        turned.phases[j + 1].feet[0, 0] + 0.02
+    )
+    with pytest.raises(ConfigError, match="retime.t"):
+        planner.retime(1.9, 2.0)  # both feet down
+    with pytest.raises(ConfigError, match="retime.landing"):
+        planner.retime(2.1, 1.95)  # before the right foot's lift-off at 2.0
+
+
+def test_retime_without_the_schedule_shifts_the_later_steps():
+    planner = OnlineFootstepPlanner(FlatTerrain())
+    planner.command(0.0, 0.3)
+    before = planner.plan(1.2)
+    planner.retime(1.2, 1.6, keep_schedule=False)
+    after = planner.plan(1.2)
+    k = int(before.phase_at(1.2))
+    assert [p.start for p in after.phases[k + 1 : k + 6]] == pytest.approx(
+        [p.start - 0.2 for p in before.phases[k + 1 : k + 6]]
+    )
+    # keep_schedule with a late landing: the double support keeps its minimum, the rest shifts
+    late = OnlineFootstepPlanner(FlatTerrain())
+    late.command(0.0, 0.3)
+    late.plan(1.2)
+    late.retime(1.2, 1.95, min_double_support=0.1)
+    moved = late.plan(1.2)
+    assert moved.phases[k + 1].end == pytest.approx(2.05) and moved.phases[k + 2].start == pytest.approx(2.05)

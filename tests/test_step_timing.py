@@ -4,6 +4,7 @@ the retimed walks keep the physics, checked from the logs."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -15,7 +16,7 @@ from vhwalkgen.footsteps.support import Support
 from vhwalkgen.scenario import load_scenario
 from vhwalkgen.sim.push import lip_push_limit, pushed_run, recovery_verdict
 from vhwalkgen.sim.run import closed_loop, simulate
-from vhwalkgen.sim.timing import TimingSettings
+from vhwalkgen.sim.timing import StepTiming, TimingSettings
 from vhwalkgen.terrain.flat import FlatTerrain
 
 G = 9.81
@@ -71,15 +72,64 @@ def test_settings_are_checked():
         TimingSettings(adapt="yes")  # type: ignore[arg-type]
 
 
-def test_online_planner_with_adapted_timing_is_refused():
-    from vhwalkgen.footsteps.online import OnlineFootstepPlanner
-    from vhwalkgen.generator import GeneratorConfig
-    from vhwalkgen.sim.controller import WalkingController
+@pytest.fixture(scope="module")
+def joystick():
+    """An online joystick walk, pushed leftwards (towards the swing side) in the right stance
+    from 3.0 s, the command changing at 3.2 s while the pushed step is in the air."""
+    base = load_scenario("joystick").replace(duration=5.5)
+    velocity = dataclasses.replace(base.velocity, segments=((0.0, 0.3, 0.0, 0.0), (3.2, 0.2, 0.0, 0.2)))
+    base = base.replace(velocity=velocity)
+    adapted = base.replace(timing=TimingSettings(adapt=True))
+    return {
+        "scenario": adapted,
+        "nominal": simulate(adapted).log,
+        "pushed": pushed_run(adapted, (0.0, 0.4, 0.0), 3.0),
+        "fixed_scenario": base,
+        "fixed": pushed_run(base, (0.0, 0.4, 0.0), 3.0),
+    }
 
-    with pytest.raises(ConfigError, match="timing.adapt"):
-        WalkingController.create(
-            GeneratorConfig(), OnlineFootstepPlanner(FlatTerrain()), timing=TimingSettings(adapt=True)
-        )
+
+def test_online_planner_with_adapted_timing_lands_early_and_recovers(joystick):
+    scenario, log = joystick["scenario"], joystick["pushed"]
+    controller, _ = closed_loop(scenario)
+    assert controller.planner is not None and controller.timing is not None
+    assert recovery_verdict(log, joystick["nominal"], 3.0, scenario).recovered
+    fixed = joystick["fixed"]  # the plan's timing: falls (the verdict needs no unpushed run then)
+    assert not recovery_verdict(fixed, fixed, 3.0, joystick["fixed_scenario"]).recovered
+    t, support, end = log["t"], log["support"], log["phase_end"]
+    landing = next(i for i in range(1, log.size) if t[i] > 3.0 and support[i] == "double")
+    assert support[landing - 1] == "right"
+    assert 3.4 - 1e-9 <= t[landing] <= 3.6  # at least 0.2 s before the gait's 3.8 s
+    assert t[landing] == pytest.approx(end[landing - 1], abs=1e-9)
+    # the new command at 3.2 s kept the retimed landing: the time planned just before and after
+    before, after = (int(np.searchsorted(t, x)) for x in (3.19, 3.21))
+    assert end[before] < 3.8 - 0.2 and abs(end[after] - end[before]) <= 0.05
+    # the next lift-off keeps the gait's schedule (4.0 s)
+    lift = next(i for i in range(landing, log.size) if support[i] == "left")
+    assert t[lift] == pytest.approx(4.0)
+    # the physics, from the log
+    assert _zmp_outside(log, 0.1).max() <= 1e-9
+    for side in ("left", "right"):
+        contact = np.array([sup in (side, "double") for sup in log["support"]])
+        xyz = np.column_stack([log[f"{side}_{a}"] for a in "xyz"])
+        still = contact[1:] & contact[:-1]
+        assert np.max(np.abs(np.diff(xyz, axis=0)[still]), initial=0.0) <= 1e-12, side
+        assert np.max(np.abs(xyz[contact, 2])) <= 1e-9, side  # flat floor at 0
+
+
+def test_online_and_planned_in_advance_adapt_alike():
+    """A constant command: the online planner and the same command planned in advance give the
+    same retimed walk (the start from standing is off the plan's DCM, so the first steps move)."""
+    base = load_scenario("joystick").replace(duration=2.6, timing=TimingSettings(adapt=True))
+    velocity = dataclasses.replace(base.velocity, segments=((0.0, 0.3, 0.0, 0.0),))
+    logs = [
+        simulate(base.replace(velocity=dataclasses.replace(velocity, online=o))).log for o in (True, False)
+    ]
+    assert np.array_equal(logs[0]["support"], logs[1]["support"])
+    assert np.max(np.abs(logs[0]["phase_end"] - logs[1]["phase_end"])) <= 1e-9
+    assert np.min(logs[0]["phase_end"][logs[0]["t"] >= 2.0]) < 2.8 - 0.1  # a retimed step
+    for name in ("com_x", "com_y", "com_z"):
+        assert np.max(np.abs(logs[0][name] - logs[1][name])) <= 1e-6, name
 
 
 def test_adaptation_off_is_the_plans_timing_tick_for_tick():
@@ -142,10 +192,12 @@ def test_the_pushed_step_lands_earlier_and_the_push_is_recovered(pushed):
 
 
 def _zmp_outside(log, box):
+    """How far the ZMP of eq. 2 is outside the support box [m], in the box's (turned) frame."""
     lever = (log["com_z"] - log["support_z"]) / (log["com_az"] + G)
-    zx = log["com_x"] - lever * log["com_ax"]
-    zy = log["com_y"] - lever * log["com_ay"]
-    return np.maximum(np.abs(zx - log["support_x"]), np.abs(zy - log["support_y"])) - box
+    dx = log["com_x"] - lever * log["com_ax"] - log["support_x"]
+    dy = log["com_y"] - lever * log["com_ay"] - log["support_y"]
+    c, s = np.cos(log["support_yaw"]), np.sin(log["support_yaw"])
+    return np.maximum(np.abs(c * dx + s * dy), np.abs(-s * dx + c * dy)) - box
 
 
 def test_retimed_walk_keeps_the_physics(pushed):
@@ -180,3 +232,30 @@ def test_pendulum_limit_with_adapted_timing_is_at_least_the_fixed_one():
     assert lip_push_limit(nominal, scenario, 270.0, 2.0, timing=timing) > 1.5 * lip_push_limit(
         nominal, scenario, 270.0, 2.0
     )
+
+
+def test_a_deviation_towards_the_stance_foot_does_not_move_the_landing():
+    """Sideways towards the stance foot no landing time helps (the feet may not cross): only the
+    deviation the swing foot can step under, and along x, moves the time."""
+    plan = FootstepPlan.walk(WalkCommand(steps=4), FlatTerrain())
+    omega = math.sqrt(G / 0.8)
+    t, index = 2.1, int(plan.phase_at(2.1))  # left stance 2.0-2.8, the right foot swings
+    assert plan.phases[index].support is Support.LEFT
+    stance = plan.phases[index].feet[0, :2]
+
+    def landing(deviation):
+        timing = StepTiming(TimingSettings(adapt=True), plan, omega, 0.005, ((-0.6, 0.6), (0.1, 0.4)))
+        nominal_end, step, offset = timing._targets(plan, index, 0, 1)
+        state = np.zeros((3, 3))
+        state[:2, 0] = stance + (step + offset) * math.exp(omega * (t - nominal_end)) + deviation
+        state[2, 0] = 0.8
+        return timing.landing(t, state, plan, index, stance)
+
+    assert landing((0.0, 0.0)) is None  # on the plan's DCM
+    assert landing((0.0, 0.1)) is None  # left, towards the left stance foot
+    assert landing((0.0, 0.5)) is None  # however far
+    early = landing((0.0, -0.1))  # right, where the right foot can step
+    assert early is not None and early < 2.8 - 0.1
+    along_x = landing((0.15, 0.0))
+    assert along_x is not None and along_x != 2.8
+    assert landing((0.15, 0.1)) == along_x  # the stance-side part changes nothing

@@ -192,7 +192,9 @@ class OnlineFootstepPlanner:
             return
         self._anchor = advance_pose(self._anchor, self._velocity, t - self._anchor_time)
         self._anchor_time, self._velocity = t, np.zeros(3)
-        keep = [s for s in self._steps if s.landing - s.step.single_support <= t + 1e-9]  # landed or in the air
+        keep = [
+            s for s in self._steps if s.landing - s.step.single_support <= t + 1e-9
+        ]  # landed or in the air
         self._steps = keep
         if keep and keep[-1].landing > t + 1e-9:  # in the air: land beside the standing foot
             planned = keep[-1]
@@ -233,12 +235,14 @@ class OnlineFootstepPlanner:
             ConfigError: No step is in the air at ``t``, or ``landing`` is not after its lift-off.
         """
         t = v.real("retime.t", t)
-        for k, planned in enumerate(self._steps):
-            lift_off = planned.landing - planned.step.single_support
-            if lift_off <= t + 1e-9 < planned.landing:
-                break
-        else:
+        airborne = [
+            k for k, p in enumerate(self._steps) if p.landing - p.step.single_support <= t + 1e-9 < p.landing
+        ]
+        if not airborne:
             raise ConfigError("retime.t", t, "a time at which a foot is in the air")
+        k = airborne[-1]
+        planned = self._steps[k]
+        lift_off = planned.landing - planned.step.single_support
         landing = v.real("retime.landing", landing, minimum=lift_off, exclusive=True)
         step = planned.step
         key = round(lift_off, 9)

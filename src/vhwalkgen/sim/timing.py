@@ -40,8 +40,8 @@ stepping back to the old footholds (docs/push-recovery.md measures why it matter
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
 from collections.abc import Callable
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -145,8 +145,10 @@ class StepTiming:
     def _targets(
         self, plan: FootstepPlan, index: int, stance: int, swing: int
     ) -> tuple[float, Array, Array] | None:
-        """Nominal landing time [s], step from the stance foot ``(2,)`` and DCM offset ``(2,)`` [m]
-        of single support ``index`` of ``plan``; ``None`` when the schedule has no such step."""
+        """Nominal landing time [s], step from the stance foot ``(2,)`` and DCM offset ``(2,)`` [m].
+
+        For single support ``index`` of ``plan``; ``None`` when the schedule has no such step.
+        """
         if isinstance(self.schedule, FootstepPlan):
             key: Any = index  # the followed plan is the schedule retimed: same phase indices
         else:  # an online plan: the step is its lift-off time and reference landing
@@ -212,6 +214,16 @@ class StepTiming:
         target = step + offset
         deviation = state[:2, 0] + state[:2, 1] / omega - (f + target * math.exp(omega * (t - nominal_end)))
         deviation = np.sign(deviation) * np.maximum(np.abs(deviation) - s.deadband, 0.0)
+        # Landings the foot-distance limits allow, relative to the stance foot (left minus right).
+        low, high = self.foot_distance[:, 0], self.foot_distance[:, 1]
+        reach_low, reach_high = (-high, -low) if swing == RIGHT else (low, high)
+        # A deviation towards the stance foot's side of an axis on which the swing foot can only
+        # land on the other side (sideways, feet that must not cross) is not the landing's to
+        # absorb at any time: in the double support after it the ZMP still reaches no further
+        # than the stance foot's box, so landing earlier or later changes nothing for it (the
+        # pendulum limit of docs/push-recovery.md). It is left to the ZMP and the next step.
+        deviation = np.where((reach_high <= 0.0) & (deviation > 0.0), 0.0, deviation)
+        deviation = np.where((reach_low >= 0.0) & (deviation < 0.0), 0.0, deviation)
         window = (phase.start + s.min_single_support, phase.start + s.max_single_support)
         if (
             not deviation.any()
@@ -223,9 +235,6 @@ class StepTiming:
         # (K, 2): the DCM at each landing time beyond its nominal offset from the nominal landing
         error = target * (np.exp(omega * (times - nominal_end))[:, None] - 1.0)
         error += deviation * np.exp(omega * ahead)[:, None]
-        # Landings the foot-distance limits allow, relative to the stance foot (left minus right).
-        low, high = self.foot_distance[:, 0], self.foot_distance[:, 1]
-        reach_low, reach_high = (-high, -low) if swing == RIGHT else (low, high)
         wb = s.offset_weight
         move = np.clip(wb * error / (1.0 + wb), reach_low - step, reach_high - step)
         cost = (move**2 + wb * (error - move) ** 2).sum(axis=1) + s.time_weight * (times - nominal_end) ** 2

@@ -129,7 +129,7 @@ def test_statistics_and_growth():
 
 def test_a_tiny_suite_writes_its_report(tmp_path):
     from vhwalkgen.benchmark.report import write_report
-    from vhwalkgen.benchmark.suite import BenchSettings, run_benchmarks
+    from vhwalkgen.benchmark.suite import TIMING_CASES, BenchSettings, run_benchmarks
 
     settings = BenchSettings(
         duration=0.15,
@@ -167,6 +167,8 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
         "speed-ups, side by side",
     ):
         assert heading in text
+    modes = [r["mode"] for r in result.sections["ticks"] if r["scenario"] == "paper-sim1"]
+    assert modes[-3:] == [label for label, _adapt, _pushed in TIMING_CASES]  # step timing rows
     for row in result.sections["ticks"]:  # the floor is each tick's fastest round: never above
         assert row["rounds"] == 2 and row["floor_worst"] <= row["cpu_worst"] + 1e-9
         assert row["floor_median"] <= row["cpu_median"] + 1e-9

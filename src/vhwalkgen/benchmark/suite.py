@@ -4,7 +4,8 @@ Sections (each a list of rows, plain data, so that :mod:`vhwalkgen.benchmark.rep
 Markdown and CSV from it):
 
 1. ``ticks``: closed-loop per-tick cost on paper-sim1 and paper-sim2 (default and paper-faithful
-   mode) and on flat ground (default mode);
+   mode) and on flat ground (default mode); then paper-sim1 with step timing adaptation
+   (:data:`TIMING_CASES`: unpushed, and pushed beside the same push with the plan's timing);
 2. ``backends``: paper-sim1's recorded ticks (default mode) solved by every QP backend;
 3. ``gradients``: the same ticks with finite-difference constraint Jacobians;
    ``structure``: the same ticks with each structural speed-up switched off in turn (the foot
@@ -43,7 +44,7 @@ from vhwalkgen.qp import available_backends
 from vhwalkgen.scenario import load_scenario
 from vhwalkgen.sim.run import run_config
 
-__all__ = ["BenchSettings", "BenchResult", "run_benchmarks", "LOOP_CASES"]
+__all__ = ["BenchSettings", "BenchResult", "run_benchmarks", "LOOP_CASES", "TIMING_CASES", "TIMING_PUSH"]
 
 #: (scenario, paper_faithful) of the closed-loop section; the first is the reference case.
 LOOP_CASES = (
@@ -53,6 +54,17 @@ LOOP_CASES = (
     ("paper-sim2", True),
     ("flat", False),
 )
+
+#: (mode label, timing adapted, pushed) of the step-timing rows of the closed-loop section
+#: (paper-sim1, default mode; docs/push-recovery.md).
+TIMING_CASES = (
+    ("default, adapted timing", True, False),
+    ("default, pushed, plan's timing", False, True),
+    ("default, pushed, adapted timing", True, True),
+)
+#: Their push: (time [s], velocity change (3,) [m/s]): rightwards at the right foot's lift-off,
+#: the largest the plan's timing recovers (docs/push-recovery.md), so both walks keep walking.
+TIMING_PUSH = (2.0, (0.0, -0.25, 0.0))
 
 
 @dataclass(frozen=True)
@@ -141,6 +153,17 @@ def _loop_row(name: str, faithful: bool, t: LoopTiming) -> dict[str, Any]:
     row["iterations_mean"] = float(np.mean(t.iterations))
     row["statuses"] = dict(Counter(t.status))
     return row
+
+
+def _timing_case(adapt: bool, pushed: bool, duration: float) -> Any:
+    """paper-sim1 (default mode) with the step timing adapted or not, pushed by TIMING_PUSH or not."""
+    from vhwalkgen.sim.plant import Impulse
+    from vhwalkgen.sim.timing import TimingSettings
+
+    scenario = load_scenario("paper-sim1").replace(duration=duration, timing=TimingSettings(adapt=adapt))
+    if pushed:
+        scenario = scenario.replace(disturbances=(*scenario.disturbances, Impulse(*TIMING_PUSH)))
+    return scenario
 
 
 def _replay_row(label: str, r: ReplayTiming, reference: ReplayTiming | None) -> dict[str, Any]:
@@ -270,6 +293,15 @@ def run_benchmarks(
             }
             for i in range(len(timing.tick))
         ]
+    for label, adapt, pushed in TIMING_CASES:
+        say(f"closed loop: paper-sim1 ({label}), {s.duration:g} s x {s.loop_rounds}")
+        scenario = _timing_case(adapt, pushed, s.duration)
+        rounds = [time_closed_loop(scenario) for _ in range(s.loop_rounds)]
+        loop_row = _loop_row("paper-sim1", False, _middle(rounds, lambda r: float(np.median(r.tick))))
+        loop_row["mode"] = label
+        loop_row["rounds"] = len(rounds)
+        loop_row.update(_stats("floor", np.min([r.tick_cpu for r in rounds], axis=0)))
+        rows.append(loop_row)
     sections["ticks"] = rows
     assert recorded is not None
     config = run_config(reference_scenario)

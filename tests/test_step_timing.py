@@ -243,8 +243,9 @@ def test_a_deviation_towards_the_stance_foot_does_not_move_the_landing():
     assert plan.phases[index].support is Support.LEFT
     stance = plan.phases[index].feet[0, :2]
 
-    def landing(deviation):
-        timing = StepTiming(TimingSettings(adapt=True), plan, omega, 0.005, ((-0.6, 0.6), (0.1, 0.4)))
+    def landing(deviation, keep_schedule=True):
+        settings = TimingSettings(adapt=True, keep_schedule=keep_schedule)
+        timing = StepTiming(settings, plan, omega, 0.005, ((-0.6, 0.6), (0.1, 0.4)))
         nominal_end, step, offset = timing._targets(plan, index, 0, 1)
         state = np.zeros((3, 3))
         state[:2, 0] = stance + (step + offset) * math.exp(omega * (t - nominal_end)) + deviation
@@ -259,3 +260,6 @@ def test_a_deviation_towards_the_stance_foot_does_not_move_the_landing():
     along_x = landing((0.15, 0.0))
     assert along_x is not None and along_x != 2.8
     assert landing((0.15, 0.1)) == along_x  # the stance-side part changes nothing
+    # without keep_schedule an early landing brings the stance foot's step earlier: it counts
+    quick = landing((0.0, 0.1), keep_schedule=False)
+    assert quick is not None and quick < 2.8 - 0.1

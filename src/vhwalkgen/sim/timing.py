@@ -217,13 +217,16 @@ class StepTiming:
         # Landings the foot-distance limits allow, relative to the stance foot (left minus right).
         low, high = self.foot_distance[:, 0], self.foot_distance[:, 1]
         reach_low, reach_high = (-high, -low) if swing == RIGHT else (low, high)
-        # A deviation towards the stance foot's side of an axis on which the swing foot can only
-        # land on the other side (sideways, feet that must not cross) is not the landing's to
-        # absorb at any time: in the double support after it the ZMP still reaches no further
-        # than the stance foot's box, so landing earlier or later changes nothing for it (the
-        # pendulum limit of docs/push-recovery.md). It is left to the ZMP and the next step.
-        deviation = np.where((reach_high <= 0.0) & (deviation > 0.0), 0.0, deviation)
-        deviation = np.where((reach_low >= 0.0) & (deviation < 0.0), 0.0, deviation)
+        if s.keep_schedule:
+            # A deviation towards the stance foot's side of an axis on which the swing foot can
+            # only land on the other side (sideways: the feet must not cross) is not the
+            # landing's to absorb at any time: in the double support after it the ZMP reaches no
+            # further than the stance foot's box, and the stance foot steps on its planned time
+            # anyway, so landing earlier or later changes nothing for it (the pendulum limit of
+            # docs/push-recovery.md). Without keep_schedule an earlier landing brings that step
+            # earlier too (a quick step out), and the deviation counts.
+            deviation = np.where((reach_high <= 0.0) & (deviation > 0.0), 0.0, deviation)
+            deviation = np.where((reach_low >= 0.0) & (deviation < 0.0), 0.0, deviation)
         window = (phase.start + s.min_single_support, phase.start + s.max_single_support)
         if (
             not deviation.any()

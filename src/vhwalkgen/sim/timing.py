@@ -23,6 +23,11 @@ landing foot at the nominal landing time :math:`T_{nom}`, from
 ``w_t = time_weight``), and the T of least cost is kept. On the plan's own DCM the cost is zero at
 the nominal time with the nominal landing, so an unpushed walk keeps its timing; a push that the
 landing position cannot absorb (the step would exceed its limits) brings the landing forward.
+A deviation sideways towards the stance foot, where the swing foot may not land (the
+foot-distance limits keep the feet from crossing), is left out with ``keep_schedule``: no landing
+time helps it, since the double support after the landing reaches no further than the stance
+foot's box and the stance foot steps on its planned time anyway. Without ``keep_schedule`` an
+earlier landing brings that step earlier too, and it counts.
 The landing *position* stays the generator's (the QCQP adapts it to the new phase structure);
 only the time is taken from this rule. A change smaller than ``threshold`` is not applied (no
 replanning for a few milliseconds), and in the last ``freeze`` seconds of a swing the time is

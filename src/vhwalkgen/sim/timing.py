@@ -23,6 +23,11 @@ landing foot at the nominal landing time :math:`T_{nom}`, from
 ``w_t = time_weight``), and the T of least cost is kept. On the plan's own DCM the cost is zero at
 the nominal time with the nominal landing, so an unpushed walk keeps its timing; a push that the
 landing position cannot absorb (the step would exceed its limits) brings the landing forward.
+A deviation sideways towards the stance foot, where the swing foot may not land (the
+foot-distance limits keep the feet from crossing), is left out with ``keep_schedule``: no landing
+time helps it, since the double support after the landing reaches no further than the stance
+foot's box and the stance foot steps on its planned time anyway. Without ``keep_schedule`` an
+earlier landing brings that step earlier too, and it counts.
 The landing *position* stays the generator's (the QCQP adapts it to the new phase structure);
 only the time is taken from this rule. A change smaller than ``threshold`` is not applied (no
 replanning for a few milliseconds), and in the last ``freeze`` seconds of a swing the time is
@@ -40,6 +45,7 @@ stepping back to the old footholds (docs/push-recovery.md measures why it matter
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -116,33 +122,62 @@ class StepTiming:
     Args:
         settings: The ``[timing]`` settings.
         schedule: The plan as given (its timing is the nominal one; its references give the
-            nominal step and DCM offset).
+            nominal step and DCM offset), or, for an online planner whose plans change as the
+            walk goes, a function that returns the plan with the gait's timing
+            (:meth:`~vhwalkgen.footsteps.online.OnlineFootstepPlanner.nominal_plan`); its phases
+            are then matched to the followed plan's by their start time.
         omega: Natural frequency of the nominal pendulum, sqrt(g / h) [1/s].
         tick: Control period [s]: candidate landing times lie on the tick grid.
         foot_distance: ``(2, 2)`` limits of left minus right foot along x and y [m].
     """
 
     def __init__(
-        self, settings: TimingSettings, schedule: FootstepPlan, omega: float, tick: float, foot_distance: Any
+        self,
+        settings: TimingSettings,
+        schedule: FootstepPlan | Callable[[], FootstepPlan],
+        omega: float,
+        tick: float,
+        foot_distance: Any,
     ) -> None:
         self.settings = settings
         self.schedule = schedule
         self.omega = float(omega)
         self.tick = float(tick)
         self.foot_distance = np.asarray(foot_distance, dtype=float).reshape(2, 2)
-        self._nominal: dict[int, tuple[float, Array, Array]] = {}
+        self._nominal: dict[Any, tuple[float, Array, Array]] = {}
         self.changes = 0  #: Landing times changed so far.
 
-    def _targets(self, index: int, stance: int, swing: int) -> tuple[float, Array, Array]:
-        """Nominal landing time [s], step from the stance foot ``(2,)`` and DCM offset ``(2,)`` [m]."""
-        found = self._nominal.get(index)
+    def _targets(
+        self, plan: FootstepPlan, index: int, stance: int, swing: int
+    ) -> tuple[float, Array, Array] | None:
+        """Nominal landing time [s], step from the stance foot ``(2,)`` and DCM offset ``(2,)`` [m].
+
+        For single support ``index`` of ``plan``; ``None`` when the schedule has no such step.
+        """
+        if isinstance(self.schedule, FootstepPlan):
+            key: Any = index  # the followed plan is the schedule retimed: same phase indices
+        else:  # an online plan: the step is its lift-off time and reference landing
+            phase = plan.phases[index]
+            key = (round(phase.start, 9), *np.round(plan.phases[index + 1].feet[swing, :2], 9))
+        found = self._nominal.get(key)
         if found is None:
-            phases = self.schedule.phases
-            phase, after = phases[index], phases[index + 1]
+            if isinstance(self.schedule, FootstepPlan):
+                schedule, k = self.schedule, index
+            else:
+                schedule = self.schedule()
+                start = plan.phases[index].start
+                k = int(schedule.phase_at(start + 1e-9))
+                ours = schedule.phases[k]
+                if ours.support is not plan.phases[index].support or abs(ours.start - start) > 1e-9:
+                    return None
+                if k + 1 >= len(schedule.phases):
+                    return None
+            phases = schedule.phases
+            phase, after = phases[k], phases[k + 1]
             landing = after.feet[swing, :2]
-            xi = self.schedule.capture_point(phase.end, self.omega, moving=True)
+            xi = schedule.capture_point(phase.end, self.omega, moving=True)
             found = (float(phase.end), landing - phase.feet[stance, :2], xi - landing)
-            self._nominal[index] = found
+            self._nominal[key] = found
         return found
 
     def landing(
@@ -159,17 +194,18 @@ class StepTiming:
         """
         s = self.settings
         phase = plan.phases[index]
-        if (
-            phase.support is Support.DOUBLE
-            or index + 1 >= len(plan.phases)
-            or index >= len(self.schedule.phases) - 1
-        ):
+        if phase.support is Support.DOUBLE or index + 1 >= len(plan.phases):
+            return None
+        if isinstance(self.schedule, FootstepPlan) and index >= len(self.schedule.phases) - 1:
             return None
         if t > phase.end - s.freeze - 1e-9:
             return None
         stance = LEFT if phase.support is Support.LEFT else RIGHT
         swing = 1 - stance
-        nominal_end, step, offset = self._targets(index, stance, swing)
+        targets = self._targets(plan, index, stance, swing)
+        if targets is None:
+            return None
+        nominal_end, step, offset = targets
         tick = self.tick
         first = math.ceil((max(phase.start + s.min_single_support, t + s.freeze) - t) / tick - 1e-6)
         last = math.floor((phase.start + s.max_single_support - t) / tick + 1e-6)
@@ -183,6 +219,19 @@ class StepTiming:
         target = step + offset
         deviation = state[:2, 0] + state[:2, 1] / omega - (f + target * math.exp(omega * (t - nominal_end)))
         deviation = np.sign(deviation) * np.maximum(np.abs(deviation) - s.deadband, 0.0)
+        # Landings the foot-distance limits allow, relative to the stance foot (left minus right).
+        low, high = self.foot_distance[:, 0], self.foot_distance[:, 1]
+        reach_low, reach_high = (-high, -low) if swing == RIGHT else (low, high)
+        if s.keep_schedule:
+            # A deviation towards the stance foot's side of an axis on which the swing foot can
+            # only land on the other side (sideways: the feet must not cross) is not the
+            # landing's to absorb at any time: in the double support after it the ZMP reaches no
+            # further than the stance foot's box, and the stance foot steps on its planned time
+            # anyway, so landing earlier or later changes nothing for it (the pendulum limit of
+            # docs/push-recovery.md). Without keep_schedule an earlier landing brings that step
+            # earlier too (a quick step out), and the deviation counts.
+            deviation = np.where((reach_high <= 0.0) & (deviation > 0.0), 0.0, deviation)
+            deviation = np.where((reach_low >= 0.0) & (deviation < 0.0), 0.0, deviation)
         window = (phase.start + s.min_single_support, phase.start + s.max_single_support)
         if (
             not deviation.any()
@@ -194,9 +243,6 @@ class StepTiming:
         # (K, 2): the DCM at each landing time beyond its nominal offset from the nominal landing
         error = target * (np.exp(omega * (times - nominal_end))[:, None] - 1.0)
         error += deviation * np.exp(omega * ahead)[:, None]
-        # Landings the foot-distance limits allow, relative to the stance foot (left minus right).
-        low, high = self.foot_distance[:, 0], self.foot_distance[:, 1]
-        reach_low, reach_high = (-high, -low) if swing == RIGHT else (low, high)
         wb = s.offset_weight
         move = np.clip(wb * error / (1.0 + wb), reach_low - step, reach_high - step)
         cost = (move**2 + wb * (error - move) ** 2).sum(axis=1) + s.time_weight * (times - nominal_end) ** 2

@@ -150,10 +150,14 @@ def test_viewer_with_the_robot_in_the_browser(tmp_path_factory, browser, tmp_pat
         _readout_shows(page, "tick 0/399", 60)
         time.sleep(2.0)  # the meshes (about 160 000 triangles) reach the page
         _slide_to_the_end(page, viewer, tmp_path, "robot", settle=1.5)
-        sole = np.array(viewer.robot.handles["/robot/left_sole_link"].position)
-        np.testing.assert_allclose(
-            sole, viewer.robot.positions[-1, viewer.robot.links.index("/robot/left_sole_link")]
-        )
+        expected = viewer.robot.positions[-1, viewer.robot.links.index("/robot/left_sole_link")]
+        deadline = time.monotonic() + 20  # the pose is set by the viewer's thread, after the readout
+        while time.monotonic() < deadline:
+            sole = np.array(viewer.robot.handles["/robot/left_sole_link"].position)
+            if np.allclose(sole, expected, rtol=1e-7, atol=0.0):
+                break
+            time.sleep(0.05)
+        np.testing.assert_allclose(sole, expected)
 
 
 def test_live_viewer_in_the_browser(browser, tmp_path):

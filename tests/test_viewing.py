@@ -165,10 +165,10 @@ def test_view_prints_its_url_at_once_serves_and_stops_cleanly(run_dir, stop):
     try:
         first = process.stdout.readline()  # a pipe: printed and flushed before serving on
         assert first.startswith(f"listening on http://127.0.0.1:{port}/"), first
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10) as response:
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=60) as response:
             assert response.status == 200 and b"<html" in response.read(2000).lower()
         process.send_signal(stop)
-        out, err = process.communicate(timeout=20)
+        out, err = process.communicate(timeout=60)  # generous: a loaded 2-core machine
     finally:
         if process.poll() is None:
             process.kill()

@@ -9,7 +9,8 @@ import pytest
 
 from vhwalkgen.cli import main
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.sweep import TIMING_COLUMNS, run_sweep, run_tasks, spec_from_dict
+from vhwalkgen.parallel import run_tasks
+from vhwalkgen.sweep import TIMING_COLUMNS, run_sweep, spec_from_dict
 
 #: four 1.2 s walks (the first step lifts off at 1.0 s), one of them pushed
 SPEC = {

@@ -94,10 +94,10 @@ def push_map(
     from tqdm import tqdm
 
     from vhwalkgen.io.atomic import check_replaceable, replace_folder, write_atomic
+    from vhwalkgen.parallel import run_tasks
     from vhwalkgen.run_folder import foreign_files
     from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.push import MODES, push_map_rows, push_map_task, push_map_tasks
-    from vhwalkgen.sweep import run_tasks
 
     def foreign(folder: Path) -> str | None:
         if [p.name for p in folder.iterdir()] == [PARTIAL]:

@@ -339,7 +339,7 @@ def push_map(
 ) -> list[dict[str, float]]:
     """The largest recoverable push for each direction and push time, in each of :data:`MODES`.
 
-    The bisections run on :func:`vhwalkgen.sweep.run_tasks` (``engine``: ``"serial"``, ``"ray"``
+    The bisections run on :func:`vhwalkgen.parallel.run_tasks` (``engine``: ``"serial"``, ``"ray"``
     or ``"auto"``; ``address`` a Ray cluster's; ``num_cpus`` a local Ray's workers).
 
     Returns:
@@ -348,7 +348,7 @@ def push_map(
         (:func:`lip_push_limit`, the plan's timing) and ``lip_limit_adapted`` (the same with the
         landings as early as ``[timing]`` allows, and a second step) [m/s].
     """
-    from vhwalkgen.sweep import run_tasks
+    from vhwalkgen.parallel import run_tasks
 
     tasks = push_map_tasks(scenario, directions, push_times, modes=modes, iterations=iterations, upper=upper)
     results = run_tasks(

@@ -69,12 +69,13 @@ class Preset:
     knee_bend: float
 
 
-#: The shipped robots. Talos: knee bend 0.08 m (COM 0.851 m above the soles, between its
-#: half-sitting pose, 0.877 m, and the paper's 0.8 m, where its knees near their torque limit);
-#: G1: 0.06 m.
+#: The shipped robots. Talos: knee bend 0.10 m (COM 0.831 m above the soles, between its
+#: half-sitting pose, 0.877 m, and the paper's 0.8 m, where its knees near their torque limit;
+#: with less bend the rear leg straightens to ~9 deg on the sine floor's rising steps and its
+#: near-singular swing moves the multibody ZMP out of the sole, docs/robot.md); G1: 0.06 m.
 PRESETS: dict[str, Preset] = {
     "talos": Preset(
-        "talos", ("left_sole_link", "right_sole_link"), ("leg_left_4_joint", "leg_right_4_joint"), 0.08
+        "talos", ("left_sole_link", "right_sole_link"), ("leg_left_4_joint", "leg_right_4_joint"), 0.10
     ),
     "g1": Preset(
         "g1", ("left_ankle_roll_link", "right_ankle_roll_link"), ("left_knee_joint", "right_knee_joint"), 0.06

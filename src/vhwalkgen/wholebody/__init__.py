@@ -4,7 +4,8 @@
 log (after the closed loop, from the log), differentiates the joint trajectory, computes the
 multibody ZMP (:mod:`vhwalkgen.wholebody.dynamics`) and measures the result against the plan:
 COM by forward kinematics, the supporting soles' slide and height, the sole corners against the
-terrain, joint position and velocity limits, the multibody ZMP's excursion from the ZMP box.
+terrain, joint position and velocity limits, the multibody ZMP's excursion from the real support
+polygon (the convex hull of the supporting soles, :mod:`vhwalkgen.wholebody.support`).
 :func:`write_joints_csv` writes ``joints.csv``. See docs/robot.md.
 """
 
@@ -23,6 +24,7 @@ from vhwalkgen.robot.model import RobotModel
 from vhwalkgen.terrain.base import Terrain
 from vhwalkgen.wholebody.dynamics import finite_differences, multibody_zmp
 from vhwalkgen.wholebody.ik import IKSettings, SoleTargets, joint_trajectory
+from vhwalkgen.wholebody.support import polygon_excursion
 
 __all__ = ["WholeBody", "whole_body", "write_joints_csv", "joints_header", "sole_corners"]
 
@@ -43,7 +45,9 @@ class WholeBody:
         residual: ``(T,)`` the largest COM or sole error the IK left [m, rad].
         targets: The sole targets.
         zmp: ``(T, 2)`` multibody ZMP [m].
-        zmp_excursion: ``(T,)`` its distance out of the logged ZMP box [m] (0 inside).
+        zmp_excursion: ``(T,)`` its distance out of the support polygon [m] (0 inside): the
+            convex hull of the supporting soles' corners by forward kinematics.
+        box_excursion: ``(T,)`` its distance out of the plan's logged ZMP box [m] (0 inside).
         metrics: The summary's ``robot.wholebody`` numbers.
     """
 
@@ -57,6 +61,7 @@ class WholeBody:
     targets: SoleTargets
     zmp: Array
     zmp_excursion: Array
+    box_excursion: Array
     metrics: dict[str, Any] = field(default_factory=dict)
 
 
@@ -89,9 +94,10 @@ def whole_body(
     q, ik_ms, residual, targets = joint_trajectory(robot, log, terrain, profile, settings)
     v, a = finite_differences(robot, q, tick)
     zmp, _ = multibody_zmp(robot, q, v, a, np.asarray(log["support_z"]))
-    shifted = _with_zmp(log, zmp)
-    excursion = zmp_excursion(shifted)
-    body = WholeBody(robot, np.asarray(log["t"]), q, v, a, ik_ms, residual, targets, zmp, excursion)
+    box = zmp_excursion(_with_zmp(log, zmp))
+    corners = sole_corners(robot, q)
+    excursion = polygon_excursion(zmp, corners, targets.contact)
+    body = WholeBody(robot, np.asarray(log["t"]), q, v, a, ik_ms, residual, targets, zmp, excursion, box)
     # measurements by forward kinematics on the joint trajectory
     d = m.createData()
     n = len(q)
@@ -118,7 +124,6 @@ def whole_body(
                 start = i
             if on[i]:
                 slide = max(slide, float(np.linalg.norm(soles[i, k] - soles[start, k])))
-    corners = sole_corners(robot, q)
     below = terrain.height(corners[..., 0], corners[..., 1]) - corners[..., 2]
     limits = robot.description.joints
     lower, upper = np.array(limits.lower), np.array(limits.upper)
@@ -152,6 +157,8 @@ def whole_body(
             "p95_m": float(np.percentile(excursion, 95)) if n else 0.0,
             "fraction_out": float(out.mean()) if n else 0.0,
             "tolerance_m": 1e-3,
+            "region": "support polygon (convex hull of the supporting soles)",
+            "plan_box_worst_m": float(box.max(initial=0.0)),
         },
         "multibody_zmp_minus_point_mass_max_m": float(
             np.linalg.norm(zmp - np.column_stack([log["zmp_x"], log["zmp_y"]]), axis=1).max()

@@ -58,6 +58,10 @@ class IKSettings:
         posture_weight: Weight of the non-leg joints' posture task (relative to the pelvis's).
         leg_posture_weight: Weight of the leg joints' posture task.
         limit_margin: Joints are kept this far inside their limits [rad].
+        limit_zone: A swinging leg's joint closer than this to a position limit meets a barrier
+            that trades the swinging sole's orientation for distance to the limit [rad].
+        limit_gain: The barrier's strength: its residual is ``limit_gain (zone - d)^2 / zone``
+            at distance ``d`` from the limit, against the sole's orientation error [rad].
     """
 
     max_iterations: int = 10
@@ -67,12 +71,22 @@ class IKSettings:
     posture_weight: float = 0.3
     leg_posture_weight: float = 1e-3
     limit_margin: float = 1e-4
+    limit_zone: float = 0.3
+    limit_gain: float = 1.0
 
     def __post_init__(self) -> None:
         v.integer("ik.max_iterations", self.max_iterations, minimum=1)
         v.integer("ik.first_iterations", self.first_iterations, minimum=1)
-        for name in ("tolerance", "damping", "posture_weight", "leg_posture_weight", "limit_margin"):
+        for name in (
+            "tolerance",
+            "damping",
+            "posture_weight",
+            "leg_posture_weight",
+            "limit_margin",
+            "limit_gain",
+        ):
             v.real(f"ik.{name}", getattr(self, name), minimum=0.0)
+        v.real("ik.limit_zone", self.limit_zone, minimum=0.0, exclusive=True)
 
 
 @dataclass(frozen=True)
@@ -161,6 +175,8 @@ class WholeBodyIK:
         self._upper = np.ones(m.nv, dtype=bool)
         self._upper[:6] = False
         self._upper[sorted(legs)] = False
+        #: the left and right leg's joints, as indices among the actuated joints
+        self._leg_joints = tuple(sorted(m.idx_vs[j] - 6 for j in chain) for chain in robot.leg_joints)
         self.velocity = m.velocityLimit.copy()
         margin = self.settings.limit_margin
         self.reference = robot.reference.copy()
@@ -194,6 +210,35 @@ class WholeBodyIK:
         size = float(np.abs(dq).max())
         return dq if size <= MAX_STEP else dq * (MAX_STEP / size)
 
+    def _limit_barrier(self, q: Array, contact: tuple[bool, bool]) -> tuple[Array, Array]:
+        """Barrier rows keeping a swinging leg's joints off their limits: ``(R, nv)``, ``(R,)``.
+
+        A joint at distance ``d < zone`` from a limit has the residual
+        ``r = gain (zone - d)^2 / zone`` (its Jacobian ``2 gain (zone - d) / zone``, pointing away
+        from the limit), least-squared with the swinging sole's orientation: the orientation a
+        joint cannot follow is given up gradually as the joint nears its limit, a smooth
+        function of the targets, instead of the joint stopping at the limit within one tick.
+        """
+        s, nv = self.settings, self.model.nv
+        zone, gain = s.limit_zone, s.limit_gain
+        rows, errors = [], []
+        for k in range(2):
+            if contact[k]:
+                continue
+            for j in self._leg_joints[k]:
+                i = 7 + j
+                for distance, away in ((q[i] - self.lower[i], 1.0), (self.upper[i] - q[i], -1.0)):
+                    if distance >= zone:
+                        continue
+                    depth = zone - max(distance, 0.0)
+                    row = np.zeros(nv)
+                    row[6 + j] = away * 2.0 * gain * depth / zone  # d r / d q_j, r = -gain depth^2 / zone
+                    rows.append(row)
+                    errors.append(gain * depth**2 / zone)  # (the step drives r to 0)
+        if not rows:
+            return np.zeros((0, nv)), np.zeros(0)
+        return np.array(rows), np.array(errors)
+
     def solve(
         self,
         q: Array,
@@ -202,6 +247,7 @@ class WholeBodyIK:
         heading: float,
         iterations: int | None = None,
         tick: float | None = None,
+        contact: tuple[bool, bool] = (True, True),
     ) -> tuple[Array, int, float]:
         """One tick: ``q`` ``(nq,)`` moved to the targets.
 
@@ -213,9 +259,15 @@ class WholeBodyIK:
             iterations: Iteration cap (default ``settings.max_iterations``).
             tick: The control period [s]: each joint then moves at most its velocity limit times
                 ``tick`` from ``q`` (velocity limits enforced like position limits); ``None``: no bound.
+            contact: Whether the left and right soles support. A swinging sole's orientation is
+                a task below the COM and the pelvis's (its position stays in the first task):
+                where its ankle meets a limit, the sole turns a little instead of the hips and
+                the pelvis jumping to keep it.
 
         Returns:
-            The configuration, the iterations used, and the largest COM or sole error left [m, rad].
+            The configuration, the iterations used, and the largest COM, supporting sole or
+            swinging sole position error left [m, rad] (a swinging sole's orientation error is
+            not counted).
         """
         pin, m, d, s = self.pin, self.model, self.data, self.settings
         cap = s.max_iterations if iterations is None else iterations
@@ -241,7 +293,11 @@ class WholeBodyIK:
             for k, fid in enumerate(self.robot.sole_ids):
                 e1[3 + 6 * k : 9 + 6 * k] = pin.log6(d.oMf[fid].actInv(soles[k])).vector
                 J1[3 + 6 * k : 9 + 6 * k] = pin.getFrameJacobian(m, d, fid, pin.LOCAL)
-            error = float(np.abs(e1).max())
+            hard = np.ones(15, dtype=bool)  # the first task's rows (not a swinging sole's orientation)
+            for k in range(2):
+                if not contact[k]:
+                    hard[6 + 6 * k : 9 + 6 * k] = False
+            error = float(np.abs(e1[hard]).max())
             if error <= s.tolerance or it == cap:
                 return q, it, error
             base = d.oMi[1]
@@ -252,9 +308,13 @@ class WholeBodyIK:
             J2[:3] = pin.getJointJacobian(m, d, 1, pin.LOCAL)[3:6]
             J2[3:, 6:] = np.diag(self._posture_w)
             for _ in range(3):  # re-solve while new joints meet their limits
-                dq = self._hierarchy(
-                    [(J1[3:], e1[3:]), (J1[:3], e1[:3]), (J2, e2)], locked, self._upper, eye, s.damping
-                )
+                rows, swing = hard[3:], ~hard
+                tasks = [(J1[3:][rows], e1[3:][rows]), (J1[:3], e1[:3])]
+                if swing.any():  # the pelvis upright, then the swinging sole's orientation
+                    J3, e3 = self._limit_barrier(q, contact)
+                    tasks += [(J2[:3], e2[:3]), (np.vstack([J1[swing], J3]), np.concatenate([e1[swing], e3]))]
+                tasks.append((J2, e2))
+                dq = self._hierarchy(tasks, locked, self._upper, eye, s.damping)
                 q_new = pin.integrate(m, q, dq)
                 over = (q_new[7:] < lower) | (q_new[7:] > upper)
                 fresh = over & ~locked[6:]
@@ -296,7 +356,8 @@ def joint_trajectory(
         soles = tuple(pin.SE3(targets.rotation[i, k], targets.position[i, k]) for k in range(2))
         t0 = time.perf_counter()
         cap = ik.settings.first_iterations if i == 0 else None
-        q, _, residual[i] = ik.solve(q, com[i], soles, float(heading[i]), cap)
+        on = (bool(targets.contact[i, 0]), bool(targets.contact[i, 1]))
+        q, _, residual[i] = ik.solve(q, com[i], soles, float(heading[i]), cap, contact=on)
         ms[i] = 1e3 * (time.perf_counter() - t0)
         out[i] = q
     return out, ms, residual, targets

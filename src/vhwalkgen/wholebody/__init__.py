@@ -22,13 +22,17 @@ from vhwalkgen.footsteps.swing import SwingProfile
 from vhwalkgen.io.atomic import write_atomic
 from vhwalkgen.robot.model import RobotModel
 from vhwalkgen.terrain.base import Terrain
-from vhwalkgen.wholebody.dynamics import finite_differences, multibody_zmp
+from vhwalkgen.wholebody.dynamics import contact_wrenches, finite_differences, friction_ratio, multibody_zmp
 from vhwalkgen.wholebody.ik import IKSettings, SoleTargets, joint_trajectory
 from vhwalkgen.wholebody.support import polygon_excursion
 
 __all__ = ["WholeBody", "whole_body", "write_joints_csv", "joints_header", "sole_corners"]
 
 Array = NDArray[np.float64]
+
+#: The friction coefficient the soles' contact forces are checked against (rubber soles on a
+#: dry floor are commonly taken at 0.5-1; 0.5 is the conservative end).
+FRICTION = 0.5
 
 
 @dataclass
@@ -48,6 +52,9 @@ class WholeBody:
         zmp_excursion: ``(T,)`` its distance out of the support polygon [m] (0 inside): the
             convex hull of the supporting soles' corners by forward kinematics.
         box_excursion: ``(T,)`` its distance out of the plan's logged ZMP box [m] (0 inside).
+        wrenches: ``(T, 2, 6)`` each sole's contact wrench in its own frame [N, N m]
+            (:func:`~vhwalkgen.wholebody.dynamics.contact_wrenches`; zeros while it swings).
+        torques: ``(T, nv - 6)`` the actuated joints' torques [N m], in the URDF's order.
         metrics: The summary's ``robot.wholebody`` numbers.
     """
 
@@ -62,6 +69,8 @@ class WholeBody:
     zmp: Array
     zmp_excursion: Array
     box_excursion: Array
+    wrenches: Array
+    torques: Array
     metrics: dict[str, Any] = field(default_factory=dict)
 
 
@@ -97,7 +106,10 @@ def whole_body(
     box = zmp_excursion(_with_zmp(log, zmp))
     corners = sole_corners(robot, q)
     excursion = polygon_excursion(zmp, corners, targets.contact)
-    body = WholeBody(robot, np.asarray(log["t"]), q, v, a, ik_ms, residual, targets, zmp, excursion, box)
+    wrenches, torques = contact_wrenches(robot, q, v, a, targets.contact)
+    body = WholeBody(
+        robot, np.asarray(log["t"]), q, v, a, ik_ms, residual, targets, zmp, excursion, box, wrenches, torques
+    )
     # measurements by forward kinematics on the joint trajectory
     d = m.createData()
     n = len(q)
@@ -134,6 +146,10 @@ def whole_body(
     worst_margin = int(np.argmin(np.where(moving, margin.min(axis=0), np.inf)))
     worst_speed = int(np.argmax(speed.max(axis=0)))
     knees = np.degrees(q[:, list(robot.knee_q)])
+    effort = np.abs(torques) / np.array(limits.torque)  # (T, J)
+    worst_torque = int(np.argmax(effort.max(axis=0)))
+    friction = friction_ratio(wrenches)[targets.contact]
+    normal = wrenches[..., 2][targets.contact]
     out = excursion > 1e-3
     body.metrics = {
         "com_error_max_m": float(np.linalg.norm(com - planned, axis=1).max()),
@@ -145,6 +161,15 @@ def whole_body(
         "joint_velocity_ratio_max": float(speed[:, worst_speed].max()),
         "joint_velocity_joint": limits.names[worst_speed],
         "knee_deg": {"min": float(knees.min()), "max": float(knees.max())},
+        "joint_torque_ratio_max": float(effort[:, worst_torque].max()),
+        "joint_torque_joint": limits.names[worst_torque],
+        "sole_normal_force_min_n": float(normal.min(initial=np.inf)),
+        "friction": {
+            "mu": FRICTION,
+            "ratio_max": float(friction.max(initial=0.0)),
+            "ratio_p99": float(np.percentile(friction, 99)) if friction.size else 0.0,
+            "fraction_outside_cone": float(np.mean(friction > FRICTION)) if friction.size else 0.0,
+        },
         "ik_residual_max": float(residual.max()),
         "ik_ticks_unconverged": int(np.sum(residual > 1e-4)),
         "ik_time_ms": {

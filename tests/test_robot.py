@@ -1,8 +1,10 @@
-"""Plans a real humanoid can walk (issue #14, first part): Talos from example-robot-data.
+"""Plans a real humanoid can walk (issue #14): Talos from example-robot-data.
 
 Every whole-body property is computed here from ``joints.csv`` with Pinocchio (forward
-kinematics, finite differences), not from the plan or the package's own metrics. Short runs
-(3 s: standing, the first step and most of the second) of paper-sim1, flat and stairs.
+kinematics, finite differences, inverse dynamics), not from the plan or the package's own
+metrics. Short runs (3 s: standing, the first step and most of the second) of paper-sim1, flat
+and stairs; paper-sim2 with a robot is paper-sim1 (the robot's sole replaces both ZMP boxes),
+which a test checks instead of walking it again.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import json
 
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
 
 pin = pytest.importorskip("pinocchio")
 pytest.importorskip("example_robot_data")
@@ -26,14 +29,11 @@ from vhwalkgen.sim.run import simulate  # noqa: E402
 
 SCENARIOS = ("paper-sim1", "flat", "stairs")
 DURATION = 3.0
-#: Measured on the sine floor (docs/robot.md): at t = 2.245 s the swing foot, lifting from a
-#: trough towards a crest high behind the stance leg, brings its ankle pitch to its limit
-#: (-75 deg); the IK keeps every target by a jump of the swing hip roll, 2.8 times its velocity
-#: limit, and again as it leaves the limit: 13 ticks within this window [s].
-#: The generator's per-leg reach rows (the later part of issue
-#: #14) are what will remove it; until then it is measured here, not hidden.
-SINE_ANKLE_LIMIT_WINDOW = (2.24, 2.36)
-SINE_VELOCITY_RATIO = 3.0
+TICK = 0.005
+#: The issue's bound on the multibody ZMP's distance out of the support polygon [m].
+ZMP_EXCURSION = 0.005
+#: The friction coefficient the soles' forces are checked against (docs/robot.md).
+MU = 0.5
 
 
 @pytest.fixture(scope="module")
@@ -217,12 +217,7 @@ def test_joint_positions_and_velocities_within_limits(runs, talos, name):
     m, q = talos.model, runs[name]["q"]
     assert np.all(q[:, 7:] >= m.lowerPositionLimit[7:]) and np.all(q[:, 7:] <= m.upperPositionLimit[7:])
     v = np.array([pin.difference(m, a, b) for a, b in zip(q[:-1], q[1:], strict=True)]) / 0.005
-    ratio = (np.abs(v[:, 6:]) / m.velocityLimit[6:]).max(axis=1)  # (T - 1,)
-    if name == "paper-sim1":
-        t = runs[name]["t"][1:]
-        inside = (t >= SINE_ANKLE_LIMIT_WINDOW[0]) & (t <= SINE_ANKLE_LIMIT_WINDOW[1])
-        assert ratio[inside].max() <= SINE_VELOCITY_RATIO
-        ratio = ratio[~inside]
+    ratio = (np.abs(v[:, 6:]) / m.velocityLimit[6:]).max(axis=1)  # (T - 1,) tick to tick
     assert ratio.max() <= 1.0, ratio.max()
 
 
@@ -245,3 +240,118 @@ def test_swing_sole_starts_and_stops_at_rest(runs, fk, name):
                 assert np.abs(v[i - 1]).max() < 0.01 * max(peak, 1.0), (name, k, i, v[i - 1])
                 assert np.abs(a[i - 1]).max() < 0.5, (name, k, i, a[i - 1])
     assert swings >= 3  # two lift-offs and a touchdown at least
+
+
+def test_paper_sim2_with_a_robot_is_paper_sim1(talos):
+    """With a robot both ZMP boxes become the sole: the two scenarios plan the same walk."""
+    one, two = (with_robot(load_scenario(n), talos.description) for n in ("paper-sim1", "paper-sim2"))
+    assert one.generator == two.generator and one.com_height == two.com_height
+    same = {"name": "", "description": ""}
+    assert one.to_dict() | same == two.to_dict() | same
+
+
+@pytest.fixture(scope="module")
+def dynamics(runs, talos):
+    """Per scenario: the free-flyer RNEA of ``joints.csv`` by central differences (ticks 1..T-2)."""
+    m = talos.model
+    d = m.createData()
+    out = {}
+    for name, run in runs.items():
+        q = run["q"]
+        step = np.array([pin.difference(m, a, b) for a, b in zip(q[:-1], q[1:], strict=True)]) / TICK
+        v = 0.5 * (step[:-1] + step[1:])
+        a = (step[1:] - step[:-1]) / TICK
+        rows = np.arange(1, len(q) - 1)
+        tau = np.array([pin.rnea(m, d, q[i], v[k], a[k]) for k, i in enumerate(rows)])  # (T-2, nv)
+        out[name] = {"rows": rows, "v": v, "a": a, "tau": tau}
+    return out
+
+
+def outside(point, vertices):
+    """Euclidean distance of ``point`` (2,) out of the convex hull of ``vertices`` (P, 2)."""
+    hull = ConvexHull(vertices)
+    if np.all(hull.equations[:, :2] @ point + hull.equations[:, 2] <= 0.0):
+        return 0.0
+    best = np.inf
+    for i, j in hull.simplices:
+        a, b = vertices[i], vertices[j]
+        s = np.clip((point - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+        best = min(best, float(np.linalg.norm(point - a - s * (b - a))))
+    return best
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_multibody_zmp_inside_the_support_polygon(runs, fk, dynamics, talos, name):
+    """The ZMP of the RNEA's base wrench (the total contact wrench) stays on the real support."""
+    run, dyn = runs[name], dynamics[name]
+    log, soles = run["log"], fk[name][1]
+    on = contact(log)
+    height = np.asarray(log["support_z"])
+    corners = np.array([[x, y, 0.0, 1.0] for x, y in talos.description.sole_polygon])  # (4, 4)
+    worst = 0.0
+    for k, i in enumerate(dyn["rows"]):
+        base = pin.XYZQUATToSE3(run["q"][i, :7])
+        f = base.rotation @ dyn["tau"][k, :3]
+        n = base.rotation @ dyn["tau"][k, 3:6] + np.cross(base.translation, f)
+        assert f[2] > 0.5 * talos.description.mass * 9.81, (name, i, f)  # pushes, never pulls
+        zmp = np.array([height[i] * f[0] - n[1], n[0] + height[i] * f[1]]) / f[2]
+        feet = [soles[i, s] @ corners.T for s in range(2) if on[i, s]]  # (4, 4) each
+        worst = max(worst, outside(zmp, np.hstack(feet)[:2].T))
+    assert worst < ZMP_EXCURSION, (name, worst)
+    summary = run["summary"]["robot"]["wholebody"]["multibody_zmp_excursion"]
+    assert summary["worst_m"] == pytest.approx(worst, abs=1e-4)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_torques_and_friction_in_single_support(runs, dynamics, talos, name):
+    """One sole supports: its wrench is what the base rows need; torques within the URDF's limits."""
+    m = talos.model
+    d = m.createData()
+    run, dyn = runs[name], dynamics[name]
+    on = contact(run["log"])
+    body = run["result"].wholebody
+    effort = m.effortLimit[6:]
+    checked = 0
+    worst_friction = worst_torque = 0.0
+    for k, i in enumerate(dyn["rows"]):
+        if on[i].sum() != 1:
+            continue
+        side = int(np.flatnonzero(on[i])[0])
+        frame = m.getFrameId(talos.description.sole_frames[side])
+        J = pin.computeFrameJacobian(m, d, run["q"][i], frame, pin.LOCAL)  # (6, nv)
+        wrench = np.linalg.solve(J[:, :6].T, dyn["tau"][k, :6])  # in the sole frame
+        tau = dyn["tau"][k, 6:] - J[:, 6:].T @ wrench
+        # the same wrench, as an external force on the sole's joint, cancels the base wrench
+        fext = [pin.Force.Zero() for _ in range(m.njoints)]
+        fext[m.frames[frame].parentJoint] = m.frames[frame].placement.act(pin.Force(wrench))
+        full = pin.rnea(m, d, run["q"][i], dyn["v"][k], dyn["a"][k], fext)
+        np.testing.assert_allclose(full[:6], 0.0, atol=1e-6 * talos.description.mass * 9.81)
+        np.testing.assert_allclose(full[6:], tau, atol=1e-6 * effort.max())
+        np.testing.assert_allclose(body.torques[i], tau, rtol=1e-6, atol=1e-6)
+        assert wrench[2] > 0.0
+        worst_friction = max(worst_friction, float(np.linalg.norm(wrench[:2]) / wrench[2]))
+        worst_torque = max(worst_torque, float((np.abs(tau) / effort).max()))
+        checked += 1
+    assert checked > 100
+    assert worst_torque < 1.0, (name, worst_torque)
+    assert worst_friction < MU, (name, worst_friction)
+    wholebody = run["summary"]["robot"]["wholebody"]
+    assert wholebody["friction"]["mu"] == MU and wholebody["friction"]["ratio_max"] < MU
+    assert wholebody["joint_torque_ratio_max"] < 1.0
+    assert wholebody["ik_time_ms"]["median"] > 0.0
+
+
+def test_ik_settings_name_the_bad_field():
+    from vhwalkgen.wholebody.ik import IKSettings
+
+    with pytest.raises(ConfigError, match="ik.limit_zone"):
+        IKSettings(limit_zone=0.0)
+    with pytest.raises(ConfigError, match="ik.limit_gain"):
+        IKSettings(limit_gain=-1.0)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_ik_time_beside_the_tick(runs, name):
+    timing = runs[name]["summary"]["timing"]
+    assert timing["ik"]["median_ms"] > 0 and timing["ik"]["max_ms"] >= timing["ik"]["median_ms"]
+    assert set(timing["ik"]) == set(timing["tick"])

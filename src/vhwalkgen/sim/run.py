@@ -287,6 +287,7 @@ def simulate(
             "description": description.to_dict(),
             "wholebody": body.metrics,
         }
+        summary["timing"]["ik"] = _timing(body.ik_ms)  # the whole-body IK per tick, beside the tick
     return SimulationResult(scenario, log, summary, body, plans)
 
 

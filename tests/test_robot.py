@@ -355,3 +355,24 @@ def test_ik_time_beside_the_tick(runs, name):
     timing = runs[name]["summary"]["timing"]
     assert timing["ik"]["median_ms"] > 0 and timing["ik"]["max_ms"] >= timing["ik"]["median_ms"]
     assert set(timing["ik"]) == set(timing["tick"])
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_supporting_soles_lie_on_the_terrain(runs, fk, name):
+    """A supporting sole's normal is the terrain's (by central differences of its height)."""
+    log, soles = runs[name]["log"], fk[name][1]
+    terrain = runs[name]["result"].scenario.generator.terrain
+    on = contact(log)
+    h = 1e-4
+    worst = 0.0
+    for k in range(2):
+        p = soles[on[:, k], k, :3, 3]
+        dx = (terrain.height(p[:, 0] + h, p[:, 1]) - terrain.height(p[:, 0] - h, p[:, 1])) / (2 * h)
+        dy = (terrain.height(p[:, 0], p[:, 1] + h) - terrain.height(p[:, 0], p[:, 1] - h)) / (2 * h)
+        normal = np.column_stack([-dx, -dy, np.ones_like(dx)])
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        z = soles[on[:, k], k, :3, 2]  # the sole frames' z axes
+        worst = max(worst, float(np.arccos(np.clip(np.einsum("ij,ij->i", z, normal), -1, 1)).max()))
+    assert worst < 1e-3, (name, worst)
+    # a swinging sole may turn from its target orientation mid-swing (docs/robot.md), within bounds
+    assert runs[name]["summary"]["robot"]["wholebody"]["swing_sole_orientation_error_max_rad"] < 0.3

@@ -115,11 +115,13 @@ def whole_body(
     n = len(q)
     com = np.zeros((n, 3))
     soles = np.zeros((n, 2, 3))
+    turned = np.zeros((n, 2))  # each sole's angle from its target orientation [rad]
     for i in range(n):
         com[i] = pin.centerOfMass(m, d, q[i])
         pin.framesForwardKinematics(m, d, q[i])
         for k, fid in enumerate(robot.sole_ids):
             soles[i, k] = d.oMf[fid].translation
+            turned[i, k] = np.linalg.norm(pin.log3(targets.rotation[i, k].T @ d.oMf[fid].rotation))
     planned = np.column_stack([log["com_x"], log["com_y"], log["com_z"]])
     slide, height = 0.0, 0.0
     for k in range(2):
@@ -171,6 +173,7 @@ def whole_body(
             "fraction_outside_cone": float(np.mean(friction > FRICTION)) if friction.size else 0.0,
         },
         "ik_residual_max": float(residual.max()),
+        "swing_sole_orientation_error_max_rad": float(turned[~targets.contact].max(initial=0.0)),
         "ik_ticks_unconverged": int(np.sum(residual > 1e-4)),
         "ik_time_ms": {
             "mean": float(ik_ms.mean()),

@@ -376,3 +376,13 @@ def test_supporting_soles_lie_on_the_terrain(runs, fk, name):
     assert worst < 1e-3, (name, worst)
     # a swinging sole may turn from its target orientation mid-swing (docs/robot.md), within bounds
     assert runs[name]["summary"]["robot"]["wholebody"]["swing_sole_orientation_error_max_rad"] < 0.3
+
+
+def test_friction_ratio_of_unloaded_and_pulled_soles():
+    from vhwalkgen.wholebody.dynamics import friction_ratio
+
+    wrenches = np.zeros((1, 2, 6))
+    wrenches[0, 0, :3] = [30.0, 40.0, 100.0]  # 50 N sideways on 100 N
+    np.testing.assert_allclose(friction_ratio(wrenches), [[0.5, 0.0]])  # the other sole: no load
+    wrenches[0, 1, :3] = [1.0, 0.0, -5.0]  # pulled
+    assert friction_ratio(wrenches)[0, 1] == np.inf

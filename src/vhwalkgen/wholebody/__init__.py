@@ -150,7 +150,8 @@ def whole_body(
     knees = np.degrees(q[:, list(robot.knee_q)])
     effort = np.abs(torques) / np.array(limits.torque)  # (T, J)
     worst_torque = int(np.argmax(effort.max(axis=0)))
-    friction = friction_ratio(wrenches)[targets.contact]
+    friction = friction_ratio(wrenches)[targets.contact]  # (supporting sole-ticks,)
+    finite = friction[np.isfinite(friction)]  # (a sole pulled or unloaded needs infinite friction)
     normal = wrenches[..., 2][targets.contact]
     out = excursion > 1e-3
     body.metrics = {
@@ -168,9 +169,10 @@ def whole_body(
         "sole_normal_force_min_n": float(normal.min(initial=np.inf)),
         "friction": {
             "mu": FRICTION,
-            "ratio_max": float(friction.max(initial=0.0)),
-            "ratio_p99": float(np.percentile(friction, 99)) if friction.size else 0.0,
+            "ratio_max": float(finite.max(initial=0.0)),
+            "ratio_p99": float(np.percentile(finite, 99)) if finite.size else 0.0,
             "fraction_outside_cone": float(np.mean(friction > FRICTION)) if friction.size else 0.0,
+            "ticks_without_normal_force": int(np.sum(~np.isfinite(friction))),
         },
         "ik_residual_max": float(residual.max()),
         "swing_sole_orientation_error_max_rad": float(turned[~targets.contact].max(initial=0.0)),

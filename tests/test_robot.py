@@ -386,3 +386,37 @@ def test_friction_ratio_of_unloaded_and_pulled_soles():
     np.testing.assert_allclose(friction_ratio(wrenches), [[0.5, 0.0]])  # the other sole: no load
     wrenches[0, 1, :3] = [1.0, 0.0, -5.0]  # pulled
     assert friction_ratio(wrenches)[0, 1] == np.inf
+
+
+def test_limit_barrier_rows_are_its_derivative(talos):
+    """The barrier's row is minus the derivative of its residual (central differences)."""
+    from vhwalkgen.wholebody.ik import WholeBodyIK
+
+    ik = WholeBodyIK(talos)
+    zone, gain = ik.settings.limit_zone, ik.settings.limit_gain
+    m = talos.model
+    q = talos.reference.copy()
+    right = sorted(m.idx_qs[j] for j in talos.leg_joints[1])
+    knee, ankle = right[3], right[4]
+    q[knee] = m.lowerPositionLimit[knee] + 0.1  # 0.1 rad from its lower limit
+    q[ankle] = m.upperPositionLimit[ankle] - 0.25  # 0.25 rad from its upper limit
+
+    def residuals(x):
+        out = []
+        for i in (knee, ankle):
+            d = min(x[i] - m.lowerPositionLimit[i], m.upperPositionLimit[i] - x[i])
+            if d < zone:
+                out.append(gain * (zone - d) ** 2 / zone)
+        return np.array(out)
+
+    rows, errors = ik._limit_barrier(q, (True, False))
+    assert rows.shape == (2, m.nv)
+    np.testing.assert_allclose(errors, residuals(q), rtol=1e-12)
+    h = 1e-6
+    for i in (knee, ankle):
+        plus, minus = q.copy(), q.copy()
+        plus[i] += h
+        minus[i] -= h
+        derivative = (residuals(plus) - residuals(minus)) / (2 * h)
+        np.testing.assert_allclose(-rows[:, i - 1], derivative, atol=1e-6)  # (v index = q index - 1)
+    assert ik._limit_barrier(q, (True, True))[0].shape == (0, m.nv)  # no swing, no rows

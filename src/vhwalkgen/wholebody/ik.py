@@ -10,14 +10,18 @@ Targets at each control tick (from ``trajectory.csv``'s columns, i.e. the plan a
 * the pelvis (the free-flyer root) upright, heading along the feet's mean yaw;
 * every other joint at the robot's reference posture (arms and torso nominal), the legs weakly so.
 
-A strict hierarchy, each task in the null space of those before it: both soles (12 equations:
-a supporting sole never slides to help another task), then the COM (3), then the pelvis
-orientation and the posture, by Gauss-Newton steps. Where the soles and the COM cannot all be
-met (a leg at a joint limit), the COM is what gives, and the error left is reported.
+A strict hierarchy, each task in the null space of those before it, by Gauss-Newton steps:
+the supporting soles (6 equations each: a supporting sole never slides to help another task)
+and a swinging sole's position (3), then the COM (3); during a swing, the pelvis orientation,
+then the swinging sole's orientation least-squared with a barrier that keeps the swinging leg's
+joints off their limits (``IKSettings.limit_zone``, ``limit_gain``: the orientation gives way
+gradually near a limit, instead of a joint stopping at it within one tick); last the pelvis
+orientation and the posture. Where the soles and the COM cannot all be met (a leg at a joint
+limit), the COM is what gives, and the error left is reported.
 Joint limits are enforced: a step that would cross a limit stops the joint there and locks it
 for the rest of the tick's iterations (``WholeBodyIK.solve`` can bound the velocities the same
-way, but the log's IK does not: a velocity bound that binds locks the legs out of the targets for
-good, so velocities are measured instead). The soles and the COM are reached with the free flyer and the
+way, but the log's IK does not: velocities are measured, and on the tested walks the barrier
+keeps them within their limits). The soles and the COM are reached with the free flyer and the
 legs; the upper body (torso, arms, head) only holds its reference posture.
 Each tick starts from the previous tick's solution (warm
 start), so a tick usually needs one or two iterations.

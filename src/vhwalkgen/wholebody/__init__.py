@@ -4,7 +4,8 @@
 log (after the closed loop, from the log), differentiates the joint trajectory, computes the
 multibody ZMP (:mod:`vhwalkgen.wholebody.dynamics`) and measures the result against the plan:
 COM by forward kinematics, the supporting soles' slide and height, the sole corners against the
-terrain, joint position and velocity limits, the multibody ZMP's excursion from the ZMP box.
+terrain, joint position and velocity limits, the multibody ZMP's excursion from the real support
+polygon (the convex hull of the supporting soles, :mod:`vhwalkgen.wholebody.support`).
 :func:`write_joints_csv` writes ``joints.csv``. See docs/robot.md.
 """
 
@@ -21,12 +22,17 @@ from vhwalkgen.footsteps.swing import SwingProfile
 from vhwalkgen.io.atomic import write_atomic
 from vhwalkgen.robot.model import RobotModel
 from vhwalkgen.terrain.base import Terrain
-from vhwalkgen.wholebody.dynamics import finite_differences, multibody_zmp
+from vhwalkgen.wholebody.dynamics import contact_wrenches, finite_differences, friction_ratio, multibody_zmp
 from vhwalkgen.wholebody.ik import IKSettings, SoleTargets, joint_trajectory
+from vhwalkgen.wholebody.support import polygon_excursion
 
 __all__ = ["WholeBody", "whole_body", "write_joints_csv", "joints_header", "sole_corners"]
 
 Array = NDArray[np.float64]
+
+#: The friction coefficient the soles' contact forces are checked against (rubber soles on a
+#: dry floor are commonly taken at 0.5-1; 0.5 is the conservative end).
+FRICTION = 0.5
 
 
 @dataclass
@@ -43,7 +49,12 @@ class WholeBody:
         residual: ``(T,)`` the largest COM or sole error the IK left [m, rad].
         targets: The sole targets.
         zmp: ``(T, 2)`` multibody ZMP [m].
-        zmp_excursion: ``(T,)`` its distance out of the logged ZMP box [m] (0 inside).
+        zmp_excursion: ``(T,)`` its distance out of the support polygon [m] (0 inside): the
+            convex hull of the supporting soles' corners by forward kinematics.
+        box_excursion: ``(T,)`` its distance out of the plan's logged ZMP box [m] (0 inside).
+        wrenches: ``(T, 2, 6)`` each sole's contact wrench in its own frame [N, N m]
+            (:func:`~vhwalkgen.wholebody.dynamics.contact_wrenches`; zeros while it swings).
+        torques: ``(T, nv - 6)`` the actuated joints' torques [N m], in the URDF's order.
         metrics: The summary's ``robot.wholebody`` numbers.
     """
 
@@ -57,6 +68,9 @@ class WholeBody:
     targets: SoleTargets
     zmp: Array
     zmp_excursion: Array
+    box_excursion: Array
+    wrenches: Array
+    torques: Array
     metrics: dict[str, Any] = field(default_factory=dict)
 
 
@@ -89,19 +103,25 @@ def whole_body(
     q, ik_ms, residual, targets = joint_trajectory(robot, log, terrain, profile, settings)
     v, a = finite_differences(robot, q, tick)
     zmp, _ = multibody_zmp(robot, q, v, a, np.asarray(log["support_z"]))
-    shifted = _with_zmp(log, zmp)
-    excursion = zmp_excursion(shifted)
-    body = WholeBody(robot, np.asarray(log["t"]), q, v, a, ik_ms, residual, targets, zmp, excursion)
+    box = zmp_excursion(_with_zmp(log, zmp))
+    corners = sole_corners(robot, q)
+    excursion = polygon_excursion(zmp, corners, targets.contact)
+    wrenches, torques = contact_wrenches(robot, q, v, a, targets.contact)
+    body = WholeBody(
+        robot, np.asarray(log["t"]), q, v, a, ik_ms, residual, targets, zmp, excursion, box, wrenches, torques
+    )
     # measurements by forward kinematics on the joint trajectory
     d = m.createData()
     n = len(q)
     com = np.zeros((n, 3))
     soles = np.zeros((n, 2, 3))
+    turned = np.zeros((n, 2))  # each sole's angle from its target orientation [rad]
     for i in range(n):
         com[i] = pin.centerOfMass(m, d, q[i])
         pin.framesForwardKinematics(m, d, q[i])
         for k, fid in enumerate(robot.sole_ids):
             soles[i, k] = d.oMf[fid].translation
+            turned[i, k] = np.linalg.norm(pin.log3(targets.rotation[i, k].T @ d.oMf[fid].rotation))
     planned = np.column_stack([log["com_x"], log["com_y"], log["com_z"]])
     slide, height = 0.0, 0.0
     for k in range(2):
@@ -118,7 +138,6 @@ def whole_body(
                 start = i
             if on[i]:
                 slide = max(slide, float(np.linalg.norm(soles[i, k] - soles[start, k])))
-    corners = sole_corners(robot, q)
     below = terrain.height(corners[..., 0], corners[..., 1]) - corners[..., 2]
     limits = robot.description.joints
     lower, upper = np.array(limits.lower), np.array(limits.upper)
@@ -129,6 +148,11 @@ def whole_body(
     worst_margin = int(np.argmin(np.where(moving, margin.min(axis=0), np.inf)))
     worst_speed = int(np.argmax(speed.max(axis=0)))
     knees = np.degrees(q[:, list(robot.knee_q)])
+    effort = np.abs(torques) / np.array(limits.torque)  # (T, J)
+    worst_torque = int(np.argmax(effort.max(axis=0)))
+    friction = friction_ratio(wrenches)[targets.contact]  # (supporting sole-ticks,)
+    finite = friction[np.isfinite(friction)]  # (a sole pulled or unloaded needs infinite friction)
+    normal = wrenches[..., 2][targets.contact]
     out = excursion > 1e-3
     body.metrics = {
         "com_error_max_m": float(np.linalg.norm(com - planned, axis=1).max()),
@@ -140,7 +164,18 @@ def whole_body(
         "joint_velocity_ratio_max": float(speed[:, worst_speed].max()),
         "joint_velocity_joint": limits.names[worst_speed],
         "knee_deg": {"min": float(knees.min()), "max": float(knees.max())},
+        "joint_torque_ratio_max": float(effort[:, worst_torque].max()),
+        "joint_torque_joint": limits.names[worst_torque],
+        "sole_normal_force_min_n": float(normal.min(initial=np.inf)),
+        "friction": {
+            "mu": FRICTION,
+            "ratio_max": float(finite.max(initial=0.0)),
+            "ratio_p99": float(np.percentile(finite, 99)) if finite.size else 0.0,
+            "fraction_outside_cone": float(np.mean(friction > FRICTION)) if friction.size else 0.0,
+            "ticks_without_normal_force": int(np.sum(~np.isfinite(friction))),
+        },
         "ik_residual_max": float(residual.max()),
+        "swing_sole_orientation_error_max_rad": float(turned[~targets.contact].max(initial=0.0)),
         "ik_ticks_unconverged": int(np.sum(residual > 1e-4)),
         "ik_time_ms": {
             "mean": float(ik_ms.mean()),
@@ -152,6 +187,8 @@ def whole_body(
             "p95_m": float(np.percentile(excursion, 95)) if n else 0.0,
             "fraction_out": float(out.mean()) if n else 0.0,
             "tolerance_m": 1e-3,
+            "region": "support polygon (convex hull of the supporting soles)",
+            "plan_box_worst_m": float(box.max(initial=0.0)),
         },
         "multibody_zmp_minus_point_mass_max_m": float(
             np.linalg.norm(zmp - np.column_stack([log["zmp_x"], log["zmp_y"]]), axis=1).max()

@@ -72,7 +72,7 @@ def test_report_in_the_browser(run_dir, browser, tmp_path):
 @contextlib.contextmanager
 def _viewer_page(browser, folder):
     """A RunViewer of ``folder`` on a free port and a page that has loaded it: ``(viewer, page, url)``."""
-    from vhwalkgen.viz.scene import load_run_data
+    from vhwalkgen.run_folder import load_run_data
     from vhwalkgen.viz.viewer import RunViewer, open_server, stop_server, url_of
 
     server = open_server("127.0.0.1", 0)

@@ -22,7 +22,7 @@ def talos_dir(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def viewer(talos_dir):
-    from vhwalkgen.viz.scene import load_run_data
+    from vhwalkgen.run_folder import load_run_data
     from vhwalkgen.viz.viewer import RunViewer, open_server, stop_server
 
     server = open_server("127.0.0.1", 0)
@@ -121,7 +121,7 @@ def test_play_moves_the_robot(viewer):
 
 
 def test_runs_without_joints_have_no_robot(tmp_path_factory):
-    from vhwalkgen.viz.scene import load_run_data
+    from vhwalkgen.run_folder import load_run_data
     from vhwalkgen.viz.viewer import RunViewer, open_server, stop_server
 
     server = open_server("127.0.0.1", 0)
@@ -137,7 +137,7 @@ def test_runs_without_joints_have_no_robot(tmp_path_factory):
 def test_an_unreadable_joints_file_leaves_the_rest(talos_dir, tmp_path, capsys):
     import shutil
 
-    from vhwalkgen.viz.scene import load_run_data
+    from vhwalkgen.run_folder import load_run_data
     from vhwalkgen.viz.viewer import RunViewer, open_server, stop_server
 
     broken = tmp_path / "broken"

@@ -55,7 +55,8 @@ def test_plans_file_refuses_other_files(tmp_path):
 
 
 def test_scene_geometry(run_dir):
-    from vhwalkgen.viz.scene import load_run_data, planned_footholds, pushes, support_regions
+    from vhwalkgen.run_folder import load_run_data
+    from vhwalkgen.viz.scene import planned_footholds, pushes, support_regions
 
     data = load_run_data(run_dir)
     regions = support_regions(data)
@@ -226,7 +227,7 @@ def test_missing_extras_are_explained(monkeypatch, module, function, extra):
 
 
 def test_hostile_scenario_text_is_kept_verbatim(run_dir):
-    from vhwalkgen.viz.scene import load_run_data
+    from vhwalkgen.run_folder import load_run_data
 
     data = load_run_data(run_dir)
     assert data.description == HOSTILE and data.name == NAME

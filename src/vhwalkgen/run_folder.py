@@ -16,10 +16,11 @@ from typing import Any
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.io.atomic import check_replaceable, replace_folder, write_atomic
 from vhwalkgen.sim.log import TrajectoryLog
-from vhwalkgen.sim.plans import PLANS_FILE
+from vhwalkgen.sim.plans import PLANS_FILE, PlanRecord
 from vhwalkgen.sim.run import SimulationResult
+from vhwalkgen.viz.scene import RunData
 
-__all__ = ["write_run", "load_run", "draw_run_figures", "check_run_folder", "RUN_FILES"]
+__all__ = ["write_run", "load_run", "load_run_data", "draw_run_figures", "check_run_folder", "RUN_FILES"]
 
 #: The data files of a run, and the report ``vhwalkgen report`` adds; besides them a run folder
 #: holds only figures (``*.png``: those of ``simulate`` and those ``vhwalkgen plot`` adds).
@@ -133,6 +134,21 @@ def load_run(folder: Path) -> tuple[TrajectoryLog, dict[str, Any]]:
         if phase.get("end") == "inf":
             phase["end"] = float("inf")
     return TrajectoryLog.read_csv(folder / "trajectory.csv"), summary
+
+
+def load_run_data(folder: Path) -> RunData:
+    """Read a run folder (``trajectory.csv``, ``summary.json``, and ``plans.npz`` when present).
+
+    Raises:
+        ConfigError: Not a run folder, or a terrain it cannot rebuild.
+    """
+    from vhwalkgen.terrain.factory import terrain_from_dict
+
+    folder = Path(folder)
+    log, summary = load_run(folder)
+    terrain = terrain_from_dict(summary["scenario"]["terrain"], "summary.scenario.terrain")
+    plans = PlanRecord.read(folder / PLANS_FILE) if (folder / PLANS_FILE).is_file() else None
+    return RunData(folder, log, summary, terrain, plans)
 
 
 def draw_run_figures(folder: Path) -> list[Path]:

@@ -26,7 +26,7 @@ def view(run_dir: Path, port: int, host: str) -> None:
 
     Prints the URL on its first line; Ctrl-C or SIGTERM stops it. Needs the view extra (viser).
     """
-    from vhwalkgen.viz.scene import load_run_data
+    from vhwalkgen.run_folder import load_run_data
     from vhwalkgen.viz.viewer import RunViewer, open_server, stop_server, url_of
 
     data = load_run_data(run_dir)

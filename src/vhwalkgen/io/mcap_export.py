@@ -367,7 +367,7 @@ def export_mcap(folder: Path, out: Path) -> dict[str, int]:
         Messages written per topic.
     """
     writer_module = require_mcap()
-    from vhwalkgen.viz.scene import load_run_data
+    from vhwalkgen.run_folder import load_run_data
     from vhwalkgen.viz.viewer import COLOURS
 
     data = load_run_data(folder)

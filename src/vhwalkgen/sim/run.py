@@ -18,9 +18,9 @@ from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plans import PlanRecord
 from vhwalkgen.sim.plant import PendulumCart
-from vhwalkgen.sim.verdict import in_frame, run_verdict, tolerances_for, worst_values
+from vhwalkgen.sim.verdict import excursion_stats, run_verdict, tolerances_for, worst_values, zmp_excursion
 
-__all__ = ["simulate", "closed_loop", "SimulationResult", "zmp_excursion", "excursion_stats"]
+__all__ = ["simulate", "closed_loop", "SimulationResult"]
 
 
 @dataclass
@@ -41,44 +41,6 @@ class SimulationResult:
     summary: dict[str, Any]
     wholebody: Any = None
     plans: PlanRecord | None = None
-
-
-def zmp_excursion(log: TrajectoryLog, tick: int | None = None) -> np.ndarray:
-    """``(ticks,)`` distance [m] by which the logged ZMP leaves its logged box (0 inside).
-
-    The offset from the support centre is measured in the box's frame (turned by ``support_yaw``).
-    With ``tick``, only that row (a ``(1,)`` array).
-    """
-    rows = slice(None) if tick is None else slice(tick, tick + 1)
-
-    def column(name: str) -> np.ndarray:
-        return np.asarray(log[name][rows])
-
-    offset = in_frame(
-        column("support_yaw"), column("zmp_x") - column("support_x"), column("zmp_y") - column("support_y")
-    )
-    out = np.zeros(offset.shape[1])
-    for axis, along in zip("xy", offset, strict=True):
-        high, low = column(f"zmp_{axis}_max"), column(f"zmp_{axis}_min")
-        out = np.maximum(out, np.maximum(along - high, low - along))
-    return np.maximum(out, 0.0)
-
-
-def excursion_stats(excursion: np.ndarray, tick: float, tolerance: float = 1e-3) -> dict[str, float]:
-    """Worst excursion [m], ticks and time beyond ``tolerance`` [m], and the longest such stretch [s]."""
-    out = excursion > tolerance
-    longest = run = 0
-    for flag in out:
-        run = run + 1 if flag else 0
-        longest = max(longest, run)
-    return {
-        "worst_m": float(excursion.max(initial=0.0)),
-        "tolerance_m": tolerance,
-        "ticks_out": int(out.sum()),
-        "fraction_out": float(out.mean()) if out.size else 0.0,
-        "time_out_s": float(out.sum() * tick),
-        "longest_out_s": float(longest * tick),
-    }
 
 
 def _timing(values: np.ndarray) -> dict[str, float]:

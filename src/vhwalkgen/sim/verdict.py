@@ -78,6 +78,8 @@ __all__ = [
     "com_height",
     "feet_beyond",
     "stretch",
+    "zmp_excursion",
+    "excursion_stats",
 ]
 
 #: The checks, in the order they are reported when several fail first at the same tick.
@@ -472,3 +474,41 @@ class _Rows:
 
     def __getitem__(self, name: str) -> NDArray[Any]:
         return self._log[name][self._rows]
+
+
+def zmp_excursion(log: Columns, tick: int | None = None) -> np.ndarray:
+    """``(ticks,)`` distance [m] by which the logged ZMP leaves its logged box (0 inside).
+
+    The offset from the support centre is measured in the box's frame (turned by ``support_yaw``).
+    With ``tick``, only that row (a ``(1,)`` array).
+    """
+    rows = slice(None) if tick is None else slice(tick, tick + 1)
+
+    def column(name: str) -> np.ndarray:
+        return np.asarray(log[name][rows])
+
+    offset = in_frame(
+        column("support_yaw"), column("zmp_x") - column("support_x"), column("zmp_y") - column("support_y")
+    )
+    out = np.zeros(offset.shape[1])
+    for axis, along in zip("xy", offset, strict=True):
+        high, low = column(f"zmp_{axis}_max"), column(f"zmp_{axis}_min")
+        out = np.maximum(out, np.maximum(along - high, low - along))
+    return np.maximum(out, 0.0)
+
+
+def excursion_stats(excursion: np.ndarray, tick: float, tolerance: float = 1e-3) -> dict[str, float]:
+    """Worst excursion [m], ticks and time beyond ``tolerance`` [m], and the longest such stretch [s]."""
+    out = excursion > tolerance
+    longest = run = 0
+    for flag in out:
+        run = run + 1 if flag else 0
+        longest = max(longest, run)
+    return {
+        "worst_m": float(excursion.max(initial=0.0)),
+        "tolerance_m": tolerance,
+        "ticks_out": int(out.sum()),
+        "fraction_out": float(out.mean()) if out.size else 0.0,
+        "time_out_s": float(out.sum() * tick),
+        "longest_out_s": float(longest * tick),
+    }

@@ -217,7 +217,7 @@ def figure_tracking(log: TrajectoryLog, path: Path, title: str, marks: RunMarks 
 
 
 def _excursion(log: TrajectoryLog) -> np.ndarray:
-    from vhwalkgen.sim.run import zmp_excursion
+    from vhwalkgen.sim.verdict import zmp_excursion
 
     return zmp_excursion(log)
 

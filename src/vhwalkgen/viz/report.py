@@ -453,7 +453,7 @@ def write_report(folder: Path, out: Path | None = None, compare: Path | None = N
     Returns:
         The path written.
     """
-    from vhwalkgen.viz.scene import load_run_data
+    from vhwalkgen.run_folder import load_run_data
 
     runs = [load_run_data(folder)] + ([load_run_data(compare)] if compare is not None else [])
     target = Path(out) if out is not None else Path(folder) / "report.html"

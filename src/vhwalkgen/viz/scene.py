@@ -16,12 +16,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen.sim.log import TrajectoryLog
-from vhwalkgen.sim.plans import PLANS_FILE, PlanRecord
+from vhwalkgen.sim.plans import PlanRecord
 from vhwalkgen.terrain.base import Terrain
 
 __all__ = [
     "RunData",
-    "load_run_data",
     "Region",
     "Foothold",
     "Push",
@@ -145,22 +144,6 @@ class RunData:
         """The ZMP box ``((x_min, x_max), (y_min, y_max))`` around a support centre [m]."""
         b = self.summary["scenario"]["bounds"]
         return (tuple(b["zmp_x"]), tuple(b["zmp_y"]))
-
-
-def load_run_data(folder: Path) -> RunData:
-    """Read a run folder (``trajectory.csv``, ``summary.json``, and ``plans.npz`` when present).
-
-    Raises:
-        ConfigError: Not a run folder, or a terrain it cannot rebuild.
-    """
-    from vhwalkgen.run_folder import load_run
-    from vhwalkgen.terrain.factory import terrain_from_dict
-
-    folder = Path(folder)
-    log, summary = load_run(folder)
-    terrain = terrain_from_dict(summary["scenario"]["terrain"], "summary.scenario.terrain")
-    plans = PlanRecord.read(folder / PLANS_FILE) if (folder / PLANS_FILE).is_file() else None
-    return RunData(folder, log, summary, terrain, plans)
 
 
 def summary_text(summary: dict[str, Any]) -> str:

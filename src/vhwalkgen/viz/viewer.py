@@ -231,7 +231,7 @@ class RunViewer:
     """A run folder in the browser: the scene, a time slider, play/pause and speed.
 
     Args:
-        data: The run (:func:`vhwalkgen.viz.scene.load_run_data`).
+        data: The run (:func:`vhwalkgen.run_folder.load_run_data`).
         server: A viser server (:func:`open_server`).
     """
 

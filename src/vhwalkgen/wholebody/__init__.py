@@ -97,7 +97,7 @@ def whole_body(
     settings: IKSettings | None = None,
 ) -> WholeBody:
     """The whole-body trajectory of ``log`` (a :class:`~vhwalkgen.sim.log.TrajectoryLog`) and its metrics."""
-    from vhwalkgen.sim.run import zmp_excursion  # (sim.run imports this module lazily)
+    from vhwalkgen.sim.verdict import zmp_excursion
 
     pin, m = robot.pin, robot.model
     q, ik_ms, residual, targets = joint_trajectory(robot, log, terrain, profile, settings)
@@ -198,7 +198,7 @@ def whole_body(
 
 
 class _Shifted:
-    """A log whose ZMP columns are replaced (for :func:`vhwalkgen.sim.run.zmp_excursion`)."""
+    """A log whose ZMP columns are replaced (for :func:`vhwalkgen.sim.verdict.zmp_excursion`)."""
 
     def __init__(self, log: Any, zmp: Array) -> None:
         self._log, self._zmp = log, zmp

@@ -28,6 +28,7 @@ from vhwalkgen.generator import GeneratorConfig
 from vhwalkgen.mapping import Key, Table
 from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sim.plant import Force, Impulse
+from vhwalkgen.physics.settings import PLANTS, PhysicsSettings
 from vhwalkgen.sim.timing import TimingSettings
 from vhwalkgen.sqp.settings import SQPSettings
 
@@ -73,6 +74,9 @@ class Scenario:
             the scenario with the robot's sole as ZMP box, its COM height and mass
             (:func:`vhwalkgen.robot.scenario.with_robot`) and adds the whole-body trajectory.
         timing: Online step-timing adaptation (the ``[timing]`` table; off by default).
+        plant: What the plan drives: ``"point_mass"`` (the paper's, integrated exactly) or
+            ``"mujoco"`` (the robot in MuJoCo, which needs ``robot``; docs/physics.md).
+        physics: The MuJoCo plant's settings (the ``[physics]`` table).
     """
 
     name: str = "custom"
@@ -90,8 +94,14 @@ class Scenario:
     velocity: VelocityCommand | None = None
     robot: str | None = None
     timing: TimingSettings = field(default_factory=TimingSettings)
+    plant: str = "point_mass"
+    physics: PhysicsSettings = field(default_factory=PhysicsSettings)
 
     def __post_init__(self) -> None:
+        if self.plant not in PLANTS:
+            raise ConfigError("plant", self.plant, f"one of {', '.join(PLANTS)}")
+        if self.plant == "mujoco" and self.robot is None:
+            raise ConfigError("plant", self.plant, "a robot as well (robot = \"talos\", or --robot talos)")
         if self.robot is not None and (not isinstance(self.robot, str) or not self.robot):
             raise ConfigError("robot", self.robot, "a robot preset name or a robot TOML file")
         v.real("freeze_landing", self.freeze_landing, minimum=0.0)

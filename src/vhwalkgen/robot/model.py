@@ -102,6 +102,7 @@ class RobotModel:
         version: Its version.
         sole_polygon: ``(K, 2)`` sole patch in the sole frame [m], when the collision geometry
             does not give it.
+        urdf: The URDF file it was read from (the physics plant reads it again), if known.
     """
 
     def __init__(
@@ -117,8 +118,10 @@ class RobotModel:
         source: str,
         version: str = "",
         sole_polygon: Array | None = None,
+        urdf: str | None = None,
     ) -> None:
         pin = require_pinocchio()
+        self.urdf = urdf
         self.pin = pin
         self.model = model
         for frame in sole_frames:
@@ -317,6 +320,7 @@ def load_robot(spec: str) -> RobotModel:
             knee_bend=preset.knee_bend,
             source="example-robot-data",
             version=_version("example-robot-data"),
+            urdf=str(wrapper.urdf),
         )
     path = Path(spec)
     if path.suffix != ".toml" or not path.is_file():
@@ -371,4 +375,5 @@ def load_robot(spec: str) -> RobotModel:
         source=urdf.name,
         version="",
         sole_polygon=None if "sole_polygon" not in data else np.asarray(data["sole_polygon"], dtype=float),
+        urdf=str(urdf),
     )

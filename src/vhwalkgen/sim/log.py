@@ -19,6 +19,7 @@ swing foot's landing time, which moves when the step timing adapts; ``inf`` stan
 from __future__ import annotations
 
 import csv
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -69,11 +70,13 @@ class TrajectoryLog:
 
     Args:
         ticks: Number of rows.
+        extra: Numeric columns beyond :data:`COLUMNS` (a plant's measurements), written after them.
     """
 
-    def __init__(self, ticks: int) -> None:
+    def __init__(self, ticks: int, extra: Sequence[str] = ()) -> None:
         self.size = ticks
-        self.numeric = {name: np.zeros(ticks) for name in NUMERIC}
+        self.columns = COLUMNS + [name for name in extra if name not in COLUMNS]
+        self.numeric = {name: np.zeros(ticks) for name in NUMERIC + self.columns[len(COLUMNS) :]}
         self.text = {name: np.empty(ticks, dtype=object) for name in TEXT}
 
     def truncate(self, ticks: int) -> None:
@@ -90,8 +93,8 @@ class TrajectoryLog:
 
         def body(handle: object) -> None:
             writer = csv.writer(handle)  # type: ignore[arg-type]
-            writer.writerow(COLUMNS)
-            columns = [self[name] for name in COLUMNS]
+            writer.writerow(self.columns)
+            columns = [self[name] for name in self.columns]
             for i in range(self.size):
                 writer.writerow([c[i] if c.dtype == object else repr(float(c[i])) for c in columns])
 
@@ -101,9 +104,11 @@ class TrajectoryLog:
     def read_csv(cls, path: Path) -> TrajectoryLog:
         """Read a ``trajectory.csv`` written by :meth:`write_csv`."""
         with open(path, newline="") as handle:
-            rows = list(csv.DictReader(handle))
-        log = cls(len(rows))
-        for name in NUMERIC:
+            reader = csv.DictReader(handle)
+            rows = list(reader)
+            extra = [name for name in reader.fieldnames or () if name not in COLUMNS]
+        log = cls(len(rows), extra)
+        for name in log.numeric:
             if rows and name in rows[0]:
                 log.numeric[name][:] = [float(r[name]) for r in rows]
         for name in TEXT:

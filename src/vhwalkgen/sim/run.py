@@ -20,7 +20,7 @@ from vhwalkgen.sim.plans import PlanRecord
 from vhwalkgen.sim.plant import PendulumCart
 from vhwalkgen.sim.verdict import in_frame, run_verdict, tolerances_for, worst_values
 
-__all__ = ["simulate", "closed_loop", "SimulationResult", "zmp_excursion", "excursion_stats"]
+__all__ = ["simulate", "summarise", "closed_loop", "SimulationResult", "zmp_excursion", "excursion_stats"]
 
 
 @dataclass
@@ -174,7 +174,14 @@ def simulate(
         ``scenario.robot``, the scenario runs with the robot's sole, COM height and mass
         (:func:`vhwalkgen.robot.scenario.with_robot`), and the whole-body trajectory is computed
         from the log after the loop (``result.wholebody``, ``summary["robot"]``; docs/robot.md).
+        With ``scenario.plant == "mujoco"``, the robot walks in MuJoCo instead
+        (:func:`vhwalkgen.physics.run.simulate_physics`; docs/physics.md).
     """
+    if getattr(scenario, "plant", "point_mass") == "mujoco":
+        from vhwalkgen.physics.run import simulate_physics
+
+        result: SimulationResult = simulate_physics(scenario, progress, stop)
+        return result
     robot = swing = None
     if getattr(scenario, "robot", None) is not None:
         from vhwalkgen.robot import load_robot
@@ -237,6 +244,31 @@ def simulate(
             plans.truncate(i + 1)
             break
     wall = time.perf_counter() - t_start
+    summary = summarise(scenario, controller, log, wall)
+    body = None
+    if robot is not None:
+        from vhwalkgen.wholebody import whole_body
+
+        body = whole_body(robot, log, scenario.generator.terrain, controller.swing, scenario.tick)
+        description = robot.description
+        summary["robot"] = {
+            "name": description.name,
+            "model": description.model,
+            "description": description.to_dict(),
+            "wholebody": body.metrics,
+        }
+    return SimulationResult(scenario, log, summary, body, plans)
+
+
+def summarise(scenario: Any, controller: WalkingController, log: TrajectoryLog, wall: float) -> dict[str, Any]:
+    """The summary of a run (``summary.json``) from its log: verdict, steps, timing, ZMP excursion.
+
+    Args:
+        scenario: The scenario as run.
+        controller: Its controller after the run (the steps planned and landed).
+        log: The log (perhaps cut short).
+        wall: The loop's wall time [s].
+    """
     n = log.numeric  # (cut short by ``stop``, perhaps)
     total = n["build_ms"] + n["solve_ms"]
     if controller.planner is None:
@@ -275,19 +307,7 @@ def simulate(
             "worst": worst_values(log, scenario),
         },
     }
-    body = None
-    if robot is not None:
-        from vhwalkgen.wholebody import whole_body
-
-        body = whole_body(robot, log, scenario.generator.terrain, controller.swing, scenario.tick)
-        description = robot.description
-        summary["robot"] = {
-            "name": description.name,
-            "model": description.model,
-            "description": description.to_dict(),
-            "wholebody": body.metrics,
-        }
-    return SimulationResult(scenario, log, summary, body, plans)
+    return summary
 
 
 def _joystick(scenario: Any, controller: WalkingController) -> Callable[[float], None] | None:

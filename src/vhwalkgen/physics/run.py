@@ -1,0 +1,306 @@
+"""A scenario walked by a robot in MuJoCo, the generator in closed loop on the measured state.
+
+Every control tick (the scenario's ``tick``, 5 ms):
+
+1. the COM position and velocity are measured from the simulator (Pinocchio's COM of MuJoCo's
+   ``qpos``/``qvel``, plus the sensor noise of ``[physics]``); the acceleration is the one the
+   previous tick's plan had for now (a simulator's COM acceleration is the contact forces'
+   chatter);
+2. the controller (:class:`~vhwalkgen.sim.controller.WalkingController`) plans from that state;
+3. the whole-body controller (:mod:`vhwalkgen.physics.control`) turns the plan's COM at the end
+   of the tick and the feet into joint references and feed-forward torques;
+4. MuJoCo steps ``tick / timestep`` times (1 ms) with the joint impedance at the physics rate.
+
+The log (:class:`~vhwalkgen.sim.log.TrajectoryLog`) keeps the usual columns, the COM being the
+measured one that the generator was given, and adds :data:`PHYSICS_COLUMNS`. The summary gains a
+``physics`` object (:func:`vhwalkgen.physics.verdict.physics_verdict`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen.footsteps.plan import mean_yaw
+from vhwalkgen.footsteps.swing import sole_rotation
+from vhwalkgen.model.integrator import propagate
+from vhwalkgen.model.zmp import zmp_from_state
+from vhwalkgen.physics.control import WholeBodyController, support_shares
+from vhwalkgen.physics.model import PhysicsModel, build_model
+from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.plans import PlanRecord
+from vhwalkgen.sim.plant import Force, Impulse
+
+__all__ = ["simulate_physics", "PHYSICS_COLUMNS", "contact_wrenches", "zmp_of", "leg_torque_columns"]
+
+Array = NDArray[np.float64]
+
+def leg_torque_columns(physics: PhysicsModel) -> list[str]:
+    """``tau_<joint>`` for each leg joint, Pinocchio order."""
+    names = physics.robot.description.joints.names
+    return [f"tau_{n}" for n, leg in zip(names, physics.legs, strict=True) if leg]
+
+
+#: Measured columns a physics run adds to ``trajectory.csv`` (units): ``plan_com_{x,y,z}`` [m]
+#: the COM the previous tick's plan put at this tick; ``measured_zmp_{x,y}`` [m] the ZMP of the
+#: contact forces on the plane at ``support_z``; ``{left,right}_force_{x,y,z}`` [N] each sole's
+#: contact force (world); ``{left,right}_cop_{x,y}`` [m] its centre of pressure (``nan``
+#: unloaded); ``{left,right}_sole_{x,y,z}`` [m] the measured sole frame; ``pelvis_height`` [m]
+#: the root link above the terrain; ``torque_ratio`` the largest commanded joint torque over its
+#: limit (before the clamp); ``ik_error`` [m, rad]; ``physics_ms`` [ms] the tick's wall time
+#: (plan, IK, feed-forward and the physics steps); then ``tau_<joint>`` [N m] per leg joint.
+PHYSICS_COLUMNS = (
+    [f"plan_com_{a}" for a in "xyz"]
+    + ["measured_zmp_x", "measured_zmp_y"]
+    + [f"{s}_force_{a}" for s in ("left", "right") for a in "xyz"]
+    + [f"{s}_cop_{a}" for s in ("left", "right") for a in "xy"]
+    + [f"{s}_sole_{a}" for s in ("left", "right") for a in "xyz"]
+    + ["pelvis_height", "torque_ratio", "ik_error", "physics_ms"]
+)
+
+
+def contact_wrenches(physics: PhysicsModel, data: Any) -> tuple[Array, Array]:
+    """Each sole's contact force and its moment terms, from MuJoCo's contacts.
+
+    Returns:
+        ``(2, 3)`` the force on each sole [N] (world), and ``(2, 2)`` per sole
+        ``(sum p_x f_z - p_z f_x, sum p_y f_z - p_z f_y)`` over its contact points ``p`` [N m]:
+        the ZMP on the plane at ``h`` is ``(m + h (F_x, F_y)) / F_z`` (:func:`zmp_of`).
+    """
+    mujoco, model = physics.mujoco, physics.model
+    force = np.zeros((2, 3))
+    moment = np.zeros((2, 2))
+    local = np.zeros(6)
+    for i in range(data.ncon):
+        contact = data.contact[i]
+        for k, geom in enumerate(physics.sole_geoms):
+            if geom in (contact.geom1, contact.geom2):
+                mujoco.mj_contactForce(model, data, i, local)
+                frame = np.asarray(contact.frame).reshape(3, 3)
+                f = frame.T @ local[:3]  # (the force on geom2, in the world)
+                if geom == contact.geom1:
+                    f = -f
+                p = np.asarray(contact.pos)
+                force[k] += f
+                moment[k, 0] += p[0] * f[2] - p[2] * f[0]
+                moment[k, 1] += p[1] * f[2] - p[2] * f[1]
+    return force, moment
+
+
+def zmp_of(force: Array, moment: Array, height: float) -> Array:
+    """``(2,)`` the ZMP [m] on the plane at ``height`` of forces ``(..., 3)`` with moment terms ``(..., 2)``.
+
+    ``nan`` when nothing pushes (the summed vertical force is not positive).
+    """
+    fz = float(force[..., 2].sum())
+    if fz <= 1e-6:
+        return np.array([np.nan, np.nan])
+    fx, fy = float(force[..., 0].sum()), float(force[..., 1].sum())
+    return np.array(
+        [
+            (moment[..., 0].sum() + height * fx) / fz,
+            (moment[..., 1].sum() + height * fy) / fz,
+        ]
+    )
+
+
+def simulate_physics(
+    scenario: Any,
+    progress: Callable[[int], None] | None = None,
+    stop: Callable[[int, TrajectoryLog], bool] | None = None,
+) -> Any:
+    """Walk ``scenario`` (``plant = "mujoco"``, with a ``robot``) with the robot in MuJoCo.
+
+    The arguments and the result are those of :func:`vhwalkgen.sim.run.simulate`; the run ends
+    early when the pelvis falls below :data:`vhwalkgen.physics.verdict.PELVIS_MIN`.
+    """
+    from vhwalkgen.physics.verdict import PELVIS_MIN, physics_verdict
+    from vhwalkgen.robot import load_robot
+    from vhwalkgen.robot.scenario import swing_profile, with_robot
+    from vhwalkgen.sim.run import SimulationResult, closed_loop, summarise
+
+    robot = load_robot(scenario.robot)
+    scenario = with_robot(scenario, robot.description)
+    settings = scenario.physics
+    terrain = scenario.generator.terrain
+    profile = swing_profile(robot.description)
+    controller, _ = closed_loop(scenario, profile)
+    plan = controller.footsteps
+    feet_xy = np.array([ph.feet[:, :2] for ph in plan.phases]).reshape(-1, 2)
+    margin = 1.5
+    area = (
+        float(feet_xy[:, 0].min() - margin),
+        float(feet_xy[:, 0].max() + margin),
+        float(feet_xy[:, 1].min() - margin),
+        float(feet_xy[:, 1].max() + margin),
+    )
+    physics = build_model(
+        robot,
+        terrain,
+        area=area,
+        timestep=settings.timestep,
+        friction=settings.friction,
+        payload=settings.payload,
+        meshes=settings.meshes,
+    )
+    mujoco, model = physics.mujoco, physics.model
+    data = mujoco.MjData(model)
+    pin, pm = robot.pin, robot.model
+    pd = pm.createData()
+    body = WholeBodyController(physics, scenario.tick, settings.balance_gain)
+    substeps = int(round(scenario.tick / settings.timestep))
+    mass = robot.description.mass + settings.payload
+    weight = mass * scenario.generator.gravity
+
+    # the start: the plan's first COM above the feet, the IK's posture, at rest
+    first = plan.phases[0].feet
+    com0 = first.mean(axis=0) + np.array([0.0, 0.0, scenario.com_height])
+    yaw0 = np.asarray(plan.phases[0].yaw, dtype=float)
+
+    def soles_at(feet: Array, yaw: Array) -> tuple[Any, Any]:
+        return tuple(
+            pin.SE3(sole_rotation(profile.normal(terrain, feet[k, 0], feet[k, 1]), float(yaw[k])), feet[k])
+            for k in range(2)
+        )
+
+    q0 = body.start(com0, soles_at(first, yaw0), float(mean_yaw(*yaw0)))
+    qpos, qvel = physics.to_mujoco(q0)
+    data.qpos[:], data.qvel[:] = qpos, qvel
+    mujoco.mj_forward(model, data)
+
+    rng = np.random.default_rng(settings.seed)
+    pushes = []
+    for d in scenario.disturbances:
+        if isinstance(d, Impulse):
+            f = mass * np.array(d.velocity_change) / settings.push_duration
+            pushes.append((d.time, d.time + settings.push_duration, f))
+        elif isinstance(d, Force):
+            pushes.append((d.start, d.end, np.array(d.force)))
+
+    leg_columns = leg_torque_columns(physics)
+    log = TrajectoryLog(scenario.ticks, PHYSICS_COLUMNS + leg_columns)
+    config = controller.generator.config
+    plans = PlanRecord.empty(scenario.ticks, config.steps, config.phases, config.dt)
+    n = log.numeric
+    bounds = scenario.generator.bounds
+    g = scenario.generator.gravity
+    legs = np.flatnonzero(physics.legs)
+    acceleration = np.zeros(3)
+    planned_com = com0.copy()
+    previous_feet: Array | None = None
+    previous_yaw: Array | None = None
+    t_start = time.perf_counter()
+    for i in range(scenario.ticks):
+        tick_start = time.perf_counter()
+        t = i * scenario.tick
+        q, v = physics.to_pinocchio(data.qpos, data.qvel)
+        pin.centerOfMass(pm, pd, q, v)
+        com, vcom = pd.com[0].copy(), pd.vcom[0].copy()
+        if settings.noise_position > 0.0:
+            com = com + rng.normal(0.0, settings.noise_position, 3)
+        if settings.noise_velocity > 0.0:
+            vcom = vcom + rng.normal(0.0, settings.noise_velocity, 3)
+        state = np.column_stack([com, vcom, acceleration])
+        outcome = controller.tick(t, state)
+        p = outcome.plan
+        feet = np.asarray(outcome.feet, dtype=float)
+        yaw = np.zeros(2) if outcome.feet_yaw is None else np.asarray(outcome.feet_yaw, dtype=float)
+        # the feet at the end of the tick: extrapolated by their last change
+        ahead = feet if previous_feet is None else feet + (feet - previous_feet)
+        yaw_ahead = yaw if previous_yaw is None else yaw + (yaw - previous_yaw)
+        for k, side in enumerate(("left", "right")):
+            if outcome.support.value in (side, "double"):
+                ahead[k] = feet[k]
+                yaw_ahead[k] = yaw[k]
+        previous_feet, previous_yaw = feet, yaw
+        nxt = np.stack([propagate(state[a], outcome.jerk[a], scenario.tick) for a in range(3)])
+        shares = support_shares(outcome.support.value, feet, np.asarray(outcome.support_centre))
+        reference = body.plan_tick(
+            nxt[:, 0], nxt[:, 2], planned_com - com, soles_at(ahead, yaw_ahead), float(mean_yaw(*yaw_ahead)), shares
+        )
+        # log what the tick measured and decided
+        n["t"][i] = t
+        for k, a in enumerate("xyz"):
+            n[f"com_{a}"][i], n[f"com_v{a}"][i], n[f"com_a{a}"][i] = state[k]
+            n[f"plan_com_{a}"][i] = planned_com[k]
+        assert outcome.com_reference is not None
+        n["com_ref_x"][i], n["com_ref_y"][i], n["com_ref_z"][i] = outcome.com_reference
+        n["zmp_x"][i], n["zmp_y"][i] = zmp_from_state(state[:, 0], state[:, 2], outcome.support_centre[2], g)
+        n["support_x"][i], n["support_y"][i], n["support_z"][i] = outcome.support_centre
+        n["zmp_x_min"][i], n["zmp_x_max"][i] = bounds.zmp_x
+        n["zmp_y_min"][i], n["zmp_y_max"][i] = bounds.zmp_y
+        n["support_yaw"][i] = outcome.support_yaw
+        for s, side in enumerate(("left", "right")):
+            n[f"{side}_x"][i], n[f"{side}_y"][i], n[f"{side}_z"][i] = feet[s]
+            n[f"{side}_yaw"][i] = yaw[s]
+        log.text["support"][i] = outcome.support.value
+        if outcome.fallback:
+            log.text["status"][i] = "fallback_exhausted" if outcome.fallback_exhausted else "fallback"
+        else:
+            log.text["status"][i] = p.status.value
+        log.text["solve_status"][i] = outcome.solve_status.value if outcome.solve_status else ""
+        n["iterations"][i] = p.iterations
+        n["max_violation"][i] = p.max_violation
+        n["objective"][i] = p.objective
+        n["fallback"][i] = float(outcome.fallback)
+        n["jerk_correction"][i] = outcome.jerk_correction
+        n["build_ms"][i] = outcome.build_ms
+        n["solve_ms"][i] = p.solve_ms
+        n["qp_ms"][i] = p.qp_ms
+        n["phase_end"][i] = outcome.phase_end
+        n["ik_error"][i] = reference.ik_error
+        plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
+        # the physics steps
+        ratio = 0.0
+        for k in range(substeps):
+            now = t + k * settings.timestep
+            data.xfrc_applied[physics.root_body, :3] = 0.0
+            for start, end, f in pushes:
+                if start <= now < end:
+                    data.xfrc_applied[physics.root_body, :3] += f
+            qj = data.qpos[physics.qpos_index]
+            vj = data.qvel[physics.dof_index]
+            q_ref = reference.at((k + 1) / substeps)
+            data.ctrl[physics.position_actuators] = q_ref
+            data.ctrl[physics.motor_actuators] = reference.tau_ff + physics.kd * reference.v[6:]
+            demanded = reference.tau_ff + physics.kp * (q_ref - qj) + physics.kd * (reference.v[6:] - vj)
+            ratio = max(ratio, float(np.max(np.abs(demanded) / physics.effort)))
+            mujoco.mj_step(model, data)
+        acceleration = nxt[:, 2]
+        planned_com = nxt[:, 0]
+        # measurements at the end of the tick's last step (before the next tick reads the state)
+        mujoco.mj_forward(model, data)
+        force, moment = contact_wrenches(physics, data)
+        zmp = zmp_of(force, moment, float(outcome.support_centre[2]))
+        n["measured_zmp_x"][i], n["measured_zmp_y"][i] = zmp
+        for k, side in enumerate(("left", "right")):
+            n[f"{side}_force_x"][i], n[f"{side}_force_y"][i], n[f"{side}_force_z"][i] = force[k]
+            cop = zmp_of(force[k], moment[k], float(feet[k, 2]))
+            n[f"{side}_cop_x"][i], n[f"{side}_cop_y"][i] = cop
+            sole = data.xpos[physics.sole_bodies[k]]
+            n[f"{side}_sole_x"][i], n[f"{side}_sole_y"][i], n[f"{side}_sole_z"][i] = sole
+        root = data.xpos[physics.root_body]
+        n["pelvis_height"][i] = float(root[2] - terrain.height(root[0], root[1]))
+        n["torque_ratio"][i] = ratio
+        applied = data.qfrc_actuator[physics.dof_index]
+        for name, j in zip(leg_columns, legs, strict=True):
+            n[name][i] = applied[j]
+        n["physics_ms"][i] = 1e3 * (time.perf_counter() - tick_start)
+        if progress is not None and (i + 1) % 100 == 0:
+            progress(i + 1)
+        fallen = n["pelvis_height"][i] < PELVIS_MIN
+        if fallen or (stop is not None and stop(i, log)):
+            log.truncate(i + 1)
+            plans.truncate(i + 1)
+            break
+    wall = time.perf_counter() - t_start
+    summary = summarise(scenario, controller, log, wall)
+    summary["physics"] = physics_verdict(log, scenario, physics, weight)
+    if summary["physics"]["fell"]:
+        summary["outcome"] = "fell"
+        summary["fall"] = summary["physics"]["fall"]
+    return SimulationResult(scenario, log, summary, None, plans)

@@ -1,0 +1,63 @@
+"""What a physics run changes beyond the scenario: the scenario's ``[physics]`` table.
+
+These settings are read without MuJoCo installed (a scenario file can name them anywhere);
+only a run with ``plant = "mujoco"`` uses them (:mod:`vhwalkgen.physics.run`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from vhwalkgen import _validate as v
+
+__all__ = ["PhysicsSettings", "PLANTS"]
+
+#: The plants a scenario can run on: the paper's point mass, or a robot in MuJoCo.
+PLANTS = ("point_mass", "mujoco")
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """The simulated robot's world and sensors (the ``[physics]`` table).
+
+    Attributes:
+        timestep: Physics step [s] (the whole-body controller's rate).
+        friction: Sliding friction coefficient between the soles and the floor.
+        payload: A mass the controller does not know about, on the torso [kg].
+        push_duration: An impulse disturbance (``{time, velocity_change}``) becomes a force on the
+            pelvis over this long [s]: ``mass * velocity_change / push_duration``.
+        noise_position: Standard deviation of the noise on the measured COM position [m].
+        noise_velocity: On the measured COM velocity [m/s].
+        balance_gain: The COM balance term's gain (:mod:`vhwalkgen.physics.control`).
+        seed: Seed of the sensor noise.
+        meshes: Load the robot's meshes (for display; the soles are what collides).
+    """
+
+    timestep: float = 0.001
+    friction: float = 1.0
+    payload: float = 0.0
+    push_duration: float = 0.05
+    noise_position: float = 0.0
+    noise_velocity: float = 0.0
+    balance_gain: float = 1.0
+    seed: int = 0
+    meshes: bool = False
+
+    def __post_init__(self) -> None:
+        v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)
+        v.real("physics.friction", self.friction, minimum=0.0, exclusive=True)
+        v.real("physics.payload", self.payload, minimum=0.0)
+        v.real("physics.push_duration", self.push_duration, minimum=0.0, exclusive=True)
+        v.real("physics.noise_position", self.noise_position, minimum=0.0)
+        v.real("physics.noise_velocity", self.noise_velocity, minimum=0.0)
+        v.real("physics.balance_gain", self.balance_gain, minimum=0.0)
+        v.whole("physics.seed", self.seed, minimum=0)
+        if not isinstance(self.meshes, bool):
+            from vhwalkgen.errors import ConfigError
+
+            raise ConfigError("physics.meshes", self.meshes, "true or false")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``[physics]`` table."""
+        return asdict(self)

@@ -3,13 +3,14 @@
 Every control tick (5 ms) :meth:`WholeBodyController.plan_tick` turns the plan into joint
 references for the end of the tick:
 
-* the whole-body IK (:class:`~vhwalkgen.wholebody.ik.WholeBodyIK`, warm-started from the
-  previous tick's solution) puts the COM where the plan has it at the end of the tick and the
-  soles where the controller has the feet (a swinging foot on its swing), the pelvis upright;
+* the whole-body IK (:class:`~vhwalkgen.wholebody.ik.WholeBodyIK`, from the measured pose of the
+  free flyer and the previous tick's joints) puts the COM where the plan has it at the end of
+  the tick, a supporting sole where it is (measured), a swinging one on its swing to the plan's
+  landing, the pelvis upright;
 * the reference velocity is the change of that solution over the tick; the reference
-  acceleration is the plan's COM acceleration, given to the free flyer (the joints' own
-  accelerations are left out: differences of successive IK solutions, each from a plan that
-  starts at a newly measured state, are too rough to differentiate twice);
+  acceleration is the plan's COM acceleration for the free flyer, and for the joints the change
+  of their reference velocity, low-pass filtered (successive IK solutions, each from a plan that
+  starts at a newly measured state, are too rough to differentiate twice unfiltered);
 * the feed-forward torque is the inverse dynamics (RNEA) of the reference motion with the
   contact wrench it needs shared between the soles: the wrench on the free flyer is split into
   one wrench per sole by a weighted least-norm solution of
@@ -96,11 +97,18 @@ class WholeBodyController:
         physics: The robot's MuJoCo model.
         tick: Control period [s].
         balance_gain: The COM balance term's gain (0: off).
+        acceleration_filter: Time constant [s] of the first-order filter on the joints'
+            reference accelerations (differences of successive reference velocities).
         ik: IK settings.
     """
 
     def __init__(
-        self, physics: PhysicsModel, tick: float, balance_gain: float = 1.0, ik: IKSettings | None = None
+        self,
+        physics: PhysicsModel,
+        tick: float,
+        balance_gain: float = 1.0,
+        acceleration_filter: float = 0.02,
+        ik: IKSettings | None = None,
     ) -> None:
         self.physics = physics
         self.robot = physics.robot
@@ -111,6 +119,8 @@ class WholeBodyController:
         self.data = self.robot.model.createData()
         self._q: Array | None = None
         self._v = np.zeros(self.robot.model.nv)
+        self._a = np.zeros(self.robot.model.nv - 6)
+        self._smoothing = tick / (tick + acceleration_filter)
 
     def start(self, com: Array, soles: tuple[Any, Any], heading: float) -> Array:
         """The initial configuration ``(nq,)``: the IK's solution for ``com`` and ``soles`` from the reference."""
@@ -121,6 +131,7 @@ class WholeBodyController:
         q, _, _ = self.ik.solve(q, np.asarray(com), soles, heading, self.ik.settings.first_iterations)
         self._q = q
         self._v = np.zeros(m.nv)
+        self._a = np.zeros(m.nv - 6)
         return q
 
     def plan_tick(
@@ -131,6 +142,7 @@ class WholeBodyController:
         soles: tuple[Any, Any],
         heading: float,
         shares: Array,
+        base: Array | None = None,
     ) -> JointReference:
         """The references over the coming tick.
 
@@ -141,14 +153,23 @@ class WholeBodyController:
             soles: Left and right sole targets at the end of the tick (``pinocchio.SE3``).
             heading: Pelvis yaw [rad].
             shares: ``(2,)`` the load share of each sole (:func:`support_shares`).
+            base: ``(7,)`` the measured free-flyer pose (position, quaternion x y z w): the IK
+                starts from it (with the previous tick's joints), so that its soles and COM
+                are where the robot is rather than where the previous solution had it.
         """
         assert self._q is not None, "call start() first"
         pin, m, d = self.pin, self.robot.model, self.data
         target = np.asarray(com_target) + self.balance_gain * np.asarray(com_gap)
         q_start = self._q
-        q_end, _, error = self.ik.solve(q_start, target, soles, heading)
+        guess = q_start.copy()
+        if base is not None:
+            guess[:7] = base
+        q_end, _, error = self.ik.solve(guess, target, soles, heading)
         v = pin.difference(m, q_start, q_end) / self.tick
         a = np.zeros(m.nv)
+        raw = (v[6:] - self._v[6:]) / self.tick
+        self._a = self._a + self._smoothing * (raw - self._a)
+        a[6:] = self._a
         rotation = pin.Quaternion(q_end[6], q_end[3], q_end[4], q_end[5]).toRotationMatrix()
         a[:3] = rotation.T @ np.asarray(com_acceleration)  # (in the base frame)
         tau = pin.rnea(m, d, q_end, v, a)

@@ -65,7 +65,7 @@ class Gains:
     """
 
     leg_kp: float = 2000.0
-    leg_kd: float = 40.0
+    leg_kd: float = 80.0
     upper_kp: float = 300.0
     upper_kd: float = 6.0
 

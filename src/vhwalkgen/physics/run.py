@@ -18,6 +18,7 @@ measured one that the generator was given, and adds :data:`PHYSICS_COLUMNS`. The
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from typing import Any
@@ -25,6 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import mean_yaw
 from vhwalkgen.footsteps.swing import sole_rotation
 from vhwalkgen.model.integrator import propagate
@@ -91,6 +93,12 @@ def contact_wrenches(physics: PhysicsModel, data: Any) -> tuple[Array, Array]:
     return force, moment
 
 
+def _yaw(xmat: Array) -> float:
+    """The yaw [rad] of a body's orientation (MuJoCo's row-major ``xmat``, ``(9,)``)."""
+    r = np.asarray(xmat).reshape(3, 3)
+    return float(np.arctan2(r[1, 0], r[0, 0]))
+
+
 def zmp_of(force: Array, moment: Array, height: float) -> Array:
     """``(2,)`` the ZMP [m] on the plane at ``height`` of forces ``(..., 3)`` with moment terms ``(..., 2)``.
 
@@ -126,6 +134,13 @@ def simulate_physics(
     robot = load_robot(scenario.robot)
     scenario = with_robot(scenario, robot.description)
     settings = scenario.physics
+    sole_box = (scenario.generator.bounds.zmp_x, scenario.generator.bounds.zmp_y)
+    (mx, my), ((x0, x1), (y0, y1)) = settings.zmp_margin, sole_box
+    if x1 - x0 <= 2 * mx or y1 - y0 <= 2 * my:
+        raise ConfigError("physics.zmp_margin", list(settings.zmp_margin), f"margins inside the sole {sole_box}")
+    scenario = scenario.replace(
+        bounds=dataclasses.replace(scenario.generator.bounds, zmp_x=(x0 + mx, x1 - mx), zmp_y=(y0 + my, y1 - my))
+    )
     terrain = scenario.generator.terrain
     profile = swing_profile(robot.description)
     controller, _ = closed_loop(scenario, profile)
@@ -193,6 +208,8 @@ def simulate_physics(
     planned_com = com0.copy()
     previous_feet: Array | None = None
     previous_yaw: Array | None = None
+    # per foot in swing: (lift-off time, landing time, lift-off offset from the plan [m], yaw offset [rad])
+    lift: list[tuple[float, float, Array, float] | None] = [None, None]
     t_start = time.perf_counter()
     for i in range(scenario.ticks):
         tick_start = time.perf_counter()
@@ -219,8 +236,33 @@ def simulate_physics(
         previous_feet, previous_yaw = feet, yaw
         nxt = np.stack([propagate(state[a], outcome.jerk[a], scenario.tick) for a in range(3)])
         shares = support_shares(outcome.support.value, feet, np.asarray(outcome.support_centre))
+        targets = list(soles_at(ahead, yaw_ahead))
+        for k, side in enumerate(("left", "right")):
+            measured_sole = data.xpos[physics.sole_bodies[k]]
+            measured_yaw = _yaw(data.xmat[physics.sole_bodies[k]])
+            if outcome.support.value in (side, "double"):
+                lift[k] = None
+                if i > 0:  # a supporting sole: where it is
+                    x, y = float(measured_sole[0]), float(measured_sole[1])
+                    normal = profile.normal(terrain, x, y)
+                    targets[k] = pin.SE3(sole_rotation(normal, measured_yaw), np.array([x, y, feet[k, 2]]))
+                continue
+            if lift[k] is None:  # lift-off: the swing starts from where the sole is
+                offset = np.array([measured_sole[0] - feet[k, 0], measured_sole[1] - feet[k, 1], 0.0])
+                lift[k] = (t, float(outcome.phase_end), offset, measured_yaw - yaw[k])
+            start, end, offset, turn = lift[k]
+            fade = 1.0 - min(max((t + scenario.tick - start) / max(end - start, 1e-9), 0.0), 1.0)
+            position = ahead[k] + fade * offset
+            normal = profile.normal(terrain, position[0], position[1])
+            targets[k] = pin.SE3(sole_rotation(normal, yaw_ahead[k] + fade * turn), position)
         reference = body.plan_tick(
-            nxt[:, 0], nxt[:, 2], planned_com - com, soles_at(ahead, yaw_ahead), float(mean_yaw(*yaw_ahead)), shares
+            nxt[:, 0],
+            nxt[:, 2],
+            planned_com - com,
+            (targets[0], targets[1]),
+            float(mean_yaw(*yaw_ahead)),
+            shares,
+            base=q[:7],
         )
         # log what the tick measured and decided
         n["t"][i] = t
@@ -299,7 +341,7 @@ def simulate_physics(
             break
     wall = time.perf_counter() - t_start
     summary = summarise(scenario, controller, log, wall)
-    summary["physics"] = physics_verdict(log, scenario, physics, weight)
+    summary["physics"] = physics_verdict(log, scenario, physics, weight, sole_box)
     if summary["physics"]["fell"]:
         summary["outcome"] = "fell"
         summary["fall"] = summary["physics"]["fall"]

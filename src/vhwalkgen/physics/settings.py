@@ -9,7 +9,10 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
+import numpy as np
+
 from vhwalkgen import _validate as v
+from vhwalkgen.errors import ConfigError
 
 __all__ = ["PhysicsSettings", "PLANTS"]
 
@@ -32,6 +35,10 @@ class PhysicsSettings:
         balance_gain: The COM balance term's gain (:mod:`vhwalkgen.physics.control`).
         seed: Seed of the sensor noise.
         meshes: Load the robot's meshes (for display; the soles are what collides).
+        zmp_margin: ``(x, y)`` [m] the generator's ZMP box is the sole's shrunk by this much on
+            each side (the robot's ZMP differs from the point mass's: the swing leg's angular
+            momentum moves it by several centimetres fore-aft, ROBOT-NOTES); the verdict still
+            checks the measured ZMP against the whole sole.
     """
 
     timestep: float = 0.001
@@ -43,6 +50,7 @@ class PhysicsSettings:
     balance_gain: float = 1.0
     seed: int = 0
     meshes: bool = False
+    zmp_margin: tuple[float, float] = (0.015, 0.0)
 
     def __post_init__(self) -> None:
         v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)
@@ -53,9 +61,11 @@ class PhysicsSettings:
         v.real("physics.noise_velocity", self.noise_velocity, minimum=0.0)
         v.real("physics.balance_gain", self.balance_gain, minimum=0.0)
         v.whole("physics.seed", self.seed, minimum=0)
+        margin = v.array("physics.zmp_margin", list(self.zmp_margin), (2,))
+        if np.any(margin < 0.0):
+            raise ConfigError("physics.zmp_margin", list(self.zmp_margin), "two margins >= 0 [m]")
+        object.__setattr__(self, "zmp_margin", (float(margin[0]), float(margin[1])))
         if not isinstance(self.meshes, bool):
-            from vhwalkgen.errors import ConfigError
-
             raise ConfigError("physics.meshes", self.meshes, "true or false")
 
     def to_dict(self) -> dict[str, Any]:

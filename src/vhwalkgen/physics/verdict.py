@@ -16,10 +16,11 @@ does. ``fell`` is the pelvis check alone (the run stops there).
     The largest joint torque the controller commanded (feed-forward plus impedance, before the
     clamp at the limit) over the joint's torque limit, <= 1.
 ``measured_zmp_excursion_max_m``
-    The ZMP of the measured contact forces, by how much it leaves the support polygon the
-    generator bounded its ZMP to (the logged box, swept between the feet in double support;
-    :func:`vhwalkgen.sim.verdict.outside_support`), <= 0.005 m (the box is the real sole's: a
-    measured ZMP beyond it means the robot stood on a sole's edge, or the push took it off).
+    The ZMP of the measured contact forces, by how much it leaves the support polygon of the
+    whole sole (the sole's box around the logged support centre, swept between the feet in
+    double support; :func:`vhwalkgen.sim.verdict.outside_support`), <= 0.005 m: a measured ZMP
+    on the polygon's edge means a foot tipped over it (the generator's box is the sole shrunk
+    by ``physics.zmp_margin``).
 
 Reported besides (no limit): the ZMP of the measured forces against the point mass's of eq. 2,
 the plan's COM against the measured one, the cost of a tick and the real-time factor.
@@ -95,7 +96,31 @@ def _slip(log: Any, weight: float) -> tuple[float, float]:
     return worst, when
 
 
-def physics_verdict(log: Any, scenario: Any, physics: Any, weight: float) -> dict[str, Any]:
+class _SoleBox:
+    """A log whose ZMP box columns are the whole sole's (the generator's box has a margin)."""
+
+    def __init__(self, log: Any, box: tuple[tuple[float, float], tuple[float, float]]) -> None:
+        self._log = log
+        n = log.size
+        (x0, x1), (y0, y1) = box
+        self._bounds = {
+            "zmp_x_min": np.full(n, x0),
+            "zmp_x_max": np.full(n, x1),
+            "zmp_y_min": np.full(n, y0),
+            "zmp_y_max": np.full(n, y1),
+        }
+
+    def __getitem__(self, name: str) -> Any:
+        return self._bounds[name] if name in self._bounds else self._log[name]
+
+
+def physics_verdict(
+    log: Any,
+    scenario: Any,
+    physics: Any,
+    weight: float,
+    sole_box: tuple[tuple[float, float], tuple[float, float]] | None = None,
+) -> dict[str, Any]:
     """The checks of the module's notes on ``log``, with their values, limits and the verdict.
 
     Args:
@@ -103,13 +128,15 @@ def physics_verdict(log: Any, scenario: Any, physics: Any, weight: float) -> dic
         scenario: The scenario as run.
         physics: The :class:`~vhwalkgen.physics.model.PhysicsModel` (for the record).
         weight: The robot's weight, payload included [N].
+        sole_box: ``((x_min, x_max), (y_min, y_max))`` [m] the whole sole, in the sole frame,
+            that the measured ZMP is checked against (default: the logged ZMP box).
     """
     t = np.asarray(log["t"])
     landings = _landings(log)
     slip, slip_time = _slip(log, weight)
     mz = np.column_stack([log["measured_zmp_x"], log["measured_zmp_y"]])
     loaded = np.isfinite(mz).all(axis=1)
-    excursion = np.where(loaded, outside_support(log, mz.T), 0.0) if log.size else np.zeros(0)
+    excursion = np.where(loaded, outside_support(log if sole_box is None else _SoleBox(log, sole_box), mz.T), 0.0) if log.size else np.zeros(0)
     pelvis = np.asarray(log["pelvis_height"])
     ms = np.asarray(log["physics_ms"])
     duration = float(log.size * scenario.tick)

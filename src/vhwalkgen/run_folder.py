@@ -74,7 +74,8 @@ def check_run_folder(out: Path, *, force: bool = False) -> Path:
 def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: bool = False) -> list[Path]:
     """Write the log, the summary and (with ``plot``) the figures as one new folder ``out``.
 
-    A run with a robot adds ``joints.csv`` and (with ``plot``) ``fig_robot.png``.
+    A run with a robot adds ``joints.csv`` and (with ``plot``) ``fig_robot.png``; a run in
+    MuJoCo (``plant = "mujoco"``) adds ``fig_physics.png``.
 
     An earlier run at ``out`` is replaced whole (atomically; it stays intact if writing fails);
     an empty folder is filled; anything else is refused unless ``force``.
@@ -114,6 +115,11 @@ def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: 
                 title = f"{result.scenario.name} on {body.robot.description.name}"
                 figure_robot(result.log, body, folder / "fig_robot.png", title)
                 written.append(folder / "fig_robot.png")
+            if "physics" in result.summary:
+                from vhwalkgen.physics.figure import figure_physics
+
+                name = f"{result.scenario.name} on {result.scenario.robot} in MuJoCo"
+                written.append(figure_physics(result.log, result.summary, folder / "fig_physics.png", name))
         return [p.name for p in written]
 
     names = replace_folder(out, fill, _foreign_run, force=force)

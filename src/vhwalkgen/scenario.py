@@ -26,9 +26,9 @@ from vhwalkgen.footsteps.plan import Footstep, FootstepPlan, WalkCommand
 from vhwalkgen.footsteps.velocity import VelocityCommand
 from vhwalkgen.generator import GeneratorConfig
 from vhwalkgen.mapping import Key, Table
+from vhwalkgen.physics.settings import PLANTS, PhysicsSettings
 from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sim.plant import Force, Impulse
-from vhwalkgen.physics.settings import PLANTS, PhysicsSettings
 from vhwalkgen.sim.timing import TimingSettings
 from vhwalkgen.sqp.settings import SQPSettings
 
@@ -101,7 +101,7 @@ class Scenario:
         if self.plant not in PLANTS:
             raise ConfigError("plant", self.plant, f"one of {', '.join(PLANTS)}")
         if self.plant == "mujoco" and self.robot is None:
-            raise ConfigError("plant", self.plant, "a robot as well (robot = \"talos\", or --robot talos)")
+            raise ConfigError("plant", self.plant, 'a robot as well (robot = "talos", or --robot talos)')
         if self.robot is not None and (not isinstance(self.robot, str) or not self.robot):
             raise ConfigError("robot", self.robot, "a robot preset name or a robot TOML file")
         v.real("freeze_landing", self.freeze_landing, minimum=0.0)

@@ -60,6 +60,13 @@ class Fell(click.ClickException):
     default=None,
     help="Walk a robot (talos, g1 or a robot TOML file): its sole, COM height and mass; adds joints.csv.",
 )
+@click.option(
+    "--plant",
+    type=click.Choice(["point_mass", "mujoco"]),
+    default=None,
+    help="What the plan drives: the paper's point mass, or the robot in MuJoCo (needs --robot and the "
+    "physics extra; docs/physics.md).",
+)
 def simulate(
     scenario: str,
     out: Path,
@@ -72,6 +79,7 @@ def simulate(
     unsafe: bool,
     force: bool,
     robot: str | None,
+    plant: str | None,
 ) -> None:
     """Walk SCENARIO (a shipped name such as paper-sim1, or a TOML file) and write the run to --out.
 
@@ -99,6 +107,8 @@ def simulate(
         changes["backend"] = backend
     if robot is not None:
         changes["robot"] = robot
+    if plant is not None:
+        changes["plant"] = plant
     sc = sc.replace(**changes)
     with tqdm(total=sc.ticks, desc=sc.name, unit="tick", disable=quiet, leave=False) as bar:
         done = [0]
@@ -117,6 +127,15 @@ def simulate(
         f"{tick['mean_ms']:.3f} ms mean, {tick['max_ms']:.3f} ms max; ZMP worst excursion "
         f"{1e3 * exc['worst_m']:.2f} mm ({exc['ticks_out']} ticks > 1 mm); wrote {out}"
     )
+    if "physics" in s:
+        ph = s["physics"]
+        checks = ", ".join(
+            f"{name} {c['value']:.4g} ({'ok' if c['holds'] else 'FAILS'})" for name, c in ph["checks"].items()
+        )
+        click.echo(
+            f"physics (MuJoCo): {checks}; tick {ph['tick_ms']['median']:.1f} ms median, real-time factor "
+            f"{ph['real_time_factor']:.2f}"
+        )
     if "robot" in s:
         body = s["robot"]["wholebody"]
         click.echo(

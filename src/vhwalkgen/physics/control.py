@@ -123,7 +123,7 @@ class WholeBodyController:
         self._smoothing = tick / (tick + acceleration_filter)
 
     def start(self, com: Array, soles: tuple[Any, Any], heading: float) -> Array:
-        """The initial configuration ``(nq,)``: the IK's solution for ``com`` and ``soles`` from the reference."""
+        """The initial configuration ``(nq,)``: the IK solution for ``com`` and ``soles``."""
         pin, m = self.pin, self.robot.model
         q = self.robot.reference.copy()
         pin.centerOfMass(m, self.data, q)

@@ -50,7 +50,7 @@ SOLE_THICKNESS = 0.01
 
 def require_mujoco() -> Any:
     """The ``mujoco`` module, or a :class:`ConfigError` saying which extra installs it."""
-    return require("mujoco", "plant", "physics", "mujoco")
+    return require("mujoco", "physics", "plant", "mujoco")
 
 
 @dataclass(frozen=True)
@@ -290,7 +290,10 @@ def build_model(
         name = pm.names[j]
         index = pm.idx_vs[j] - 6
         joint = spec.joint(name)
-        joint.damping, joint.frictionloss = [0.0, 0.0, 0.0], 0.0  # (the URDF's <dynamics>: not in the model's ID)
+        joint.damping, joint.frictionloss = (
+            [0.0, 0.0, 0.0],
+            0.0,
+        )  # (the URDF's <dynamics>: not in the model's ID)
         joint.armature = float(pm.armature[pm.idx_vs[j]])  # the rotor inertia Pinocchio's model carries
         limit = float(description.joints.torque[index])
         joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE

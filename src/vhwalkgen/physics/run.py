@@ -41,6 +41,7 @@ __all__ = ["simulate_physics", "PHYSICS_COLUMNS", "contact_wrenches", "zmp_of", 
 
 Array = NDArray[np.float64]
 
+
 def leg_torque_columns(physics: PhysicsModel) -> list[str]:
     """``tau_<joint>`` for each leg joint, Pinocchio order."""
     names = physics.robot.description.joints.names
@@ -137,9 +138,13 @@ def simulate_physics(
     sole_box = (scenario.generator.bounds.zmp_x, scenario.generator.bounds.zmp_y)
     (mx, my), ((x0, x1), (y0, y1)) = settings.zmp_margin, sole_box
     if x1 - x0 <= 2 * mx or y1 - y0 <= 2 * my:
-        raise ConfigError("physics.zmp_margin", list(settings.zmp_margin), f"margins inside the sole {sole_box}")
+        raise ConfigError(
+            "physics.zmp_margin", list(settings.zmp_margin), f"margins inside the sole {sole_box}"
+        )
     scenario = scenario.replace(
-        bounds=dataclasses.replace(scenario.generator.bounds, zmp_x=(x0 + mx, x1 - mx), zmp_y=(y0 + my, y1 - my))
+        bounds=dataclasses.replace(
+            scenario.generator.bounds, zmp_x=(x0 + mx, x1 - mx), zmp_y=(y0 + my, y1 - my)
+        )
     )
     terrain = scenario.generator.terrain
     profile = swing_profile(robot.description)
@@ -250,7 +255,9 @@ def simulate_physics(
             if lift[k] is None:  # lift-off: the swing starts from where the sole is
                 offset = np.array([measured_sole[0] - feet[k, 0], measured_sole[1] - feet[k, 1], 0.0])
                 lift[k] = (t, float(outcome.phase_end), offset, measured_yaw - yaw[k])
-            start, end, offset, turn = lift[k]
+            swing = lift[k]
+            assert swing is not None
+            start, end, offset, turn = swing
             fade = 1.0 - min(max((t + scenario.tick - start) / max(end - start, 1e-9), 0.0), 1.0)
             position = ahead[k] + fade * offset
             normal = profile.normal(terrain, position[0], position[1])

@@ -50,7 +50,7 @@ LIMITS: dict[str, tuple[float, str]] = {
 }
 
 
-def _landings(log: Any) -> list[dict[str, float]]:
+def _landings(log: Any) -> list[dict[str, Any]]:
     """Each landed step: side, time, the plan's foothold, the measured sole after the landing."""
     support = np.asarray(log["support"]).astype(str)
     n = log.size
@@ -136,7 +136,11 @@ def physics_verdict(
     slip, slip_time = _slip(log, weight)
     mz = np.column_stack([log["measured_zmp_x"], log["measured_zmp_y"]])
     loaded = np.isfinite(mz).all(axis=1)
-    excursion = np.where(loaded, outside_support(log if sole_box is None else _SoleBox(log, sole_box), mz.T), 0.0) if log.size else np.zeros(0)
+    excursion = (
+        np.where(loaded, outside_support(log if sole_box is None else _SoleBox(log, sole_box), mz.T), 0.0)
+        if log.size
+        else np.zeros(0)
+    )
     pelvis = np.asarray(log["pelvis_height"])
     ms = np.asarray(log["physics_ms"])
     duration = float(log.size * scenario.tick)
@@ -162,7 +166,9 @@ def physics_verdict(
     point_mass = np.column_stack([log["zmp_x"], log["zmp_y"]])
     gap = np.linalg.norm(mz[loaded] - point_mass[loaded], axis=1)
     names = [n for n in log.numeric if n.startswith("tau_")]
-    limits = dict(zip(physics.robot.description.joints.names, physics.effort, strict=True))
+    limits = {
+        n: float(x) for n, x in zip(physics.robot.description.joints.names, physics.effort, strict=True)
+    }
     torques = {
         n[4:]: float(np.abs(log[n]).max(initial=0.0) / limits[n[4:]]) for n in names if n[4:] in limits
     }
@@ -172,7 +178,8 @@ def physics_verdict(
         "checks": checks,
         "failing": [name for name, c in checks.items() if not c["holds"]],
         "landings": landings,
-        "slip_time_s": slip_time,
+        "slip_time_s": None if np.isnan(slip_time) else slip_time,
+        "torque_limits": limits,
         "com_plan_minus_measured_max_m": float(np.linalg.norm(planned - measured, axis=1).max(initial=0.0)),
         "measured_zmp_minus_point_mass_max_m": float(gap.max(initial=0.0)),
         "leg_torque_ratio_max": torques,

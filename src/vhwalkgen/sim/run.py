@@ -260,7 +260,9 @@ def simulate(
     return SimulationResult(scenario, log, summary, body, plans)
 
 
-def summarise(scenario: Any, controller: WalkingController, log: TrajectoryLog, wall: float) -> dict[str, Any]:
+def summarise(
+    scenario: Any, controller: WalkingController, log: TrajectoryLog, wall: float
+) -> dict[str, Any]:
     """The summary of a run (``summary.json``) from its log: verdict, steps, timing, ZMP excursion.
 
     Args:

@@ -20,6 +20,7 @@ nav:
       - Problem files: problem-format.md
       - Scenarios and run folders: scenarios.md
       - Real robots: robot.md
+      - Walking in physics: physics.md
       - Results: results.md
       - Push recovery: push-recovery.md
       - Viewing: viewing.md
@@ -35,6 +36,7 @@ nav:
       - Footsteps: api/footsteps.md
       - Model: api/model.md
       - Closed loop (sim): api/sim.md
+      - Physics (MuJoCo): api/physics.md
       - Problem files (io): api/io.md
       - Scenarios and run folders: api/scenario.md
       - Figures and tables: api/viz.md

@@ -55,14 +55,16 @@ def leg_torque_columns(physics: PhysicsModel) -> list[str]:
 #: unloaded); ``{left,right}_sole_{x,y,z}`` [m] the measured sole frame; ``pelvis_height`` [m]
 #: the root link above the terrain; ``torque_ratio`` the largest commanded joint torque over its
 #: limit (before the clamp); ``ik_error`` [m, rad]; ``physics_ms`` [ms] the tick's wall time
-#: (plan, IK, feed-forward and the physics steps); then ``tau_<joint>`` [N m] per leg joint.
+#: (plan, IK, feed-forward and the physics steps), ``wholebody_ms`` [ms] the IK and
+#: feed-forward's part, ``mujoco_ms`` [ms] the physics steps'; then ``tau_<joint>`` [N m] per
+#: leg joint.
 PHYSICS_COLUMNS = (
     [f"plan_com_{a}" for a in "xyz"]
     + ["measured_zmp_x", "measured_zmp_y"]
     + [f"{s}_force_{a}" for s in ("left", "right") for a in "xyz"]
     + [f"{s}_cop_{a}" for s in ("left", "right") for a in "xy"]
     + [f"{s}_sole_{a}" for s in ("left", "right") for a in "xyz"]
-    + ["pelvis_height", "torque_ratio", "ik_error", "physics_ms"]
+    + ["pelvis_height", "torque_ratio", "ik_error", "physics_ms", "wholebody_ms", "mujoco_ms"]
 )
 
 
@@ -247,7 +249,7 @@ def simulate_physics(
             measured_yaw = _yaw(data.xmat[physics.sole_bodies[k]])
             if outcome.support.value in (side, "double"):
                 lift[k] = None
-                if i > 0:  # a supporting sole: where it is
+                if i > 0 and settings.hold_measured_feet:  # a supporting sole: where it is
                     x, y = float(measured_sole[0]), float(measured_sole[1])
                     normal = profile.normal(terrain, x, y)
                     targets[k] = pin.SE3(sole_rotation(normal, measured_yaw), np.array([x, y, feet[k, 2]]))
@@ -262,6 +264,7 @@ def simulate_physics(
             position = ahead[k] + fade * offset
             normal = profile.normal(terrain, position[0], position[1])
             targets[k] = pin.SE3(sole_rotation(normal, yaw_ahead[k] + fade * turn), position)
+        ik_start = time.perf_counter()
         reference = body.plan_tick(
             nxt[:, 0],
             nxt[:, 2],
@@ -271,6 +274,7 @@ def simulate_physics(
             shares,
             base=q[:7],
         )
+        n["wholebody_ms"][i] = 1e3 * (time.perf_counter() - ik_start)
         # log what the tick measured and decided
         n["t"][i] = t
         for k, a in enumerate("xyz"):
@@ -305,6 +309,7 @@ def simulate_physics(
         plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
         # the physics steps
         ratio = 0.0
+        physics_start = time.perf_counter()
         for k in range(substeps):
             now = t + k * settings.timestep
             data.xfrc_applied[physics.root_body, :3] = 0.0
@@ -319,6 +324,7 @@ def simulate_physics(
             demanded = reference.tau_ff + physics.kp * (q_ref - qj) + physics.kd * (reference.v[6:] - vj)
             ratio = max(ratio, float(np.max(np.abs(demanded) / physics.effort)))
             mujoco.mj_step(model, data)
+        n["mujoco_ms"][i] = 1e3 * (time.perf_counter() - physics_start)
         acceleration = nxt[:, 2]
         planned_com = nxt[:, 0]
         # measurements at the end of the tick's last step (before the next tick reads the state)

@@ -39,6 +39,8 @@ class PhysicsSettings:
             each side (the robot's ZMP differs from the point mass's: the swing leg's angular
             momentum moves it by several centimetres fore-aft, ROBOT-NOTES); the verdict still
             checks the measured ZMP against the whole sole.
+        hold_measured_feet: The whole-body IK holds a supporting sole where it is measured
+            (``False``: at the plan's foothold).
     """
 
     timestep: float = 0.001
@@ -51,6 +53,7 @@ class PhysicsSettings:
     seed: int = 0
     meshes: bool = False
     zmp_margin: tuple[float, float] = (0.015, 0.0)
+    hold_measured_feet: bool = True
 
     def __post_init__(self) -> None:
         v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)
@@ -65,8 +68,9 @@ class PhysicsSettings:
         if np.any(margin < 0.0):
             raise ConfigError("physics.zmp_margin", list(self.zmp_margin), "two margins >= 0 [m]")
         object.__setattr__(self, "zmp_margin", (float(margin[0]), float(margin[1])))
-        if not isinstance(self.meshes, bool):
-            raise ConfigError("physics.meshes", self.meshes, "true or false")
+        for flag in ("meshes", "hold_measured_feet"):
+            if not isinstance(getattr(self, flag), bool):
+                raise ConfigError(f"physics.{flag}", getattr(self, flag), "true or false")
 
     def to_dict(self) -> dict[str, Any]:
         """The ``[physics]`` table."""

@@ -188,6 +188,13 @@ def physics_verdict(
             "p99": float(np.percentile(ms, 99)) if ms.size else 0.0,
             "max": float(ms.max(initial=0.0)),
         },
+        "tick_parts_median_ms": {
+            "generator": float(np.median(np.asarray(log["build_ms"]) + np.asarray(log["solve_ms"])))
+            if ms.size
+            else 0.0,
+            "wholebody": float(np.median(log["wholebody_ms"])) if ms.size else 0.0,
+            "mujoco": float(np.median(log["mujoco_ms"])) if ms.size else 0.0,
+        },
         "real_time_factor": float(duration / (ms.sum() / 1e3)) if ms.sum() > 0 else float("inf"),
         "settings": scenario.physics.to_dict(),
         "timestep_s": float(physics.model.opt.timestep),

@@ -135,6 +135,12 @@ def test_standing_contact_forces_carry_the_weight(talos, physics):
         assert abs(data.xpos[body_id][2]) < 2e-3
 
 
+def test_payload_adds_its_mass_on_the_torso(talos):
+    loaded = build_model(talos, FlatTerrain(), payload=5.0).model
+    assert sum(loaded.body_mass) == pytest.approx(talos.description.mass + 5.0, rel=1e-9)
+    assert loaded.body_parentid[loaded.body("payload").id] == loaded.body(talos.description.root_frame).id
+
+
 def test_stairs_become_boxes_at_the_tread_heights(talos):
     stairs = StairsTerrain()
     physics = build_model(talos, stairs, area=(-1.0, 4.0, -1.0, 1.0))

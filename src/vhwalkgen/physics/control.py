@@ -57,6 +57,7 @@ class JointReference:
         sole_wrench: ``(2, 6)`` the contact wrench planned on each sole (force [N], moment
             [N m], in the sole frame).
         ik_error: The largest COM or sole error the IK left [m, rad].
+        ik_iterations: The Gauss-Newton iterations the IK took.
     """
 
     q_start: Array
@@ -66,6 +67,7 @@ class JointReference:
     tau_ff: Array
     sole_wrench: Array
     ik_error: float
+    ik_iterations: int = 0
 
     def at(self, s: float) -> Array:
         """``(nq - 7,)`` the joints' reference at the fraction ``s`` in [0, 1] of the tick."""
@@ -164,7 +166,7 @@ class WholeBodyController:
         guess = q_start.copy()
         if base is not None:
             guess[:7] = base
-        q_end, _, error = self.ik.solve(guess, target, soles, heading)
+        q_end, iterations, error = self.ik.solve(guess, target, soles, heading)
         v = pin.difference(m, q_start, q_end) / self.tick
         a = np.zeros(m.nv)
         raw = (v[6:] - self._v[6:]) / self.tick
@@ -185,4 +187,4 @@ class WholeBodyController:
             wrench = F.reshape(2, 6)
         tau_ff = tau[6:] - sum(J[:, 6:].T @ f for J, f in zip(jacobians, wrench, strict=True))
         self._q, self._v = q_end, v
-        return JointReference(q_start, q_end, v, a, tau_ff, wrench, float(error))
+        return JointReference(q_start, q_end, v, a, tau_ff, wrench, float(error), int(iterations))

@@ -256,15 +256,21 @@ def build_model(
             group=2,
             rgba=[0.9, 0.4, 0.1, 1.0],
         )
-    if payload > 0.0:
-        root.add_geom(
+    if payload > 0.0:  # a 0.2 x 0.2 x 0.1 m box of uniform density, welded on top of the root link
+        half = np.array([0.1, 0.1, 0.05])
+        load = root.add_body(name="payload", pos=[0.0, 0.0, 0.25])
+        load.mass = payload
+        load.inertia = (payload / 3.0) * np.array(
+            [half[1] ** 2 + half[2] ** 2, half[0] ** 2 + half[2] ** 2, half[0] ** 2 + half[1] ** 2]
+        )
+        load.explicitinertial = True
+        load.add_geom(
             name="payload",
             type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[0.1, 0.1, 0.05],
-            pos=[0.0, 0.0, 0.2],
-            mass=payload,
+            size=half,
             contype=0,
             conaffinity=0,
+            mass=0.0,
             rgba=[0.8, 0.1, 0.1, 1.0],
         )
     if meshes:

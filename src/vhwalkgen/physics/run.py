@@ -54,8 +54,8 @@ def leg_torque_columns(physics: PhysicsModel) -> list[str]:
 #: contact force (world); ``{left,right}_cop_{x,y}`` [m] its centre of pressure (``nan``
 #: unloaded); ``{left,right}_sole_{x,y,z}`` [m] the measured sole frame; ``pelvis_height`` [m]
 #: the root link above the terrain; ``torque_ratio`` the largest commanded joint torque over its
-#: limit (before the clamp); ``ik_error`` [m, rad]; ``physics_ms`` [ms] the tick's wall time
-#: (plan, IK, feed-forward and the physics steps), ``wholebody_ms`` [ms] the IK and
+#: limit (before the clamp); ``ik_error`` [m, rad] and ``ik_iterations``; ``physics_ms`` [ms]
+#: the tick's wall time (plan, IK, feed-forward and the physics steps), ``wholebody_ms`` [ms] the IK and
 #: feed-forward's part, ``mujoco_ms`` [ms] the physics steps'; then ``tau_<joint>`` [N m] per
 #: leg joint.
 PHYSICS_COLUMNS = (
@@ -64,7 +64,15 @@ PHYSICS_COLUMNS = (
     + [f"{s}_force_{a}" for s in ("left", "right") for a in "xyz"]
     + [f"{s}_cop_{a}" for s in ("left", "right") for a in "xy"]
     + [f"{s}_sole_{a}" for s in ("left", "right") for a in "xyz"]
-    + ["pelvis_height", "torque_ratio", "ik_error", "physics_ms", "wholebody_ms", "mujoco_ms"]
+    + [
+        "pelvis_height",
+        "torque_ratio",
+        "ik_error",
+        "ik_iterations",
+        "physics_ms",
+        "wholebody_ms",
+        "mujoco_ms",
+    ]
 )
 
 
@@ -306,6 +314,7 @@ def simulate_physics(
         n["qp_ms"][i] = p.qp_ms
         n["phase_end"][i] = outcome.phase_end
         n["ik_error"][i] = reference.ik_error
+        n["ik_iterations"][i] = reference.ik_iterations
         plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
         # the physics steps
         ratio = 0.0

@@ -195,6 +195,10 @@ def physics_verdict(
             "wholebody": float(np.median(log["wholebody_ms"])) if ms.size else 0.0,
             "mujoco": float(np.median(log["mujoco_ms"])) if ms.size else 0.0,
         },
+        "ik_iterations": {
+            "median": float(np.median(log["ik_iterations"])) if ms.size else 0.0,
+            "max": int(np.max(log["ik_iterations"], initial=0)),
+        },
         "real_time_factor": float(duration / (ms.sum() / 1e3)) if ms.sum() > 0 else float("inf"),
         "settings": scenario.physics.to_dict(),
         "timestep_s": float(physics.model.opt.timestep),

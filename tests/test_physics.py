@@ -192,23 +192,24 @@ def test_every_landing_where_the_plan_put_it(walk):
 
 
 def test_loaded_soles_do_not_slip(walk):
-    """A sole carrying a tenth of the weight moves less than 5 mm until it is unloaded."""
+    """A supporting sole moves less than 5 mm from where it first carried a tenth of the weight."""
     log = walk.log
     weight = 90.27 * 9.81
     support = np.asarray(log["support"]).astype(str)
     worst = 0.0
     for side in ("left", "right"):
-        on = ((support == side) | (support == "double")) & (np.asarray(log[f"{side}_force_z"]) > 0.1 * weight)
+        planned = (support == side) | (support == "double")
+        loaded = np.asarray(log[f"{side}_force_z"]) > 0.1 * weight
         xy = np.column_stack([log[f"{side}_sole_x"], log[f"{side}_sole_y"]])
         start = None
         for i in range(log.size):
-            if not on[i]:
+            if not planned[i]:
                 start = None
-                continue
-            start = i if start is None else start
-            worst = max(worst, float(np.linalg.norm(xy[i] - xy[start])))
+            elif loaded[i]:
+                start = i if start is None else start
+                worst = max(worst, float(np.linalg.norm(xy[i] - xy[start])))
     assert worst < 0.005
-    assert walk.summary["physics"]["checks"]["slip_max_m"]["value"] <= worst + 1e-12
+    assert walk.summary["physics"]["checks"]["slip_max_m"]["value"] == pytest.approx(worst, abs=1e-12)
 
 
 def test_measured_zmp_inside_the_sole(walk):

@@ -137,7 +137,7 @@ def simulate_physics(
     The arguments and the result are those of :func:`vhwalkgen.sim.run.simulate`; the run ends
     early when the pelvis falls below :data:`vhwalkgen.physics.verdict.PELVIS_MIN`.
     """
-    from vhwalkgen.physics.verdict import PELVIS_MIN, physics_verdict
+    from vhwalkgen.physics.verdict import LOADED_SHARE, PELVIS_MIN, physics_verdict
     from vhwalkgen.robot import load_robot
     from vhwalkgen.robot.scenario import swing_profile, with_robot
     from vhwalkgen.sim.run import SimulationResult, closed_loop, summarise
@@ -225,6 +225,7 @@ def simulate_physics(
     previous_yaw: Array | None = None
     # per foot in swing: (lift-off time, landing time, lift-off offset from the plan [m], yaw offset [rad])
     lift: list[tuple[float, float, Array, float] | None] = [None, None]
+    force = np.zeros((2, 3))  # the soles' contact forces at the end of the previous tick [N]
     t_start = time.perf_counter()
     for i in range(scenario.ticks):
         tick_start = time.perf_counter()
@@ -257,7 +258,8 @@ def simulate_physics(
             measured_yaw = _yaw(data.xmat[physics.sole_bodies[k]])
             if outcome.support.value in (side, "double"):
                 lift[k] = None
-                if i > 0 and settings.hold_measured_feet:  # a supporting sole: where it is
+                loaded = force[k, 2] > LOADED_SHARE * weight
+                if i > 0 and settings.hold_measured_feet and loaded:  # a loaded supporting sole: where it is
                     x, y = float(measured_sole[0]), float(measured_sole[1])
                     normal = profile.normal(terrain, x, y)
                     targets[k] = pin.SE3(sole_rotation(normal, measured_yaw), np.array([x, y, feet[k, 2]]))

@@ -31,6 +31,7 @@ from vhwalkgen.scenario import load_scenario, scenario_from_dict  # noqa: E402
 from vhwalkgen.sim.log import TrajectoryLog  # noqa: E402
 from vhwalkgen.sim.run import simulate  # noqa: E402
 from vhwalkgen.terrain.flat import FlatTerrain  # noqa: E402
+from vhwalkgen.terrain.sinusoid import SineTerrain  # noqa: E402
 from vhwalkgen.terrain.stairs import StairsTerrain  # noqa: E402
 
 DURATION = 2.5
@@ -152,6 +153,22 @@ def test_stairs_become_boxes_at_the_tread_heights(talos):
             centre_x = float(model.geom_pos[g][0])
             assert tops[-1] == pytest.approx(float(stairs.height(centre_x, 0.0)), abs=1e-9)
     assert len(tops) == len(stairs.levels) + 1
+
+
+def test_sine_floor_heightfield_is_the_terrain(talos):
+    """Rays cast down onto the MuJoCo heightfield meet the sine floor's analytic height."""
+    sine = SineTerrain()
+    physics = build_model(talos, sine, area=(-1.0, 4.0, -1.0, 1.0))
+    data = mujoco.MjData(physics.model)
+    mujoco.mj_forward(physics.model, data)
+    hit = np.zeros(1, dtype=np.int32)
+    rng = np.random.default_rng(7)
+    for x, y in rng.uniform((-0.9, -0.9), (3.9, 0.9), (20, 2)):
+        distance = mujoco.mj_ray(
+            physics.model, data, np.array([x, y, 2.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, hit
+        )
+        # (linear between 1 cm samples: the sine's curvature 0.3 m^-1 leaves < 4 micrometres)
+        assert 2.0 - distance == pytest.approx(float(sine.height(x, y)), abs=1e-5)
 
 
 def test_walk_completes_upright(walk):

@@ -317,6 +317,10 @@ def test_plant_and_physics_settings_in_a_scenario_file():
             "physics.zmp_margin",
         ),
         ({"robot": "talos", "plant": "mujoco", "physics": {"timestep": -0.001}}, "physics.timestep"),
+        (
+            {"robot": "talos", "plant": "mujoco", "physics": {"support_target": "air"}},
+            "physics.support_target",
+        ),
     ],
 )
 def test_bad_physics_input_names_the_field(data, field):

@@ -258,8 +258,9 @@ def simulate_physics(
             measured_yaw = _yaw(data.xmat[physics.sole_bodies[k]])
             if outcome.support.value in (side, "double"):
                 lift[k] = None
-                loaded = force[k, 2] > LOADED_SHARE * weight
-                if i > 0 and settings.hold_measured_feet and loaded:  # a loaded supporting sole: where it is
+                mode = settings.support_target
+                held = mode == "measured" or (mode == "loaded" and force[k, 2] > LOADED_SHARE * weight)
+                if i > 0 and held:  # a supporting sole: where it is
                     x, y = float(measured_sole[0]), float(measured_sole[1])
                     normal = profile.normal(terrain, x, y)
                     targets[k] = pin.SE3(sole_rotation(normal, measured_yaw), np.array([x, y, feet[k, 2]]))

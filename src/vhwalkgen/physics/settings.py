@@ -14,10 +14,12 @@ import numpy as np
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["PhysicsSettings", "PLANTS"]
+__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS"]
 
 #: The plants a scenario can run on: the paper's point mass, or a robot in MuJoCo.
 PLANTS = ("point_mass", "mujoco")
+#: Where the whole-body IK holds a supporting sole (:attr:`PhysicsSettings.support_target`).
+SUPPORT_TARGETS = ("measured", "loaded", "plan")
 
 
 @dataclass(frozen=True)
@@ -39,8 +41,9 @@ class PhysicsSettings:
             each side (the robot's ZMP differs from the point mass's: the swing leg's angular
             momentum moves it by several centimetres fore-aft, ROBOT-NOTES); the verdict still
             checks the measured ZMP against the whole sole.
-        hold_measured_feet: The whole-body IK holds a supporting sole where it is measured
-            (``False``: at the plan's foothold).
+        support_target: Where the whole-body IK holds a supporting sole (:data:`SUPPORT_TARGETS`):
+            ``"measured"`` where it is measured, ``"loaded"`` there once it carries a tenth of
+            the weight and at the plan's foothold before, ``"plan"`` at the plan's foothold.
     """
 
     timestep: float = 0.001
@@ -53,7 +56,7 @@ class PhysicsSettings:
     seed: int = 0
     meshes: bool = False
     zmp_margin: tuple[float, float] = (0.015, 0.0)
-    hold_measured_feet: bool = True
+    support_target: str = "measured"
 
     def __post_init__(self) -> None:
         v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)
@@ -68,9 +71,12 @@ class PhysicsSettings:
         if np.any(margin < 0.0):
             raise ConfigError("physics.zmp_margin", list(self.zmp_margin), "two margins >= 0 [m]")
         object.__setattr__(self, "zmp_margin", (float(margin[0]), float(margin[1])))
-        for flag in ("meshes", "hold_measured_feet"):
-            if not isinstance(getattr(self, flag), bool):
-                raise ConfigError(f"physics.{flag}", getattr(self, flag), "true or false")
+        if not isinstance(self.meshes, bool):
+            raise ConfigError("physics.meshes", self.meshes, "true or false")
+        if self.support_target not in SUPPORT_TARGETS:
+            raise ConfigError(
+                "physics.support_target", self.support_target, f"one of {', '.join(SUPPORT_TARGETS)}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """The ``[physics]`` table."""

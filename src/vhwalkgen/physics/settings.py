@@ -1,0 +1,83 @@
+"""What a physics run changes beyond the scenario: the scenario's ``[physics]`` table.
+
+These settings are read without MuJoCo installed (a scenario file can name them anywhere);
+only a run with ``plant = "mujoco"`` uses them (:mod:`vhwalkgen.physics.run`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from vhwalkgen import _validate as v
+from vhwalkgen.errors import ConfigError
+
+__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS"]
+
+#: The plants a scenario can run on: the paper's point mass, or a robot in MuJoCo.
+PLANTS = ("point_mass", "mujoco")
+#: Where the whole-body IK holds a supporting sole (:attr:`PhysicsSettings.support_target`).
+SUPPORT_TARGETS = ("measured", "loaded", "plan")
+
+
+@dataclass(frozen=True)
+class PhysicsSettings:
+    """The simulated robot's world and sensors (the ``[physics]`` table).
+
+    Attributes:
+        timestep: Physics step [s] (the whole-body controller's rate).
+        friction: Sliding friction coefficient between the soles and the floor.
+        payload: A mass the controller does not know about, on the torso [kg].
+        push_duration: An impulse disturbance (``{time, velocity_change}``) becomes a force on the
+            pelvis over this long [s]: ``mass * velocity_change / push_duration``.
+        noise_position: Standard deviation of the noise on the measured COM position [m].
+        noise_velocity: On the measured COM velocity [m/s].
+        balance_gain: The COM balance term's gain (:mod:`vhwalkgen.physics.control`).
+        seed: Seed of the sensor noise.
+        meshes: Load the robot's meshes (for display; the soles are what collides).
+        zmp_margin: ``(x, y)`` [m] the generator's ZMP box is the sole's shrunk by this much on
+            each side (the robot's ZMP differs from the point mass's: the swing leg's angular
+            momentum moves it by several centimetres fore-aft, ROBOT-NOTES); the verdict still
+            checks the measured ZMP against the whole sole.
+        support_target: Where the whole-body IK holds a supporting sole (:data:`SUPPORT_TARGETS`):
+            ``"measured"`` where it is measured, ``"loaded"`` there once it carries a tenth of
+            the weight and at the plan's foothold before, ``"plan"`` at the plan's foothold.
+    """
+
+    timestep: float = 0.001
+    friction: float = 1.0
+    payload: float = 0.0
+    push_duration: float = 0.05
+    noise_position: float = 0.0
+    noise_velocity: float = 0.0
+    balance_gain: float = 1.0
+    seed: int = 0
+    meshes: bool = False
+    zmp_margin: tuple[float, float] = (0.015, 0.0)
+    support_target: str = "measured"
+
+    def __post_init__(self) -> None:
+        v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)
+        v.real("physics.friction", self.friction, minimum=0.0, exclusive=True)
+        v.real("physics.payload", self.payload, minimum=0.0)
+        v.real("physics.push_duration", self.push_duration, minimum=0.0, exclusive=True)
+        v.real("physics.noise_position", self.noise_position, minimum=0.0)
+        v.real("physics.noise_velocity", self.noise_velocity, minimum=0.0)
+        v.real("physics.balance_gain", self.balance_gain, minimum=0.0)
+        v.whole("physics.seed", self.seed, minimum=0)
+        margin = v.array("physics.zmp_margin", list(self.zmp_margin), (2,))
+        if np.any(margin < 0.0):
+            raise ConfigError("physics.zmp_margin", list(self.zmp_margin), "two margins >= 0 [m]")
+        object.__setattr__(self, "zmp_margin", (float(margin[0]), float(margin[1])))
+        if not isinstance(self.meshes, bool):
+            raise ConfigError("physics.meshes", self.meshes, "true or false")
+        if self.support_target not in SUPPORT_TARGETS:
+            raise ConfigError(
+                "physics.support_target", self.support_target, f"one of {', '.join(SUPPORT_TARGETS)}"
+            )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``[physics]`` table."""
+        return asdict(self)

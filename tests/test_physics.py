@@ -176,8 +176,10 @@ def test_walk_completes_upright(walk):
     assert walk.summary["outcome"] == "completed"
     assert log.size == round(DURATION / 0.005)
     assert np.min(log["pelvis_height"]) > 0.9  # (Talos's pelvis stands ~0.99 m high)
-    # the plan is made from the measured state: the logged COM is the simulator's
-    assert np.abs(np.asarray(log["com_z"]) - 0.851).max() < 0.04
+    # the plan is made from the measured state: the logged COM is the simulator's, near the
+    # robot's walking height (the scenario as run carries it)
+    assert walk.scenario.com_height == pytest.approx(0.831, abs=0.03)
+    assert np.abs(np.asarray(log["com_z"]) - walk.scenario.com_height).max() < 0.04
 
 
 def test_every_landing_where_the_plan_put_it(walk):

@@ -19,7 +19,7 @@ import numpy as np
 
 from vhwalkgen.qp import daqp_
 from vhwalkgen.scenario import load_scenario
-from vhwalkgen.sim.run import closed_loop
+from vhwalkgen.sim.loop import closed_loop
 
 _MODEL = daqp.Model
 

@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from vhwalkgen.scenario import load_scenario
-from vhwalkgen.sim.run import closed_loop
+from vhwalkgen.sim.loop import closed_loop
 from vhwalkgen.viz.live import LiveViewer
 
 

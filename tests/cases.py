@@ -286,7 +286,7 @@ def closed_loop_difference(name: str, prepare: Any, ticks: int = 300) -> tuple[f
     and the two controllers.
     """
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.run import closed_loop
+    from vhwalkgen.sim.loop import closed_loop
 
     scenario = load_scenario(name)
     loops = []

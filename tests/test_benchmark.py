@@ -20,7 +20,7 @@ from vhwalkgen.benchmark.replay import replay
 from vhwalkgen.benchmark.stats import fit_growth, summarise
 from vhwalkgen.generator import WalkingGenerator
 from vhwalkgen.scenario import load_scenario
-from vhwalkgen.sim.run import run_config
+from vhwalkgen.sim.loop import run_config
 
 # The developers' tools of the checkout (compare.py, instructions.py) are imported from there.
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))

@@ -162,7 +162,7 @@ def test_viewer_with_the_robot_in_the_browser(tmp_path_factory, browser, tmp_pat
 
 def test_live_viewer_in_the_browser(browser, tmp_path):
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.run import closed_loop
+    from vhwalkgen.sim.loop import closed_loop
     from vhwalkgen.viz.live import LiveViewer
 
     scenario = load_scenario("paper-sim1")

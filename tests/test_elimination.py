@@ -211,7 +211,7 @@ def test_a_row_that_turns_is_no_longer_taken_for_a_constant() -> None:
 def test_patterns_seen_before_come_from_the_cache() -> None:
     """A walk cycles through a few row patterns: each is analysed once."""
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.run import closed_loop
+    from vhwalkgen.sim.loop import closed_loop
 
     scenario = load_scenario("paper-sim1")
     controller, plant = closed_loop(scenario)
@@ -248,5 +248,3 @@ def test_daqp_keeps_one_model_per_row_pattern_with_the_same_solutions() -> None:
         assert np.max(np.abs(kept.multipliers - fresh.multipliers)) <= 1e-7 * lam_scale
         models.append(backend._least_distance._active.model)
     assert models[0] is models[2] is models[4] and models[1] is models[3] and models[0] is not models[1]
-
-

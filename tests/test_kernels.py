@@ -203,7 +203,7 @@ def test_same_plans(case: Case) -> None:
 def test_same_walk_in_closed_loop(name: str, seconds: float) -> None:
     """Both paths walk side by side, tick by tick: the same plans and states to 1e-9."""
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.run import closed_loop
+    from vhwalkgen.sim.loop import closed_loop
 
     scenario = load_scenario(name)
     loops = [closed_loop(scenario), closed_loop(scenario)]

@@ -16,7 +16,8 @@ from vhwalkgen.footsteps.plan import FootstepPlan
 from vhwalkgen.footsteps.velocity import VelocityCommand
 from vhwalkgen.scenario import load_scenario
 from vhwalkgen.sim.controller import WalkingController
-from vhwalkgen.sim.run import closed_loop, simulate
+from vhwalkgen.sim.loop import closed_loop
+from vhwalkgen.sim.run import simulate
 from vhwalkgen.terrain import FlatTerrain, SineTerrain
 
 G = 9.81

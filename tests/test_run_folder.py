@@ -16,7 +16,8 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.io import atomic
 from vhwalkgen.run_folder import write_run
 from vhwalkgen.scenario import load_scenario
-from vhwalkgen.sim.run import SimulationResult, simulate
+from vhwalkgen.sim.result import SimulationResult
+from vhwalkgen.sim.run import simulate
 
 FIGURES = {"fig2_feet.png", "fig3_tracking.png", "top_view.png"}
 DATA = {"trajectory.csv", "summary.json", "plans.npz"}

@@ -18,8 +18,8 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import Footstep
 from vhwalkgen.mpc.weights import Weights
 from vhwalkgen.scenario import Scenario, load_scenario, scenario_from_dict, shipped_scenarios
+from vhwalkgen.sim.loop import run_config
 from vhwalkgen.sim.plant import Impulse
-from vhwalkgen.sim.run import run_config
 from vhwalkgen.terrain.flat import FlatTerrain
 from vhwalkgen.terrain.sinusoid import SineTerrain
 

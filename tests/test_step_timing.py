@@ -14,8 +14,9 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import FootstepPlan, WalkCommand
 from vhwalkgen.footsteps.support import Support
 from vhwalkgen.scenario import load_scenario
+from vhwalkgen.sim.loop import closed_loop
 from vhwalkgen.sim.push import lip_push_limit, pushed_run, recovery_verdict
-from vhwalkgen.sim.run import closed_loop, simulate
+from vhwalkgen.sim.run import simulate
 from vhwalkgen.sim.timing import StepTiming, TimingSettings
 from vhwalkgen.terrain.flat import FlatTerrain
 

@@ -182,7 +182,7 @@ def test_view_prints_its_url_at_once_serves_and_stops_cleanly(run_dir, stop):
 def test_live_viewer_update_is_cheap_and_draws(tmp_path):
     pytest.importorskip("viser")
     from vhwalkgen.scenario import load_scenario
-    from vhwalkgen.sim.run import closed_loop
+    from vhwalkgen.sim.loop import closed_loop
     from vhwalkgen.viz.live import LiveViewer
     from vhwalkgen.viz.viewer import PortInUseError
 

@@ -17,7 +17,7 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.io.atomic import check_replaceable, replace_folder, write_atomic
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plans import PLANS_FILE, PlanRecord
-from vhwalkgen.sim.run import SimulationResult
+from vhwalkgen.sim.result import SimulationResult
 from vhwalkgen.viz.scene import RunData
 
 __all__ = ["write_run", "load_run", "load_run_data", "draw_run_figures", "check_run_folder", "RUN_FILES"]

@@ -1,6 +1,6 @@
 """Per-tick cost of a closed-loop walk, and the horizons it solved (for replaying them).
 
-The walk is the simulation's own (:func:`vhwalkgen.sim.run.closed_loop`), without the logging:
+The walk is the simulation's own (:func:`vhwalkgen.sim.loop.closed_loop`), without the logging:
 each tick is ``WalkingController.tick`` and the plant's step. Recording wraps the generator's
 ``solve`` of that one controller, so the horizons and hot starts are exactly those of the walk.
 """
@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen.mpc.horizon import HorizonInput
-from vhwalkgen.sim.run import closed_loop
+from vhwalkgen.sim.loop import closed_loop
 
 __all__ = ["RecordedTick", "LoopTiming", "time_closed_loop"]
 

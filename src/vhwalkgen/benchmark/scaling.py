@@ -23,7 +23,7 @@ import numpy as np
 from vhwalkgen.benchmark.closed_loop import time_closed_loop
 from vhwalkgen.benchmark.stats import Growth, fit_growth, summarise
 from vhwalkgen.generator import WalkingGenerator
-from vhwalkgen.sim.run import run_config
+from vhwalkgen.sim.loop import run_config
 
 __all__ = ["ScalingPoint", "preview_scaling", "step_scaling", "phases_needed", "growth_of"]
 

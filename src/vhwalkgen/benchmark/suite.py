@@ -42,7 +42,7 @@ from vhwalkgen.benchmark.stats import summarise
 from vhwalkgen.generator import WalkingGenerator
 from vhwalkgen.qp import available_backends
 from vhwalkgen.scenario import load_scenario
-from vhwalkgen.sim.run import run_config
+from vhwalkgen.sim.loop import run_config
 
 __all__ = ["BenchSettings", "BenchResult", "run_benchmarks", "LOOP_CASES", "TIMING_CASES", "TIMING_PUSH"]
 

@@ -534,12 +534,41 @@ def _warm_up(k: Any) -> None:
     runs = np.zeros((0, 7), dtype=np.int64)
     y0, Q = np.zeros(3), np.zeros((3, 1))
     out_M, out_v, out_bound = np.zeros((1, 4)), np.zeros(4), np.zeros(1)
-    k.reduce(M, A, bounds, bounds.copy(), np.zeros(6), f, ints, kept, runs, y0, Q, out_M, out_v, out_bound,
-             out_bound.copy(), none, np.zeros(6, dtype=np.bool_))
-    k.expand(out_v, out_bound, M, np.zeros(6), f, np.ones((3, 1, 1)), ints, kept, runs, y0, Q, np.zeros(6),
-             np.zeros(6), np.zeros(2))
+    k.reduce(
+        M,
+        A,
+        bounds,
+        bounds.copy(),
+        np.zeros(6),
+        f,
+        ints,
+        kept,
+        runs,
+        y0,
+        Q,
+        out_M,
+        out_v,
+        out_bound,
+        out_bound.copy(),
+        none,
+        np.zeros(6, dtype=np.bool_),
+    )
+    k.expand(
+        out_v,
+        out_bound,
+        M,
+        np.zeros(6),
+        f,
+        np.ones((3, 1, 1)),
+        ints,
+        kept,
+        runs,
+        y0,
+        Q,
+        np.zeros(6),
+        np.zeros(6),
+        np.zeros(2),
+    )
 
 
 _KERNEL_SET = KernelSet({"reduce": _reduce, "expand": _expand}, "the foot elimination is", _warm_up)
-
-

@@ -149,9 +149,7 @@ class HorizonInput:
                 self, "zmp_yaw", v.array("zmp_yaw", self.zmp_yaw, (steps + samples,), limit=100.0)
             )
         if self.foot_yaw is not None:
-            object.__setattr__(
-                self, "foot_yaw", v.array("foot_yaw", self.foot_yaw, (phases, 2), limit=100.0)
-            )
+            object.__setattr__(self, "foot_yaw", v.array("foot_yaw", self.foot_yaw, (phases, 2), limit=100.0))
 
     @classmethod
     def trusted(

@@ -34,8 +34,10 @@ from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.physics.control import WholeBodyController, support_shares
 from vhwalkgen.physics.model import PhysicsModel, build_model
 from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.loop import closed_loop
 from vhwalkgen.sim.plans import PlanRecord
 from vhwalkgen.sim.plant import Force, Impulse
+from vhwalkgen.sim.result import SimulationResult, summarise
 
 __all__ = ["simulate_physics", "PHYSICS_COLUMNS", "contact_wrenches", "zmp_of", "leg_torque_columns"]
 
@@ -131,7 +133,7 @@ def simulate_physics(
     scenario: Any,
     progress: Callable[[int], None] | None = None,
     stop: Callable[[int, TrajectoryLog], bool] | None = None,
-) -> Any:
+) -> SimulationResult:
     """Walk ``scenario`` (``plant = "mujoco"``, with a ``robot``) with the robot in MuJoCo.
 
     The arguments and the result are those of :func:`vhwalkgen.sim.run.simulate`; the run ends
@@ -140,7 +142,6 @@ def simulate_physics(
     from vhwalkgen.physics.verdict import LOADED_SHARE, PELVIS_MIN, physics_verdict
     from vhwalkgen.robot import load_robot
     from vhwalkgen.robot.scenario import swing_profile, with_robot
-    from vhwalkgen.sim.run import SimulationResult, closed_loop, summarise
 
     robot = load_robot(scenario.robot)
     scenario = with_robot(scenario, robot.description)

@@ -3,7 +3,8 @@
 from vhwalkgen.sim.controller import TickOutcome, WalkingController
 from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sim.plant import Impulse, PendulumCart
-from vhwalkgen.sim.run import SimulationResult, simulate
+from vhwalkgen.sim.result import SimulationResult
+from vhwalkgen.sim.run import simulate
 
 __all__ = [
     "WalkingController",

@@ -1,119 +1,19 @@
-"""Run a scenario in closed loop and summarise it."""
+"""Run a scenario in closed loop: the point-mass walk, or the robot in MuJoCo with ``plant = "mujoco"``."""
 
 from __future__ import annotations
 
-import platform
 import time
-from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
-from vhwalkgen.footsteps.online import Gait, OnlineFootstepPlanner
-from vhwalkgen.footsteps.plan import FootstepPlan
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
+from vhwalkgen.sim.loop import closed_loop
 from vhwalkgen.sim.plans import PlanRecord
-from vhwalkgen.sim.plant import PendulumCart
-from vhwalkgen.sim.verdict import excursion_stats, run_verdict, tolerances_for, worst_values, zmp_excursion
+from vhwalkgen.sim.result import SimulationResult, summarise, timing_stats
 
-__all__ = ["simulate", "summarise", "closed_loop", "SimulationResult"]
-
-
-@dataclass
-class SimulationResult:
-    """A closed-loop run.
-
-    Attributes:
-        scenario: The scenario as run (with a robot: its sole, COM height and mass applied).
-        log: One row per tick.
-        summary: Statistics (the content of ``summary.json``).
-        wholebody: With a robot, the whole-body trajectory
-            (:class:`vhwalkgen.wholebody.WholeBody`; ``joints.csv``), else ``None``.
-        plans: Each tick's plan (the content of ``plans.npz``), or ``None``.
-    """
-
-    scenario: Any
-    log: TrajectoryLog
-    summary: dict[str, Any]
-    wholebody: Any = None
-    plans: PlanRecord | None = None
-
-
-def _timing(values: np.ndarray) -> dict[str, float]:
-    return {
-        "mean_ms": float(values.mean()),
-        "median_ms": float(np.median(values)),
-        "p99_ms": float(np.percentile(values, 99)),
-        "min_ms": float(values.min()),
-        "max_ms": float(values.max()),
-    }
-
-
-def versions() -> dict[str, str]:
-    """Versions of Python and the numerical stack."""
-    import scipy
-
-    import vhwalkgen
-
-    out = {
-        "vhwalkgen": vhwalkgen.__version__,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "machine": platform.machine(),
-        "processor": platform.processor(),
-    }
-    for name in ("daqp", "quadprog", "proxsuite"):
-        try:
-            module = __import__(name)
-            out[name] = str(getattr(module, "__version__", "installed"))
-        except ImportError:
-            pass
-    return out
-
-
-def run_config(scenario: Any) -> Any:
-    """The generator configuration a scenario runs with: its own, as its loop mode runs it.
-
-    See :class:`~vhwalkgen.sim.mode.LoopMode` (the paper-faithful mode drops the scenario's COM
-    height band, vertical push limit, line search, soft constraints and capturability rows; the
-    default mode adds ZMP rows at the next control tick).
-    """
-    return scenario.mode.generator_config(scenario.generator, scenario.tick)
-
-
-def closed_loop(scenario: Any, swing: Any = None) -> tuple[WalkingController, PendulumCart]:
-    """The controller and the plant of a closed-loop run of ``scenario``, at their initial state.
-
-    The COM starts at rest above the midpoint of the feet, ``com_height`` above it. ``swing``: the
-    logged swing foot's :class:`~vhwalkgen.footsteps.swing.SwingProfile` (default: the default sole).
-    """
-    plan = scenario.footstep_plan()
-    velocity = scenario.velocity
-    source: FootstepPlan | OnlineFootstepPlanner = plan
-    if velocity is not None and velocity.online:
-        gait = Gait.of(velocity)
-        source = OnlineFootstepPlanner(scenario.generator.terrain, gait, start=(scenario.walk.start_x, 0.0))
-    controller = WalkingController.create(
-        scenario.generator,
-        source,
-        mode=scenario.mode,
-        com_height=scenario.com_height,
-        tick=scenario.tick,
-        freeze_landing=scenario.freeze_landing,
-        frozen_footholds=not scenario.reactive_stepping,
-        swing=swing,
-        timing=scenario.timing if scenario.timing.adapt else None,
-    )
-    first = plan.phases[0].feet
-    state = np.zeros((3, 3))
-    state[:, 0] = first.mean(axis=0)
-    state[2, 0] += scenario.com_height
-    return controller, PendulumCart(state, scenario.tick, scenario.disturbances)
+__all__ = ["simulate"]
 
 
 def simulate(
@@ -219,60 +119,8 @@ def simulate(
             "description": description.to_dict(),
             "wholebody": body.metrics,
         }
-        summary["timing"]["ik"] = _timing(body.ik_ms)  # the whole-body IK per tick, beside the tick
+        summary["timing"]["ik"] = timing_stats(body.ik_ms)  # the whole-body IK per tick, beside the tick
     return SimulationResult(scenario, log, summary, body, plans)
-
-
-def summarise(
-    scenario: Any, controller: WalkingController, log: TrajectoryLog, wall: float
-) -> dict[str, Any]:
-    """The summary of a run (``summary.json``) from its log: verdict, steps, timing, ZMP excursion.
-
-    Args:
-        scenario: The scenario as run.
-        controller: Its controller after the run (the steps planned and landed).
-        log: The log (perhaps cut short).
-        wall: The loop's wall time [s].
-    """
-    n = log.numeric  # (cut short by ``stop``, perhaps)
-    total = n["build_ms"] + n["solve_ms"]
-    if controller.planner is None:
-        plan = controller.footsteps
-        landed = sum(
-            1 for ph in plan.phases[1:] if ph.support.value == "double" and ph.start <= scenario.duration
-        )
-        planned = sum(1 for ph in plan.phases[1:] if ph.support.value == "double")
-    else:  # online: the steps seen landing, and those the last plan has ahead
-        support = log.text["support"]
-        landed = int(np.sum((support[1:] == "double") & (support[:-1] != "double")))
-        end = log.size * scenario.tick
-        ahead = controller.footsteps.phases
-        planned = landed + sum(1 for ph in ahead if ph.support.value == "double" and ph.start > end)
-    verdict = run_verdict(log, scenario)
-    summary: dict[str, Any] = {
-        "outcome": verdict.outcome,
-        **({"fall": verdict.to_dict()} if verdict.fell else {}),
-        "scenario": scenario.to_dict(),
-        "versions": versions(),
-        "ticks": log.size,
-        "wall_time_s": wall,
-        "steps_planned": planned,
-        "steps_landed": landed,
-        "timing": {
-            "tick": _timing(total),
-            "build": _timing(n["build_ms"]),
-            "solve": _timing(n["solve_ms"]),
-            "qp": _timing(n["qp_ms"]),
-        },
-        "zmp_excursion": excursion_stats(zmp_excursion(log), scenario.tick),
-        "status_counts": dict(Counter(log.text["status"])),
-        "sqp_iterations": {"mean": float(n["iterations"].mean()), "max": int(n["iterations"].max())},
-        "fall_checks": {
-            "tolerances": tolerances_for(scenario).to_dict(),
-            "worst": worst_values(log, scenario),
-        },
-    }
-    return summary
 
 
 def _joystick(scenario: Any, controller: WalkingController) -> Callable[[float], None] | None:

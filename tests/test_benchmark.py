@@ -6,6 +6,7 @@ difference and peer solves solve the problems they claim to, and that the report
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -129,7 +130,7 @@ def test_statistics_and_growth():
 
 def test_a_tiny_suite_writes_its_report(tmp_path):
     from vhwalkgen.benchmark.report import write_report
-    from vhwalkgen.benchmark.suite import TIMING_CASES, BenchSettings, run_benchmarks
+    from vhwalkgen.benchmark.suite import ROBOT, ROBOT_CASES, TIMING_CASES, BenchSettings, run_benchmarks
 
     settings = BenchSettings(
         duration=0.15,
@@ -168,7 +169,20 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
     ):
         assert heading in text
     modes = [r["mode"] for r in result.sections["ticks"] if r["scenario"] == "paper-sim1"]
-    assert modes[-3:] == [label for label, _adapt, _pushed in TIMING_CASES]  # step timing rows
+    point_mass = [m for m in modes if ROBOT not in m]
+    assert point_mass[-3:] == [label for label, _adapt, _pushed in TIMING_CASES]  # step timing rows
+    robot_rows = [r for r in result.sections["ticks"] if ROBOT in r["mode"]]
+    wholebody = result.sections["wholebody"]
+    if importlib.util.find_spec("pinocchio") is None:
+        assert not robot_rows and wholebody[0]["scenario"].startswith("not run")
+    else:  # each robot walk with and without its reach rows, and the IK's time beside it
+        assert [(r["scenario"], r["mode"].split(", ")[-1]) for r in robot_rows] == [
+            (name, reach) for name in ROBOT_CASES for reach in ("reach on", "reach off")
+        ]
+        assert [r["scenario"] for r in wholebody] == list(ROBOT_CASES)
+        for row in wholebody:
+            assert row["ticks"] == 30 and 0 < row["ik_median"] <= row["ik_p99"] <= row["ik_worst"]
+        assert "The whole-body IK beside the tick" in text
     for row in result.sections["ticks"]:  # the floor is each tick's fastest round: never above
         assert row["rounds"] == 2 and row["floor_worst"] <= row["cpu_worst"] + 1e-9
         assert row["floor_median"] <= row["cpu_median"] + 1e-9
@@ -181,7 +195,7 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
     assert all(r["call_median"] > 0 for r in structure)
     assert "commit" in result.environment and "numpy" in result.environment
     assert paths[1].read_text().startswith("section,case,metric,value")
-    assert len(paths[2].read_text().splitlines()) == 1 + 5 * 30  # five walks of 0.15 s
+    assert len(paths[2].read_text().splitlines()) == 1 + 5 * 30  # five walks of 0.15 s (raw ticks)
 
 
 def test_instruction_count_is_the_difference_of_two_runs(monkeypatch):

@@ -72,6 +72,7 @@ def time_closed_loop(
     ticks: int | None = None,
     progress: Callable[[int], None] | None = None,
     prepare: Callable[[Any], None] | None = None,
+    swing: Any = None,
 ) -> LoopTiming:
     """Walk ``scenario`` in closed loop and time every tick.
 
@@ -82,8 +83,10 @@ def time_closed_loop(
         progress: Called with the number of ticks done, every 100 ticks.
         prepare: Called with the walk's :class:`~vhwalkgen.generator.WalkingGenerator` before the
             first tick (to switch parts of it off).
+        swing: The swing foot's profile (:func:`vhwalkgen.sim.loop.closed_loop`; with a robot,
+            its sole's).
     """
-    controller, plant = closed_loop(scenario)
+    controller, plant = closed_loop(scenario, swing)
     generator = controller.generator
     if prepare is not None:
         prepare(generator)

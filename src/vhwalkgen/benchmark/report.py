@@ -21,6 +21,7 @@ _KEYS = {
     "structure": ("variant",),
     "peers": ("solver",),
     "convergence": (),
+    "wholebody": ("scenario",),
     "scaling": ("label", "value"),
     "growth": ("over", "cost"),
     "instructions": ("scenario", "mode"),
@@ -209,6 +210,30 @@ def markdown(result: BenchResult, command: str) -> str:
             ],
         )
     )
+    if sec.get("wholebody"):
+        w("\n### The whole-body IK beside the tick\n\n")
+        w(
+            "With a robot, the rows above marked with its name walk with the robot's sole, COM height and "
+            'mass; "reach on" with its legs\' reach rows (docs/robot.md), "reach off" the same walk '
+            "without them. Below, the same walks with the whole-body inverse kinematics (joint "
+            "trajectories, `joints.csv`): its own time per control tick, which runs beside the "
+            "generator's tick, not inside it.\n\n"
+        )
+        w(
+            _table(
+                ("scenario", "ticks", "IK per tick", "generator tick", "IK / tick (median)"),
+                [
+                    (
+                        r["scenario"],
+                        str(r["ticks"]),
+                        _msp(r, "ik") if "ik_median" in r else "n/a",
+                        _msp(r, "tick") if "tick_median" in r else "n/a",
+                        _f(r.get("ik_over_tick"), 2),
+                    )
+                    for r in sec["wholebody"]
+                ],
+            )
+        )
     w("\n## 2. QP backends on the same ticks\n\n")
     w(
         "paper-sim1 (default mode): the horizons and starts recorded in the walk above, solved in "

@@ -44,7 +44,15 @@ from vhwalkgen.qp import available_backends
 from vhwalkgen.scenario import load_scenario
 from vhwalkgen.sim.loop import run_config
 
-__all__ = ["BenchSettings", "BenchResult", "run_benchmarks", "LOOP_CASES", "TIMING_CASES", "TIMING_PUSH"]
+__all__ = [
+    "BenchSettings",
+    "BenchResult",
+    "run_benchmarks",
+    "LOOP_CASES",
+    "TIMING_CASES",
+    "TIMING_PUSH",
+    "ROBOT_CASES",
+]
 
 #: (scenario, paper_faithful) of the closed-loop section; the first is the reference case.
 LOOP_CASES = (
@@ -62,6 +70,11 @@ TIMING_CASES = (
     ("default, pushed, plan's timing", False, True),
     ("default, pushed, adapted timing", True, True),
 )
+#: Scenarios of the robot rows (Talos, default mode): the tick with and without the reach rows,
+#: and the whole-body IK's own time per tick beside it (docs/robot.md).
+ROBOT_CASES = ("paper-sim1", "flat")
+ROBOT = "talos"
+
 #: Their push: (time [s], velocity change (3,) [m/s]): rightwards at the right foot's lift-off,
 #: the largest the plan's timing recovers (docs/push-recovery.md), so both walks keep walking.
 TIMING_PUSH = (2.0, (0.0, -0.25, 0.0))
@@ -164,6 +177,54 @@ def _timing_case(adapt: bool, pushed: bool, duration: float) -> Any:
     if pushed:
         scenario = scenario.replace(disturbances=(*scenario.disturbances, Impulse(*TIMING_PUSH)))
     return scenario
+
+
+def _robot_rows(
+    s: BenchSettings, say: Callable[[str], None]
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """The robot's closed-loop rows (reach on and off) and its whole-body IK rows.
+
+    Without Pinocchio or the robot's model, one IK row says why and no tick rows are made.
+    """
+    try:
+        from vhwalkgen.robot import load_robot
+
+        robot = load_robot(ROBOT)
+    except ImportError as error:
+        return [], [{"scenario": f"not run ({error})", "ticks": 0}]
+    from vhwalkgen.robot.scenario import swing_profile, with_robot
+    from vhwalkgen.sim.run import simulate
+
+    ticks, ik = [], []
+    swing = swing_profile(robot.description)
+    for name in ROBOT_CASES:
+        base = load_scenario(name).replace(duration=s.duration)
+        with_reach = with_robot(base, robot.description)
+        for label, scenario in (("reach on", with_reach), ("reach off", with_reach.replace(reach=None))):
+            say(f"closed loop: {name} ({ROBOT}, {label}), {s.duration:g} s x {s.loop_rounds}")
+            rounds = [time_closed_loop(scenario, swing=swing) for _ in range(s.loop_rounds)]
+            row = _loop_row(name, False, _middle(rounds, lambda r: float(np.median(r.tick))))
+            row["mode"] = f"default, {ROBOT}, {label}"
+            row["rounds"] = len(rounds)
+            row.update(_stats("floor", np.min([r.tick_cpu for r in rounds], axis=0)))
+            ticks.append(row)
+        say(f"whole-body IK: {name} ({ROBOT}), {s.duration:g} s")
+        result = simulate(base.replace(robot=ROBOT))
+        timing = result.summary["timing"]
+        ik.append(
+            {
+                "scenario": name,
+                "ticks": int(result.log.size),
+                **{f"ik_{k}": timing["ik"][f"{k2}_ms"] for k, k2 in _MSW},
+                **{f"tick_{k}": timing["tick"][f"{k2}_ms"] for k, k2 in _MSW},
+                "ik_over_tick": timing["ik"]["median_ms"] / timing["tick"]["median_ms"],
+            }
+        )
+    return ticks, ik
+
+
+#: (row suffix, summary.json timing key) of median, 99th percentile and worst.
+_MSW = (("median", "median"), ("p99", "p99"), ("worst", "max"))
 
 
 def _replay_row(label: str, r: ReplayTiming, reference: ReplayTiming | None) -> dict[str, Any]:
@@ -302,7 +363,8 @@ def run_benchmarks(
         loop_row["rounds"] = len(rounds)
         loop_row.update(_stats("floor", np.min([r.tick_cpu for r in rounds], axis=0)))
         rows.append(loop_row)
-    sections["ticks"] = rows
+    robot_ticks, sections["wholebody"] = _robot_rows(s, say)
+    sections["ticks"] = rows + robot_ticks
     assert recorded is not None
     config = run_config(reference_scenario)
 

@@ -128,24 +128,38 @@ class SwingProfile:
         return sole_rotation((1.0 - blend) * n0 + blend * n1, yaw)
 
     def apex(self, terrain: Terrain, p0: Array, p1: Array, yaw0: float, yaw1: float) -> float:
-        """The apex height [m] of the swing from ``p0`` to ``p1`` ``(3,)`` (yaws in rad)."""
+        """The apex height [m] of the swing from ``p0`` to ``p1`` ``(3,)`` (yaws in rad).
+
+        All ``samples`` progress values at once: the sole's pose at each, the terrain under its
+        points, and the least apex each needs (the largest of them and the nominal one is kept).
+        """
         z0, z1 = float(p0[2]), float(p1[2])
-        apex = max(z0, z1) + self.height
+        nominal = max(z0, z1) + self.height
         n0, n1 = self.normal(terrain, p0[0], p0[1]), self.normal(terrain, p1[0], p1[1])
         points: Array = self._points  # type: ignore[attr-defined]
         move = 1.0 - self.lift - self.lower
-        # progress values strictly inside the horizontal move, and the apex each one needs
-        for s in np.linspace(self.lift, self.lift + move, self.samples + 2)[1:-1]:
-            h = swing_blend(float(s), self.lift, self.lower)
-            xy = p0[:2] + h * (p1[:2] - p0[:2])
-            R = self.orientation(n0, n1, yaw0 + h * _wrap(yaw1 - yaw0), h)
-            world = points @ R.T
-            ground = terrain.height(xy[0] + world[:, 0], xy[1] + world[:, 1])
-            need = float(np.max(ground + self.clearance - world[:, 2]))  # the sole origin's least height
-            base, phi = (z0, min_jerk(2.0 * s)[0]) if s <= 0.5 else (z1, min_jerk(2.0 - 2.0 * s)[0])
-            if phi > 1e-9 and need > base + (apex - base) * phi:
-                apex = base + (need - base) / phi
-        return apex
+        s = np.linspace(self.lift, self.lift + move, self.samples + 2)[1:-1]  # (S,) inside the move
+        h = _min_jerk_values((s - self.lift) / move)  # (S,) horizontal blend
+        xy = p0[:2] + h[:, None] * (np.asarray(p1[:2]) - p0[:2])  # (S, 2)
+        yaw = yaw0 + h * _wrap(yaw1 - yaw0)
+        n = (1.0 - h)[:, None] * n0 + h[:, None] * n1  # (S, 3) the sole's normal (sole_rotation)
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        heading = np.column_stack([np.cos(yaw), np.sin(yaw), np.zeros_like(yaw)])
+        x = heading - np.sum(heading * n, axis=1, keepdims=True) * n
+        x /= np.linalg.norm(x, axis=1, keepdims=True)
+        y = np.cross(n, x)
+        # (S, P, 3) each sole point in the world, relative to the sole origin (the points lie at z 0)
+        world = points[None, :, 0, None] * x[:, None, :] + points[None, :, 1, None] * y[:, None, :]
+        ground = terrain.height(
+            (xy[:, 0, None] + world[..., 0]).ravel(), (xy[:, 1, None] + world[..., 1]).ravel()
+        ).reshape(world.shape[:2])
+        need = np.max(ground + self.clearance - world[..., 2], axis=1)  # the sole origin's least height
+        rising = s <= 0.5
+        base = np.where(rising, z0, z1)
+        phi = _min_jerk_values(np.where(rising, 2.0 * s, 2.0 - 2.0 * s))
+        lifted = phi > 1e-9
+        needed = base[lifted] + (need[lifted] - base[lifted]) / phi[lifted]
+        return float(max(nominal, needed.max())) if needed.size else nominal
 
     def position(self, p0: Array, p1: Array, apex: float, s: float) -> Array:
         """``(3,)`` position of the sole frame at progress ``s`` of the swing from ``p0`` to ``p1`` [m]."""
@@ -156,6 +170,12 @@ class SwingProfile:
         else:
             out[2] = p1[2] + (apex - p1[2]) * min_jerk(2.0 - 2.0 * s)[0]
         return out
+
+
+def _min_jerk_values(tau: Array) -> Array:
+    """The minimum-jerk blend of :func:`min_jerk` at every ``tau`` (clipped to [0, 1])."""
+    t = np.clip(tau, 0.0, 1.0)
+    return t**3 * (10.0 - 15.0 * t + 6.0 * t * t)
 
 
 def _wrap(angle: float) -> float:

@@ -10,6 +10,7 @@ import pytest
 from cases import make_case
 from vhwalkgen import WalkingGenerator
 from vhwalkgen.footsteps.plan import mean_yaw
+from vhwalkgen.mpc.families import reach as reach_module
 from vhwalkgen.mpc.families.reach import LegReach, Reach
 from vhwalkgen.sqp.settings import SQPSettings
 
@@ -81,6 +82,10 @@ def test_jacobian_rows_in_A_and_M_match_finite_differences(case, seed) -> None:
     cons.evaluate(chi)
     cons.linearize()
     np.testing.assert_array_equal(cons.A[block.rows], A)
+    # The generator's own buffers have the types the kernels were compiled for: no tick compiles.
+    kernels = reach_module._KERNELS.load()
+    for name in ("tick_rows", "evaluate_rows", "linearize_rows", "factored_rows"):
+        assert len(getattr(kernels, name).signatures) == 1, name
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])

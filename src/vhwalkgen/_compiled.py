@@ -1,10 +1,11 @@
 """Compiling the package's hot loops with Numba: one loader for every kernel set.
 
-The constraint kernels (:mod:`vhwalkgen.mpc.kernels`), the foot elimination
-(:mod:`vhwalkgen.mpc.elimination`) and the footstep plan's window sampling
-(:mod:`vhwalkgen.footsteps.kernels`) each hand their plain-Python loops to a :class:`KernelSet`.
-Numba is a core dependency and these loops are the package's one implementation; nothing imports
-Numba until a set is loaded, so ``import vhwalkgen`` stays cheap. :func:`compile_all` compiles
+The constraint kernels (:mod:`vhwalkgen.mpc.kernels`), the reach rows
+(:mod:`vhwalkgen.mpc.families.reach`), the foot elimination (:mod:`vhwalkgen.mpc.elimination`)
+and the footstep plan's window sampling (:mod:`vhwalkgen.footsteps.kernels`) each hand their
+plain-Python loops to a :class:`KernelSet`. Numba is a core dependency and these loops are the
+package's one implementation; nothing imports Numba until a set is loaded, so ``import
+vhwalkgen`` stays cheap. :func:`compile_all` compiles
 every set (or loads it from Numba's cache) when a generator is built, never inside a tick.
 
 To step through the loops as plain Python (a debugger, prints), set Numba's own
@@ -30,7 +31,12 @@ __all__ = ["KernelSet", "compile_all", "COMPILING_MESSAGE"]
 COMPILING_MESSAGE = "vhwalkgen: compiling kernels, once per machine"
 
 #: The modules that define the package's kernel sets (imported by :func:`compile_all`).
-_KERNEL_MODULES = ("vhwalkgen.mpc.kernels", "vhwalkgen.mpc.elimination", "vhwalkgen.footsteps.kernels")
+_KERNEL_MODULES = (
+    "vhwalkgen.mpc.kernels",
+    "vhwalkgen.mpc.elimination",
+    "vhwalkgen.mpc.families.reach",
+    "vhwalkgen.footsteps.kernels",
+)
 
 _log = logging.getLogger("vhwalkgen")
 _announced = False

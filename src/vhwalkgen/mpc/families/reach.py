@@ -15,19 +15,23 @@ real pelvis sits some centimetres off the COM and leans, which the leg's limits 
 g is quadratic in chi, so the rows are nonlinear and linearised at each SQP iterate like the ZMP
 rows, ``lower - g(chi_k) + J chi_k <= J chi <= upper - g(chi_k) + J chi_k``, with
 :math:`\nabla g = 2 d^T (P_{pu}[j] \text{ per jerk axis}, -I \text{ on the foot})`. Unlike ZMP
-and terrain they are evaluated and linearised here, in NumPy vectorised over the steps (the
-stacker calls :meth:`Reach.evaluate` and :meth:`Reach.linearize`); their violation is reported in
-metres, the distance beyond ``[r_min, r_max]``.
+and terrain they are evaluated and linearised by this family (the stacker calls
+:meth:`Reach.evaluate` and :meth:`Reach.linearize`), each one compiled loop over the rows
+(:func:`evaluate_rows`, :func:`linearize_rows`); :meth:`Reach.values` is their NumPy reading, for
+finite differences and other solvers. Their violation is reported in metres, the distance beyond
+``[r_min, r_max]``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen import _validate as v
+from vhwalkgen._compiled import KernelSet
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import mean_yaw
 from vhwalkgen.model.integrator import PredictionMatrices
@@ -36,6 +40,231 @@ from vhwalkgen.mpc.families.base import Array, EvaluatedFamily, Rows, Tick
 from vhwalkgen.mpc.layout import DecisionLayout
 
 __all__ = ["LegReach", "Reach"]
+
+
+# ------------------------------------------------------------------------------------ kernels
+# Plain Python, written for Numba (nopython mode), jitted by _KERNELS.load(). Shapes: N steps,
+# n decision variables; rows ``2 j + s`` (step j, side s).
+
+
+def tick_rows(
+    A: Array,
+    lower: Array,
+    upper: Array,
+    phase: NDArray[np.int64],
+    contact: NDArray[np.bool_],
+    yaw: Array,
+    hips: Array,
+    free_in: Array,
+    foot_offset: int,
+    phases: int,
+    active: NDArray[np.bool_],
+    hip_world: Array,
+    free: Array,
+    cols: NDArray[np.int64],
+) -> None:
+    """A tick's row data: which rows are on, the hips in the world, the foot columns.
+
+    Clears the foot entries of the last tick's columns in ``A`` first, and switches the rows of
+    swinging feet off (zero rows, infinite bounds).
+
+    Args:
+        A: ``(2 N, n)`` the rows.
+        lower: ``(2 N,)`` their lower bounds.
+        upper: ``(2 N,)`` their upper bounds.
+        phase: ``(N,)`` each step's phase.
+        contact: ``(M, 2)`` the left and right foot in contact in each phase.
+        yaw: ``(M,)`` the feet's mean yaw in each phase [rad].
+        hips: ``(2, 3)`` the hips in the pelvis frame [m].
+        free_in: ``(3, >= N)`` the COM positions with zero jerk [m].
+        foot_offset: Index of the foot block in chi.
+        phases: M.
+        active: ``(N, 2)`` output: rows on.
+        hip_world: ``(3, N, 2)`` output: each hip's offset from the COM in the world [m].
+        free: ``(3, N)`` output: ``free_in`` over the N steps [m].
+        cols: ``(3, N, 2)`` input (last tick's columns) and output: the foot's index in chi.
+    """
+    N = phase.shape[0]
+    for j in range(N):
+        p = phase[j]
+        c, s_ = np.cos(yaw[p]), np.sin(yaw[p])
+        for e in range(3):
+            free[e, j] = free_in[e, j]
+        for side in range(2):
+            row = 2 * j + side
+            on = contact[p, side]
+            active[j, side] = on
+            hip_world[0, j, side] = c * hips[side, 0] - s_ * hips[side, 1]
+            hip_world[1, j, side] = s_ * hips[side, 0] + c * hips[side, 1]
+            hip_world[2, j, side] = hips[side, 2]
+            for e in range(3):
+                A[row, cols[e, j, side]] = 0.0
+                cols[e, j, side] = foot_offset + e * 2 * phases + side * phases + p
+            if not on:
+                lower[row] = -np.inf
+                upper[row] = np.inf
+                A[row, :] = 0.0
+
+
+def evaluate_rows(
+    chi: Array,
+    pos_u: Array,
+    free: Array,
+    hip_world: Array,
+    cols: NDArray[np.int64],
+    active: NDArray[np.bool_],
+    low: float,
+    high: float,
+    forced: Array,
+    feet: Array,
+    d: Array,
+    g: Array,
+    violation: Array,
+) -> None:
+    """``d = c_j + R h_s - f_s`` ``(3, N, 2)``, ``g = |d|^2`` ``(N, 2)`` and the violation at ``chi``.
+
+    Args:
+        chi: ``(n,)`` the iterate.
+        pos_u: ``(N, N)`` the COM positions' map from the jerks.
+        free: ``(3, N)`` the COM positions with zero jerk [m].
+        hip_world: ``(3, N, 2)`` each hip's offset from the COM in the world [m].
+        cols: ``(3, N, 2)`` the foot's x, y, z index in chi.
+        active: ``(N, 2)`` rows switched on.
+        low: The reach ``r_min`` [m].
+        high: The reach ``r_max`` [m].
+        forced: ``(3, N)`` output: the jerks' share of the COM positions [m].
+        feet: ``(3, N, 2)`` output: the feet at ``chi`` [m].
+        d: ``(3, N, 2)`` output, as above [m].
+        g: ``(N, 2)`` output, as above [m^2].
+        violation: ``(N, 2)`` output: the distance beyond ``[low, high]`` of the rows on [m].
+    """
+    N = pos_u.shape[0]
+    for e in range(3):
+        for j in range(N):
+            total = 0.0
+            for k in range(N):
+                total += pos_u[j, k] * chi[e * N + k]
+            forced[e, j] = total
+    for j in range(N):
+        for side in range(2):
+            squared = 0.0
+            for e in range(3):
+                foot = chi[cols[e, j, side]]
+                feet[e, j, side] = foot
+                gap = free[e, j] + forced[e, j] + hip_world[e, j, side] - foot
+                d[e, j, side] = gap
+                squared += gap * gap
+            g[j, side] = squared
+            distance = np.sqrt(squared)
+            beyond = max(distance - high, low - distance, 0.0)
+            violation[j, side] = beyond if active[j, side] else 0.0
+
+
+def linearize_rows(
+    A: Array,
+    lower: Array,
+    upper: Array,
+    d: Array,
+    forced: Array,
+    feet: Array,
+    g: Array,
+    active: NDArray[np.bool_],
+    pos_u: Array,
+    cols: NDArray[np.int64],
+    low2: float,
+    high2: float,
+) -> None:
+    """The rows' Jacobian ``A`` ``(2 N, n)`` and shifted bounds ``(2 N,)`` at the evaluated iterate.
+
+    Row ``2 j + s``: ``2 d_e pos_u[j]`` on the jerks of axis e, ``-2 d_e`` on the foot's axis e,
+    bounds ``r^2 - g + J chi`` (``J chi = 2 d . (forced - foot)``); rows off: zeros, infinite bounds.
+    """
+    N = pos_u.shape[0]
+    for j in range(N):
+        for side in range(2):
+            row = 2 * j + side
+            on = active[j, side]
+            jchi = 0.0
+            for e in range(3):
+                twice = 2.0 * d[e, j, side] if on else 0.0
+                for k in range(N):
+                    A[row, e * N + k] = twice * pos_u[j, k]
+                A[row, cols[e, j, side]] = -twice
+                jchi += twice * (forced[e, j] - feet[e, j, side])
+            if on:
+                lower[row] = low2 - g[j, side] + jchi
+                upper[row] = high2 - g[j, side] + jchi
+            else:
+                lower[row] = -np.inf
+                upper[row] = np.inf
+
+
+def factored_rows(
+    F: Array,
+    d: Array,
+    active: NDArray[np.bool_],
+    pos_u_inv: Array,
+    cols: NDArray[np.int64],
+    foot_inverse: Array,
+    foot_offset: int,
+    previous: NDArray[np.int64],
+) -> None:
+    """The rows of ``M = A R^{-1}`` ``(2 N, n)``: ``pos_u R_e^{-1}`` on the jerks, the foot's diagonal.
+
+    Args:
+        F: ``(2 N, n)`` output, the rows in ``M``.
+        d: ``(3, N, 2)`` the hip-to-foot vectors at the evaluated iterate [m].
+        active: ``(N, 2)`` rows switched on.
+        pos_u_inv: ``(3, N, N)`` ``pos_u R_e^{-1}`` per axis.
+        foot_inverse: ``(6 M,)`` the diagonal of ``R^{-1}`` over the foot block.
+        cols: ``(3, N, 2)`` the foot's x, y, z index in chi.
+        foot_offset: Index of the foot block in chi.
+        previous: ``(3, N, 2)`` the foot columns written last time (cleared first).
+    """
+    N = pos_u_inv.shape[1]
+    for j in range(N):
+        for side in range(2):
+            row = 2 * j + side
+            for e in range(3):
+                F[row, previous[e, j, side]] = 0.0
+    for j in range(N):
+        for side in range(2):
+            row = 2 * j + side
+            on = active[j, side]
+            for e in range(3):
+                twice = 2.0 * d[e, j, side] if on else 0.0
+                for k in range(N):
+                    F[row, e * N + k] = twice * pos_u_inv[e, j, k]
+                col = cols[e, j, side]
+                F[row, col] = -twice * foot_inverse[col - foot_offset]
+
+
+def _warm_up(k: SimpleNamespace) -> None:
+    """Call the kernels on the hot path's types (compiles or loads them)."""
+    N, n = 2, 12
+    cols = np.full((3, N, 2), 6, dtype=np.int64)
+    active = np.ones((N, 2), dtype=np.bool_)
+    d, feet, forced, g = np.zeros((3, N, 2)), np.zeros((3, N, 2)), np.zeros((3, N)), np.zeros((N, 2))
+    pos_u, hips = np.eye(N), np.zeros((2, 3))
+    A, lower, upper = np.zeros((2 * N, n)), np.zeros(2 * N), np.zeros(2 * N)
+    phase, contact = np.zeros(N, dtype=np.int64), np.ones((1, 2), dtype=np.bool_)
+    free = np.zeros((3, N))
+    k.tick_rows(A, lower, upper, phase, contact, np.zeros(1), hips, free, 6, 1, active, d, forced, cols)
+    k.evaluate_rows(np.zeros(n), pos_u, free, d.copy(), cols, active, 0.1, 1.0, forced, feet, d, g, g.copy())
+    k.linearize_rows(A, lower, upper, d, forced, feet, g, active, pos_u, cols, 0.01, 1.0)
+    k.factored_rows(A, d, active, np.zeros((3, N, N)), cols, np.ones(6), 6, cols.copy())
+
+
+_KERNELS = KernelSet(
+    {
+        "tick_rows": tick_rows,
+        "evaluate_rows": evaluate_rows,
+        "linearize_rows": linearize_rows,
+        "factored_rows": factored_rows,
+    },
+    "the reach rows' kernels are",
+    _warm_up,
+)
 
 
 @dataclass(frozen=True)
@@ -103,17 +332,17 @@ class Reach(EvaluatedFamily):
         self._active = np.zeros((N, 2), dtype=bool)
         self._hip_world = np.zeros((3, N, 2))
         self._free = np.zeros((3, N))
-        self._cols = np.zeros((3, N, 2), dtype=np.int64)
-        self._flat = np.zeros(0, dtype=np.int64)
-        self._rows_n = 0
+        self._cols = np.full((3, N, 2), layout.foot_offset, dtype=np.int64)
+        self._contact = np.zeros((layout.phases, 2), dtype=bool)
+        self._yaw = np.zeros(layout.phases)
         # Per evaluation: d (3, N, 2), g (N, 2), the forced COM (3, N), the foot values (3, N, 2).
         self.d = np.zeros((3, N, 2))
         self.g = np.zeros((N, 2))
         self._forced = np.zeros((3, N))
         self._feet = np.zeros((3, N, 2))
         self._violation = np.zeros((N, 2))
-        self._sides = np.arange(2)
-        self._flat_previous_m = np.zeros(0, dtype=np.int64)  # the foot entries last written in M
+        self._cols_previous_m = np.full((3, N, 2), layout.foot_offset, dtype=np.int64)  # last in M
+        self._kernels = _KERNELS.load() if reach is not None else None
 
     def set_factor(self, factor: GoalFactor) -> None:
         """Keep what the rows of ``M = A R^{-1}`` need: ``pos_u R_e^{-1}`` and the foot diagonal."""
@@ -122,46 +351,31 @@ class Reach(EvaluatedFamily):
 
     def write_structure(self, rows: Rows) -> None:
         rows.lower[:], rows.upper[:] = -np.inf, np.inf
-        self._rows_n = rows.A.shape[1]
 
     def set_tick(self, rows: Rows, tick: Tick) -> None:
-        L, N = self.layout, self.layout.steps
-        h = tick.horizon
-        phase = tick.phase_of[:N]
-        contact = np.array([s.contact for s in h.support], dtype=bool)  # (M, 2)
-        self._active[:] = contact[phase]
-        yaw = np.zeros(L.phases) if h.foot_yaw is None else mean_yaw(h.foot_yaw[:, 0], h.foot_yaw[:, 1])
-        psi = yaw[phase]  # (N,)
-        cos, sin = np.cos(psi)[:, None], np.sin(psi)[:, None]
-        hx, hy, hz = self._hips[:, 0][None, :], self._hips[:, 1][None, :], self._hips[:, 2][None, :]
-        self._hip_world[0] = cos * hx - sin * hy
-        self._hip_world[1] = sin * hx + cos * hy
-        self._hip_world[2] = hz
-        self._free[:] = tick.free_position[:, :N]
-        # Foot entries: clear last tick's, then the columns of this tick's phases.
-        np.put(rows.A, self._flat, 0.0)
-        for axis in range(3):
-            self._cols[axis] = L.foot(axis, self._sides[None, :], phase[:, None])
-        local = np.arange(2 * N).reshape(N, 2)
-        self._flat = (local[None] * self._rows_n + self._cols).ravel()
-        off = ~self._active.ravel()
-        rows.lower[off], rows.upper[off] = -np.inf, np.inf
-        rows.A[off] = 0.0
+        assert self._kernels is not None
+        h, L = tick.horizon, self.layout
+        for p, support in enumerate(h.support):
+            self._contact[p] = support.contact
+        if h.foot_yaw is None:
+            self._yaw[:] = 0.0
+        else:
+            self._yaw[:] = mean_yaw(h.foot_yaw[:, 0], h.foot_yaw[:, 1])
+        self._kernels.tick_rows(
+            rows.A, rows.lower, rows.upper, tick.phase_of[: L.steps], self._contact, self._yaw,
+            self._hips, tick.free_position, L.foot_offset, L.phases, self._active, self._hip_world,
+            self._free, self._cols,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------------------ evaluation
     def evaluate(self, chi: Array) -> None:
         """``d`` and ``g`` of every row at ``chi`` (kept for :meth:`linearize`)."""
-        N = self.layout.steps
-        np.matmul(chi[: 3 * N].reshape(3, N), self._pos_u.T, out=self._forced)
-        np.take(chi, self._cols, out=self._feet)
-        np.add((self._free + self._forced)[:, :, None], self._hip_world, out=self.d)
-        self.d -= self._feet
-        np.einsum("ejs,ejs->js", self.d, self.d, out=self.g)
-        dist = np.sqrt(self.g)
+        assert self._kernels is not None
         low, high = self._radii
-        v = np.maximum(np.maximum(dist - high, low - dist), 0.0)
-        v[~self._active] = 0.0
-        self._violation = v
+        self._kernels.evaluate_rows(
+            chi, self._pos_u, self._free, self._hip_world, self._cols, self._active, low, high,
+            self._forced, self._feet, self.d, self.g, self._violation,
+        )  # fmt: skip
 
     def values(self, chi: Array) -> Array:
         """``(2 N,)`` g of every row at ``chi`` (rows ``2 j + s``), leaving the evaluated iterate alone."""
@@ -186,26 +400,16 @@ class Reach(EvaluatedFamily):
 
     def linearize(self, rows: Rows, factored: Array | None) -> None:
         """Write the rows' Jacobian (in ``rows.A`` and ``factored``, its rows of ``M``) and bounds."""
-        N, n = self.layout.steps, self._rows_n
-        active = self._active
-        twice = 2.0 * np.where(active[None], self.d, 0.0)  # (3, N, 2): 2 d, zero for rows off
-        A = rows.A.reshape(N, 2, n)
-        for e in range(3):
-            A[:, :, e * N : (e + 1) * N] = twice[e][:, :, None] * self._pos_u[:, None, :]
-        np.put(rows.A, self._flat, -twice)
-        # J chi_k = 2 d . (forced COM - foot): the shifted bounds.
-        jchi = np.einsum("ejs,ejs->js", twice, self._forced[:, :, None] - self._feet).ravel()
-        g = self.g.ravel()
-        on = active.ravel()
+        assert self._kernels is not None
         low, high = self._r2
-        rows.lower[:] = np.where(on, low - g + jchi, -np.inf)
-        rows.upper[:] = np.where(on, high - g + jchi, np.inf)
+        self._kernels.linearize_rows(
+            rows.A, rows.lower, rows.upper, self.d, self._forced, self._feet, self.g, self._active,
+            self._pos_u, self._cols, low, high,
+        )  # fmt: skip
         if factored is not None:
             assert self._pos_u_inv is not None and self._foot_inverse is not None
-            F = factored.reshape(N, 2, n)
-            for e in range(3):
-                F[:, :, e * N : (e + 1) * N] = twice[e][:, :, None] * self._pos_u_inv[e][:, None, :]
-            offset = self.layout.foot_offset
-            np.put(factored, self._flat_previous_m, 0.0)
-            np.put(factored, self._flat, -twice * self._foot_inverse[self._cols - offset])
-            self._flat_previous_m = self._flat
+            self._kernels.factored_rows(
+                factored, self.d, self._active, self._pos_u_inv, self._cols, self._foot_inverse,
+                self.layout.foot_offset, self._cols_previous_m,
+            )  # fmt: skip
+            self._cols_previous_m[:] = self._cols

@@ -113,6 +113,33 @@ def test_g1_preset_loads():
     assert 0.55 < g1.nominal_com_height < 0.75
 
 
+def test_g1_walks_flat_with_its_own_step_width():
+    """The G1's 0.06 m sole cannot carry the ZMP across the scenarios' 0.2 m step width; its own
+    0.13 m replaces it, and the point-mass plan keeps the ZMP in the sole at every tick."""
+    g1 = load_robot("g1").description
+    scenario = load_scenario("flat").replace(duration=3.0)
+    applied = with_robot(scenario, g1)
+    assert scenario.walk.step_width == 0.2 and g1.step_width == 0.13
+    assert applied.walk.step_width == 0.13  # (and Talos keeps the scenario's)
+    assert with_robot(scenario, load_robot("talos").description).walk.step_width == 0.2
+    result = simulate(scenario.replace(robot="g1"))
+    log = result.log
+    assert result.summary["outcome"] == "completed"
+    assert result.summary["scenario"]["walk"]["step_width"] == 0.13  # the scenario as run
+    assert set(np.asarray(log["status"]).astype(str)) <= {"converged", "iteration_limit"}
+    # The ZMP of the logged COM state (eq. 2) inside the sole box around the support centre.
+    g = 9.81
+    for axis in "xy":
+        zmp = log[f"com_{axis}"] - (log["com_z"] - log["support_z"]) * log[f"com_a{axis}"] / (
+            log["com_az"] + g
+        )
+        offset = zmp - log[f"support_{axis}"]
+        low, high = g1.sole_box["xy".index(axis)]  # (flat and straight: the box's frame is the world's)
+        assert offset.min() >= low - 1e-3 and offset.max() <= high + 1e-3
+    lateral = np.abs(log["left_y"] - log["right_y"])
+    assert np.median(lateral) == pytest.approx(0.13, abs=1e-3)
+
+
 def test_unknown_robot_and_bad_robot_file(tmp_path):
     with pytest.raises(ConfigError):
         load_robot("asimo")

@@ -82,6 +82,8 @@ class RobotDescription:
         root_frame: The free-flyer root link (the base of ``joints.csv``).
         source: Where the model comes from (``"example-robot-data"`` or the URDF's file name).
         version: The model's version (the package version, or ``""``).
+        step_width: The lateral distance between the feet the robot walks with [m], replacing the
+            scenario's gait's; ``None``: the scenario's.
     """
 
     name: str
@@ -97,6 +99,7 @@ class RobotDescription:
     root_frame: str
     source: str
     version: str = ""
+    step_width: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -125,6 +128,10 @@ class RobotDescription:
         if not 0 < low < high:
             raise ConfigError("robot.leg_reach", self.leg_reach, "0 < min < max [m]")
         object.__setattr__(self, "leg_reach", (low, high))
+        if self.step_width is not None:
+            object.__setattr__(
+                self, "step_width", v.real("robot.step_width", self.step_width, minimum=0.0, exclusive=True)
+            )
 
     @property
     def nominal_com_height(self) -> float:
@@ -168,5 +175,6 @@ class RobotDescription:
             "sole_size_m": list(self.sole_size),
             "hip_positions_m": [list(h) for h in self.hip_positions],
             "leg_reach_m": list(self.leg_reach),
+            "step_width_m": self.step_width,
             "root_frame": self.root_frame,
         }

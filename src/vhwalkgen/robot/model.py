@@ -61,24 +61,34 @@ class Preset:
         sole_frames: Left and right sole frames (or the ankle link whose geometry is the sole).
         knee_joints: Left and right knee joints.
         knee_bend: The walking COM's drop below the straight-leg standing height [m].
+        step_width: The lateral distance between the feet it walks with [m], or ``None`` for
+            the scenario's.
     """
 
     loader: str
     sole_frames: tuple[str, str]
     knee_joints: tuple[str, str]
     knee_bend: float
+    step_width: float | None = None
 
 
 #: The shipped robots. Talos: knee bend 0.10 m (COM 0.831 m above the soles, between its
 #: half-sitting pose, 0.877 m, and the paper's 0.8 m, where its knees near their torque limit;
 #: with less bend the rear leg straightens to ~9 deg on the sine floor's rising steps and its
-#: near-singular swing moves the multibody ZMP out of the sole, docs/robot.md); G1: 0.06 m.
+#: near-singular swing moves the multibody ZMP out of the sole, docs/robot.md), the scenario's
+#: step width. G1: 0.06 m, step width 0.13 m (its hips are 0.129 m apart and its sole 0.06 m
+#: wide: with the scenarios' 0.2 m the point mass cannot carry its ZMP from sole to sole,
+#: docs/robot.md).
 PRESETS: dict[str, Preset] = {
     "talos": Preset(
         "talos", ("left_sole_link", "right_sole_link"), ("leg_left_4_joint", "leg_right_4_joint"), 0.10
     ),
     "g1": Preset(
-        "g1", ("left_ankle_roll_link", "right_ankle_roll_link"), ("left_knee_joint", "right_knee_joint"), 0.06
+        "g1",
+        ("left_ankle_roll_link", "right_ankle_roll_link"),
+        ("left_knee_joint", "right_knee_joint"),
+        0.06,
+        step_width=0.13,
     ),
 }
 
@@ -99,6 +109,7 @@ class RobotModel:
         sole_frames: Left and right sole frame (see the module's notes on the contact plane).
         knee_joints: Left and right knee joints.
         knee_bend: See :class:`RobotDescription` [m].
+        step_width: See :class:`RobotDescription` [m].
         source: Where the model comes from.
         version: Its version.
         sole_polygon: ``(K, 2)`` sole patch in the sole frame [m], when the collision geometry
@@ -116,6 +127,7 @@ class RobotModel:
         sole_frames: tuple[str, str],
         knee_joints: tuple[str, str],
         knee_bend: float,
+        step_width: float | None = None,
         source: str,
         version: str = "",
         sole_polygon: Array | None = None,
@@ -208,6 +220,7 @@ class RobotModel:
             mass=float(sum(inertia.mass for inertia in model.inertias)),
             standing_com_height=standing,
             knee_bend=knee_bend,
+            step_width=step_width,
             sole_frames=(frames[0], frames[1]),
             sole_polygon=polygon,
             hip_positions=(tuple(hips[0]), tuple(hips[1])),
@@ -292,6 +305,7 @@ def load_robot(spec: str) -> RobotModel:
         sole_frames = ["l_sole", "r_sole"]  # frames on (or links above) the soles
         knee_joints = ["l_knee", "r_knee"]
         knee_bend = 0.06                    # [m] walking COM below the straight-leg height
+        step_width = 0.15                   # optional [m]: the feet's distance (default: the scenario's)
         # optional:
         package_dirs = ["."]                # where the URDF's package:// meshes are
         sole_polygon = [[-0.1, -0.05], [0.1, -0.05], [0.1, 0.05], [-0.1, 0.05]]  # [m], sole frame
@@ -319,6 +333,7 @@ def load_robot(spec: str) -> RobotModel:
             sole_frames=preset.sole_frames,
             knee_joints=preset.knee_joints,
             knee_bend=preset.knee_bend,
+            step_width=preset.step_width,
             source="example-robot-data",
             version=_version("example-robot-data"),
             urdf=str(wrapper.urdf),
@@ -336,6 +351,7 @@ def load_robot(spec: str) -> RobotModel:
         "sole_frames",
         "knee_joints",
         "knee_bend",
+        "step_width",
         "package_dirs",
         "sole_polygon",
         "reference",
@@ -373,6 +389,7 @@ def load_robot(spec: str) -> RobotModel:
         sole_frames=tuple(data["sole_frames"]),
         knee_joints=tuple(data["knee_joints"]),
         knee_bend=float(data["knee_bend"]),
+        step_width=data.get("step_width"),
         source=urdf.name,
         version="",
         sole_polygon=None if "sole_polygon" not in data else np.asarray(data["sole_polygon"], dtype=float),

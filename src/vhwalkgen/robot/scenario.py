@@ -14,8 +14,11 @@ is set (docs/robot.md):
 * ``reach`` (:class:`~vhwalkgen.mpc.families.reach.LegReach`) becomes the robot's hips and leg
   reach: the generator keeps every supporting foot within its leg's reach of its hip.
 
-The COM height band (``bounds.com_height``), the foot-distance limits and the gait stay the
-scenario's.
+* with a robot step width (:attr:`RobotDescription.step_width`, the G1's), the gait's lateral
+  distance between the feet (``walk.step_width``, and a velocity command's) becomes it.
+
+The COM height band (``bounds.com_height``), the foot-distance limits and the rest of the gait
+stay the scenario's.
 """
 
 from __future__ import annotations
@@ -38,7 +41,13 @@ def with_robot(scenario: Any, robot: RobotDescription) -> Any:
     pushes = tuple(
         dataclasses.replace(d, mass=robot.mass) if isinstance(d, Force) else d for d in scenario.disturbances
     )
+    gait: dict[str, Any] = {}
+    if robot.step_width is not None:
+        gait["walk"] = dataclasses.replace(scenario.walk, step_width=robot.step_width)
+        if scenario.velocity is not None:
+            gait["velocity"] = dataclasses.replace(scenario.velocity, step_width=robot.step_width)
     return scenario.replace(
+        **gait,
         bounds=bounds,
         com_height=robot.nominal_com_height,
         disturbances=pushes,

@@ -64,6 +64,21 @@ def test_finite_difference_jacobian_matches_the_analytic_one(walk):
     scale = max(1.0, float(np.max(np.abs(analytic))))
     assert np.max(np.abs(cons.A[rows] - analytic)) < 1e-5 * scale
     assert np.max(np.abs(cons.upper[rows] - bound)) < 1e-5 * scale
+    # ... and in the factored form the QP is given (M = A R^-1), the same rows.
+    assert cons.M is not None and cons.factor is not None
+    np.testing.assert_allclose(cons.M[rows], cons.factor.transform_rows(cons.A[rows]), rtol=1e-12, atol=1e-12)
+
+
+def test_finite_difference_solves_are_the_analytic_ones(walk):
+    """The benchmark's finite-difference variant solves the same QPs: the same plans."""
+    scenario, timing = walk
+    config = run_config(scenario)
+    analytic = replay(config, timing.ticks[:40], keep_decisions=True)
+    numeric = replay(config, timing.ticks[:40], prepare=use_finite_differences, keep_decisions=True)
+    assert numeric.ok.all() and analytic.ok.all()
+    assert np.max(np.abs(numeric.objective - analytic.objective) / np.abs(analytic.objective)) < 1e-6
+    assert numeric.decisions is not None and analytic.decisions is not None
+    assert np.max(np.abs(numeric.decisions - analytic.decisions)) < 1e-2
 
 
 def test_nonlinear_values_are_the_evaluated_rows(walk):

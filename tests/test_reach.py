@@ -147,6 +147,71 @@ def test_converged_solve_keeps_the_legs_in_reach(backend) -> None:
     assert plan.max_violation <= 1e-5
 
 
+def _reach_problem(backend: str = "daqp"):
+    """A horizon whose point mass leaves the legs' reach, and our converged solve of it with reach."""
+    case = CASES[0]
+    h = case.horizon
+    high = dataclasses.replace(h, com_reference=h.com_reference + np.array([0.0, 0.0, 0.35]))
+    sqp = SQPSettings(
+        max_iterations=300,
+        step_tolerance=1e-10,
+        violation_tolerance=1e-10,
+        line_search=True,
+        soft_constraints=False,
+        max_backtracks=20,
+    )
+    config = case.with_config(reach=REACH, backend=backend, sqp=sqp).config
+    plan = WalkingGenerator(config).solve(high)
+    assert plan.status.ok and plan.violations["reach"] <= 1e-9
+    return config, high, plan
+
+
+def _active_reach_rows(config, horizon, chi) -> int:
+    """Reach rows at their bound (within 1e-6 m^2) at ``chi``."""
+    generator = WalkingGenerator(config)
+    cons = generator.constraints
+    cons.set_tick(horizon)
+    family = reach_family(cons)
+    g, (low, high) = family.values(chi), family.value_bounds()
+    return int(np.sum((np.abs(g - high) < 1e-6) | (np.abs(g - low) < 1e-6)))
+
+
+def test_ipopt_with_the_reach_rows_finds_our_converged_solution() -> None:
+    """CasADi + IPOPT, given the same reach rows (symbolic, exact Hessian), lands on our optimum."""
+    pytest.importorskip("casadi")
+    from vhwalkgen.benchmark.peers import IpoptPeer, score
+
+    config, horizon, ours = _reach_problem()
+    assert _active_reach_rows(config, horizon, ours.decision) > 0  # the rows shape the solution
+    generator = WalkingGenerator(config)
+    peer = IpoptPeer(generator, tolerance=1e-10)
+    result = peer.solve(horizon, generator.initial_guess(horizon))
+    assert result.success, result.message
+    assert result.max_violation < 1e-7
+    assert abs(result.objective - ours.objective) <= 1e-6 * abs(ours.objective)
+    assert np.max(np.abs(result.chi - ours.decision)[3 * horizon.steps :]) < 1e-4  # the same footholds
+    # Without the reach rows IPOPT's optimum is lower and leaves the reach.
+    free = WalkingGenerator(dataclasses.replace(config, reach=None))
+    unbounded = IpoptPeer(free, tolerance=1e-10).solve(horizon, free.initial_guess(horizon))
+    assert unbounded.objective < ours.objective - 1e-6 * abs(ours.objective)
+    prepare = WalkingGenerator(config)
+    prepare.constraints.set_tick(horizon)
+    prepare.goal.set_tick(horizon.com_state, horizon.com_reference, horizon.foot_reference)
+    assert score(prepare, unbounded.chi)[1] > 0.01  # beyond the reach by centimetres
+
+
+def test_finite_difference_sqp_with_the_reach_rows_converges_to_the_same_plan() -> None:
+    """The reach rows' Jacobian by forward differences (the benchmark's variant): the same optimum."""
+    from vhwalkgen.benchmark.finite_difference import use_finite_differences
+
+    config, horizon, ours = _reach_problem()
+    generator = WalkingGenerator(config)
+    use_finite_differences(generator)
+    plan = generator.solve(horizon)
+    assert plan.status.ok and plan.violations["reach"] <= 1e-7
+    assert abs(plan.objective - ours.objective) <= 1e-5 * abs(ours.objective)
+
+
 # ------------------------------------------------------------------------------ Talos closed loop
 def _talos_runs():
     pytest.importorskip("pinocchio")

@@ -7,8 +7,8 @@
 * **SciPy SLSQP** with finite differences: the goal and the constraint functions in NumPy, no
   derivatives given (SciPy differences them), as a first attempt would look.
 
-Both are given the tick's own rows: the generator's linear rows and bounds, its ZMP and terrain
-functions, and the start the walk gave our SQP. Their solutions are scored with the generator's
+Both are given the tick's own rows: the generator's linear rows and bounds, its ZMP, terrain and
+leg-reach functions, and the start the walk gave our SQP. Their solutions are scored with the generator's
 goal and violation measures, so every solver's objective and violation mean the same thing.
 """
 
@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 
 from vhwalkgen.generator import WalkingGenerator
 from vhwalkgen.mpc.constraints import HorizonConstraints
+from vhwalkgen.mpc.families.reach import Reach
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.terrain.flat import FlatTerrain
 from vhwalkgen.terrain.sinusoid import SineTerrain
@@ -135,9 +136,31 @@ class IpoptPeer:
             g.append(ca.mtimes(capture, x))
         g += zmp_rows
         g.append(fz - height)
+        # Leg reach (|c_j + R h_s - f_s|^2 within [r_min^2, r_max^2]), rows 2 j + s: the tick's hip
+        # offsets and which phase's foot each step stands on are parameters.
+        self._reach = next((f for f, _ in cons.evaluated_families if isinstance(f, Reach)), None)
+        hips = ca.SX.sym("hips", N, 6)  # column 2 e + s: axis e of side s's hip offset [m]
+        picks = [ca.SX.sym(f"pick{side}", N, M) for side in range(2)]  # one-hot phase of each step
+        reach_params: list[Any] = []
+        if self._reach is not None:
+            P = generator.prediction
+            com = [
+                ca.mtimes(ca.DM(P.pos_s), state[e, :].T) + ca.mtimes(ca.DM(P.pos_u), x[L.jerk(e)])
+                for e in range(3)
+            ]
+            sides: list[Any] = []
+            for side in range(2):
+                squared: Any = 0
+                for e in range(3):
+                    first = L.foot_offset + e * 2 * M + side * M
+                    gap = com[e] + hips[:, 2 * e + side] - ca.mtimes(picks[side], x[first : first + M])
+                    squared = squared + gap * gap
+                sides.append(squared)
+            g.append(ca.vec(ca.horzcat(*sides).T))  # (2 N,): rows 2 j + s
+            reach_params = [ca.vec(hips), ca.vec(picks[0]), ca.vec(picks[1])]
         H = ca.DM(ca.sparsify(ca.DM(goal.hessian)))
         f = 0.5 * ca.mtimes([x.T, H, x]) + ca.dot(q, x)
-        p = ca.vertcat(q, ca.vec(state), ca.vec(W), ca.vec(capture))
+        p = ca.vertcat(q, ca.vec(state), ca.vec(W), ca.vec(capture), *reach_params)
         options: dict[str, Any] = {
             "ipopt.tol": tolerance,
             "ipopt.max_iter": max_iter,
@@ -167,8 +190,20 @@ class IpoptPeer:
         ]
         zmp = cons.blocks["zmp"].stop - cons.blocks["zmp"].start
         terrain = cons.blocks["terrain"].stop - cons.blocks["terrain"].start
-        lbg = np.concatenate(low + [np.full(zmp, -np.inf), np.zeros(terrain)])
-        ubg = np.concatenate(high + [np.zeros(zmp), np.zeros(terrain)])
+        low += [np.full(zmp, -np.inf), np.zeros(terrain)]
+        high += [np.zeros(zmp), np.zeros(terrain)]
+        reach: list[Array] = []
+        if self._reach is not None:
+            r_low, r_high = self._reach.value_bounds()
+            low.append(r_low)
+            high.append(r_high)
+            L = gen.layout
+            N, M = L.steps, L.phases
+            hips = self._reach.hip_offsets.transpose(1, 0, 2).reshape(N, 6)  # (N, 2 e + s)
+            phase = (self._reach.foot_columns[0] - L.foot_offset) % M  # (N, 2) the x column's phase
+            picks = [np.eye(M)[phase[:, side]] for side in range(2)]
+            reach = [hips.ravel(order="F"), picks[0].ravel(order="F"), picks[1].ravel(order="F")]
+        lbg, ubg = np.concatenate(low), np.concatenate(high)
         capture = cons.A[self._capture_rows] if self._capture_rows.size else np.zeros((0, gen.layout.size))
         p = np.concatenate(
             [
@@ -176,6 +211,7 @@ class IpoptPeer:
                 np.asarray(horizon.com_state).ravel(order="F"),
                 cons.support_centre_map().ravel(order="F"),
                 capture.ravel(order="F"),
+                *reach,
             ]
         )
         t0 = time.perf_counter()
@@ -215,7 +251,9 @@ class SlsqpPeer:
         gen = self.generator
         prepare_tick(gen, horizon)
         cons, goal = gen.constraints, gen.goal
-        linear = _linear_rows(cons, tuple(n for n in cons.blocks if n not in ("zmp", "terrain")))
+        evaluated = {family.name for family, _ in cons.evaluated_families}
+        nonlinear = ("zmp", "terrain", *evaluated)
+        linear = _linear_rows(cons, tuple(n for n in cons.blocks if n not in nonlinear))
         A, low, high = cons.A[linear], cons.lower[linear], cons.upper[linear]
         eq = low == high
         lower_rows = ~eq & np.isfinite(low)
@@ -223,12 +261,27 @@ class SlsqpPeer:
         A_eq, b_eq = A[eq], low[eq]
         A_lo, b_lo, A_up, b_up = A[lower_rows], low[lower_rows], A[upper_rows], high[upper_rows]
         zmp = cons.blocks["zmp"].stop - cons.blocks["zmp"].start
+        terrain = zmp + cons.blocks["terrain"].stop - cons.blocks["terrain"].start
+        bounds = [family.value_bounds() for family, _ in cons.evaluated_families]
+        g_low = np.concatenate([b[0] for b in bounds]) if bounds else np.zeros(0)
+        g_high = np.concatenate([b[1] for b in bounds]) if bounds else np.zeros(0)
+        has_low, has_high = np.isfinite(g_low), np.isfinite(g_high)
 
         def equalities(chi: Array) -> Array:
-            return np.concatenate([A_eq @ chi - b_eq, cons.nonlinear_values(chi)[zmp:]])
+            return np.concatenate([A_eq @ chi - b_eq, cons.nonlinear_values(chi)[zmp:terrain]])
 
         def inequalities(chi: Array) -> Array:  # >= 0
-            return np.concatenate([A_lo @ chi - b_lo, b_up - A_up @ chi, -cons.nonlinear_values(chi)[:zmp]])
+            g = cons.nonlinear_values(chi)
+            rest = g[terrain:]
+            return np.concatenate(
+                [
+                    A_lo @ chi - b_lo,
+                    b_up - A_up @ chi,
+                    -g[:zmp],
+                    rest[has_low] - g_low[has_low],
+                    g_high[has_high] - rest[has_high],
+                ]
+            )
 
         t0 = time.perf_counter()
         out: Any = minimize(

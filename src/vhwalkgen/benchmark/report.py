@@ -277,6 +277,7 @@ def markdown(result: BenchResult, command: str) -> str:
             (
                 "Jacobians",
                 "horizons",
+                "solved",
                 "call",
                 "linearise",
                 "objective rel. diff (max)",
@@ -286,6 +287,7 @@ def markdown(result: BenchResult, command: str) -> str:
                 (
                     r["variant"],
                     str(r["horizons"]),
+                    str(r["ok"]),
                     _msp(r, "call"),
                     _msp(r, "linearize"),
                     _f(r.get("objective_rel_diff_max")),

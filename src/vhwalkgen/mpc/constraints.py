@@ -360,7 +360,9 @@ class HorizonConstraints:
         """The nonlinear rows' functions at ``chi``, leaving the evaluated iterate alone.
 
         ZMP rows first (``g <= 0``, in the block's row order: axis, upper/lower, sample), then the
-        terrain rows (``g = z - height(x, y) = 0``). For finite differences and other solvers.
+        terrain rows (``g = z - height(x, y) = 0``), then each self-evaluated family's
+        (:attr:`evaluated_families`, bounds by their ``value_bounds``). For finite differences and
+        other solvers.
         """
         Z = self._zp
         N = self.layout.steps
@@ -373,7 +375,13 @@ class HorizonConstraints:
         w = self._rho[:, 0] * w[0] + self._rho[:, 1] * w[1]  # in the box frame
         zmp = np.stack([w - self._zmp.high[:, None] * b, self._zmp.low[:, None] * b - w], axis=1)
         fx, fy, fz = chi[self._foot_xyz]
-        return np.concatenate([zmp.ravel(), fz - self.terrain.height(fx, fy)])
+        evaluated = [family.values(chi) for family, _ in self._evaluated]
+        return np.concatenate([zmp.ravel(), fz - self.terrain.height(fx, fy), *evaluated])
+
+    @property
+    def evaluated_families(self) -> list[tuple[EvaluatedFamily, Rows]]:
+        """The self-evaluated nonlinear families with rows (``reach``), with their rows' views."""
+        return self._evaluated
 
     def support_centre_map(self) -> Array:
         """``(N + K, 2 M)`` support-centre map W of this tick.

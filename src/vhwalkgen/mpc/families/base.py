@@ -131,3 +131,14 @@ class EvaluatedFamily(RowFamily):
     def violation(self) -> tuple[float, float]:
         """Worst and summed violation at the evaluated iterate, in the rows' unit (NaN propagates)."""
         raise NotImplementedError
+
+    def values(self, chi: Array) -> Array:
+        """``(size,)`` the rows' functions g at ``chi``, leaving the evaluated iterate alone.
+
+        For finite differences and other solvers.
+        """
+        raise NotImplementedError
+
+    def value_bounds(self) -> tuple[Array, Array]:
+        """``(size,)`` lower and upper bounds on :meth:`values` this tick (infinite: row off)."""
+        raise NotImplementedError

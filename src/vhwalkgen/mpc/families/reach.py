@@ -384,6 +384,22 @@ class Reach(EvaluatedFamily):
         d = com[:, :, None] + self._hip_world - chi[self._cols]
         return np.einsum("ejs,ejs->js", d, d).ravel()
 
+    def value_bounds(self) -> tuple[Array, Array]:
+        """``(2 N,)`` bounds on :meth:`values` (rows ``2 j + s``): ``r_min^2``, ``r_max^2``; off: infinite."""
+        on = self._active.ravel()
+        low, high = self._r2
+        return np.where(on, low, -np.inf), np.where(on, high, np.inf)
+
+    @property
+    def hip_offsets(self) -> Array:
+        """``(3, N, 2)`` each hip's offset from the COM in the world this tick [m]."""
+        return self._hip_world
+
+    @property
+    def foot_columns(self) -> NDArray[np.int64]:
+        """``(3, N, 2)`` the index in chi of the foot's x, y, z of each row this tick."""
+        return self._cols
+
     def distances(self) -> Array:
         """``(N, 2)`` hip-to-foot distance [m] at the evaluated iterate."""
         return np.sqrt(self.g)

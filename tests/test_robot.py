@@ -138,6 +138,21 @@ def test_g1_walks_flat_with_its_own_step_width():
         assert offset.min() >= low - 1e-3 and offset.max() <= high + 1e-3
     lateral = np.abs(log["left_y"] - log["right_y"])
     assert np.median(lateral) == pytest.approx(0.13, abs=1e-3)
+    # The whole body follows: from a start with bent knees the IK does not pitch the pelvis over
+    # straight legs (the G1's reference has them straight), checked here by forward kinematics.
+    body = result.wholebody
+    model, data = body.robot.model, body.robot.model.createData()
+    worst_com, worst_pitch = 0.0, 0.0
+    for i in range(0, len(body.t), 10):
+        q = body.q[i]
+        com = pin.centerOfMass(model, data, q)
+        worst_com = max(
+            worst_com, float(np.abs(com - [log["com_x"][i], log["com_y"][i], log["com_z"][i]]).max())
+        )
+        rotation = pin.XYZQUATToSE3(q[:7]).rotation
+        worst_pitch = max(worst_pitch, float(np.arccos(np.clip(rotation[2, 2], -1.0, 1.0))))
+    assert worst_com < 5e-3
+    assert worst_pitch < 0.1  # the pelvis upright (was 0.77 rad)
 
 
 def test_unknown_robot_and_bad_robot_file(tmp_path):

@@ -330,6 +330,27 @@ class WholeBodyIK:
         return q, cap, error
 
 
+#: The knee flexion [rad] of the first tick's start where the reference posture has straight knees.
+START_KNEE_BEND = 0.3
+
+
+def start_posture(robot: RobotModel) -> Array:
+    """``(nq,)`` the first tick's start: the reference posture, its knees bent if they are straight.
+
+    Straight knees are singular: from them the IK lowers the COM by pitching the pelvis forward
+    over locked legs (the G1's reference, measured: 44 deg) instead of bending the knees. A knee
+    within 0.05 rad of straight is bent by :data:`START_KNEE_BEND` towards its flexion limit (the
+    larger in magnitude); Talos's half-sitting reference is kept as it is.
+    """
+    q = robot.reference.copy()
+    m = robot.model
+    for qk in robot.knee_q:
+        if abs(q[qk]) < 0.05:
+            low, high = m.lowerPositionLimit[qk], m.upperPositionLimit[qk]
+            q[qk] = START_KNEE_BEND if abs(high) >= abs(low) else -START_KNEE_BEND
+    return q
+
+
 def joint_trajectory(
     robot: RobotModel,
     log: Any,
@@ -352,7 +373,7 @@ def joint_trajectory(
     out = np.zeros((n, robot.model.nq))
     ms = np.zeros(n)
     residual = np.zeros(n)
-    q = robot.reference.copy()
+    q = start_posture(robot)
     d = robot.model.createData()
     pin.centerOfMass(robot.model, d, q)
     q[:3] += com[0] - d.com[0]

@@ -42,7 +42,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["RobotModel", "load_robot", "PRESETS", "require_pinocchio", "Preset"]
+__all__ = ["RobotModel", "load_robot", "load_preset", "PRESETS", "require_pinocchio", "Preset"]
 
 Array = NDArray[np.float64]
 
@@ -91,6 +91,17 @@ PRESETS: dict[str, Preset] = {
         step_width=0.13,
     ),
 }
+
+
+def load_preset(spec: str) -> Any:
+    """``example_robot_data``'s robot wrapper of preset ``spec`` (ConfigError: the extra missing)."""
+    try:
+        import example_robot_data
+    except ImportError:
+        raise ConfigError(
+            "robot", spec, "the robot extra installed: pip install 'vhwalkgen[robot]'"
+        ) from None
+    return example_robot_data.load(PRESETS[spec].loader)
 
 
 def require_pinocchio() -> Any:
@@ -318,13 +329,7 @@ def load_robot(spec: str) -> RobotModel:
     pin = require_pinocchio()
     if spec in PRESETS:
         preset = PRESETS[spec]
-        try:
-            import example_robot_data
-        except ImportError:
-            raise ConfigError(
-                "robot", spec, "the robot extra installed: pip install 'vhwalkgen[robot]'"
-            ) from None
-        wrapper = example_robot_data.load(preset.loader)
+        wrapper = load_preset(spec)
         return RobotModel(
             wrapper.model,
             wrapper.collision_model,

@@ -55,17 +55,11 @@ def visual_model(spec: str) -> tuple[Any, Any]:
     Raises:
         ConfigError: Pinocchio or example-robot-data missing, or a robot it cannot load.
     """
-    from vhwalkgen.robot.model import PRESETS, require_pinocchio
+    from vhwalkgen.robot.model import PRESETS, load_preset, require_pinocchio
 
     pin = require_pinocchio()
     if spec in PRESETS:
-        try:
-            import example_robot_data
-        except ImportError:
-            raise ConfigError(
-                "robot", spec, "the robot extra installed: pip install 'vhwalkgen[robot]'"
-            ) from None
-        wrapper = example_robot_data.load(PRESETS[spec].loader)
+        wrapper = load_preset(spec)
         return wrapper.model, wrapper.visual_model
     path = Path(spec)
     try:

@@ -264,3 +264,63 @@ def test_a_deviation_towards_the_stance_foot_does_not_move_the_landing():
     # without keep_schedule an early landing brings the stance foot's step earlier: it counts
     quick = landing((0.0, 0.1), keep_schedule=False)
     assert quick is not None and quick < 2.8 - 0.1
+
+
+def test_without_keep_schedule_a_later_step_keeps_the_shift():
+    """A retime that shifts the later steps (keep_schedule = false): the next step's nominal
+    landing is the gait's single support from its own lift-off, so on the shifted plan's DCM its
+    time is kept; with keep_schedule the nominal is the schedule's, and the step aims back at it."""
+    plan = FootstepPlan.walk(WalkCommand(steps=6), FlatTerrain())
+    omega = math.sqrt(G / 0.8)
+    limits = ((-0.6, 0.6), (0.1, 0.4))
+    index = int(plan.phase_at(2.1))  # left stance 2.0-2.8
+    shifted = plan.retimed(index, 2.5, keep_schedule=False)
+    nxt = index + 2  # right stance, 2.7-3.5 instead of 3.0-3.8
+    phase = shifted.phases[nxt]
+    assert phase.support is Support.RIGHT and (phase.start, phase.end) == pytest.approx((2.7, 3.5))
+    f = phase.feet[1, :2]
+    t = 2.8
+
+    def timing(keep_schedule):
+        settings = TimingSettings(adapt=True, keep_schedule=keep_schedule)
+        return StepTiming(settings, plan, omega, 0.005, limits)
+
+    moved = timing(False)
+    nominal_end, step, offset = moved._targets(shifted, nxt, 1, 0)
+    assert nominal_end == pytest.approx(3.5)
+    assert np.allclose(step, (0.25, 0.2))
+    state = np.zeros((3, 3))
+    state[:2, 0] = f + (step + offset) * math.exp(omega * (t - nominal_end))
+    state[2, 0] = 0.8
+    assert moved.landing(t, state, shifted, nxt, f) is None  # on the shifted plan's DCM: kept
+    kept = timing(True)
+    assert kept._targets(shifted, nxt, 1, 0)[0] == pytest.approx(3.8)  # the schedule's landing
+    back = kept.landing(t, state, shifted, nxt, f)
+    assert back is not None and back > 3.5 + 0.1  # lands late, towards the old schedule
+
+
+def test_online_nominal_step_is_found_after_a_retime_that_shifts_the_later_steps():
+    """With the online planner, a retime that moves the later lift-offs (keep_schedule = false;
+    or a late landing's shortest double support) leaves the gait-timed plan's later steps at other
+    times: the next step is matched by index, its nominal landing its lift-off plus the gait's
+    single support (keep_schedule = false) or the schedule's (with it)."""
+    from vhwalkgen.footsteps.online import OnlineFootstepPlanner
+
+    omega = math.sqrt(G / 0.8)
+    limits = ((-0.6, 0.6), (0.1, 0.4))
+    for keep, landing, lift_off, nominal in ((False, 1.6, 1.8, 2.6), (True, 1.95, 2.05, 2.8)):
+        planner = OnlineFootstepPlanner(FlatTerrain())
+        planner.command(0.0, 0.3)
+        planner.plan(1.2)  # the left foot swings 1.0-1.8
+        planner.retime(1.2, landing, keep_schedule=keep, min_double_support=0.1)
+        plan = planner.plan(2.3)
+        k = int(plan.phase_at(2.3))
+        assert plan.phases[k].support is Support.LEFT
+        assert plan.phases[k].start == pytest.approx(lift_off)  # the right foot's lift-off moved
+        settings = TimingSettings(adapt=True, keep_schedule=keep)
+        timing = StepTiming(settings, planner.nominal_plan, omega, 0.005, limits)
+        targets = timing._targets(plan, k, 0, 1)
+        assert targets is not None, keep
+        assert targets[0] == pytest.approx(nominal)
+        gait_timed = planner.nominal_plan().phases[k + 1].feet[1, :2]
+        assert np.allclose(targets[1], gait_timed - plan.phases[k].feet[0, :2])

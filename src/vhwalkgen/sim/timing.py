@@ -28,6 +28,10 @@ foot-distance limits keep the feet from crossing), is left out with ``keep_sched
 time helps it, since the double support after the landing reaches no further than the stance
 foot's box and the stance foot steps on its planned time anyway. Without ``keep_schedule`` an
 earlier landing brings that step earlier too, and it counts.
+With ``keep_schedule`` a later step's nominal landing is the schedule's (after a retime that
+shifted it, a late landing's shortest double support, the step aims back at the schedule);
+without it, the schedule's single support from the step's own lift-off (every later step keeps
+the shift, as :meth:`FootstepPlan.retimed` made it).
 The landing *position* stays the generator's (the QCQP adapts it to the new phase structure);
 only the time is taken from this rule. A change smaller than ``threshold`` is not applied (no
 replanning for a few milliseconds), and in the last ``freeze`` seconds of a swing the time is
@@ -125,7 +129,8 @@ class StepTiming:
             nominal step and DCM offset), or, for an online planner whose plans change as the
             walk goes, a function that returns the plan with the gait's timing
             (:meth:`~vhwalkgen.footsteps.online.OnlineFootstepPlanner.nominal_plan`); its phases
-            are then matched to the followed plan's by their start time.
+            are then matched to the followed plan's by index (both are built from the planner's
+            steps), or failing that by their start time.
         omega: Natural frequency of the nominal pendulum, sqrt(g / h) [1/s].
         tick: Control period [s]: candidate landing times lie on the tick grid.
         foot_distance: ``(2, 2)`` limits of left minus right foot along x and y [m].
@@ -144,7 +149,7 @@ class StepTiming:
         self.omega = float(omega)
         self.tick = float(tick)
         self.foot_distance = np.asarray(foot_distance, dtype=float).reshape(2, 2)
-        self._nominal: dict[Any, tuple[float, Array, Array]] = {}
+        self._nominal: dict[Any, tuple[float, float, Array, Array]] = {}
         self.changes = 0  #: Landing times changed so far.
 
     def _targets(
@@ -153,11 +158,14 @@ class StepTiming:
         """Nominal landing time [s], step from the stance foot ``(2,)`` and DCM offset ``(2,)`` [m].
 
         For single support ``index`` of ``plan``; ``None`` when the schedule has no such step.
+        With ``keep_schedule`` the nominal landing is the schedule's; without it, the schedule's
+        single support from the step's lift-off in ``plan`` (an earlier retime shifted the later
+        steps, and the walk carries on from the shifted times rather than returning to the old ones).
         """
+        phase = plan.phases[index]
         if isinstance(self.schedule, FootstepPlan):
             key: Any = index  # the followed plan is the schedule retimed: same phase indices
         else:  # an online plan: the step is its lift-off time and reference landing
-            phase = plan.phases[index]
             key = (round(phase.start, 9), *np.round(plan.phases[index + 1].feet[swing, :2], 9))
         found = self._nominal.get(key)
         if found is None:
@@ -165,20 +173,46 @@ class StepTiming:
                 schedule, k = self.schedule, index
             else:
                 schedule = self.schedule()
-                start = plan.phases[index].start
-                k = int(schedule.phase_at(start + 1e-9))
-                ours = schedule.phases[k]
-                if ours.support is not plan.phases[index].support or abs(ours.start - start) > 1e-9:
+                matched = self._match(schedule, plan, index, swing)
+                if matched is None:
                     return None
-                if k + 1 >= len(schedule.phases):
-                    return None
+                k = matched
             phases = schedule.phases
-            phase, after = phases[k], phases[k + 1]
+            ours, after = phases[k], phases[k + 1]
             landing = after.feet[swing, :2]
-            xi = schedule.capture_point(phase.end, self.omega, moving=True)
-            found = (float(phase.end), landing - phase.feet[stance, :2], xi - landing)
+            xi = schedule.capture_point(ours.end, self.omega, moving=True)
+            found = (float(ours.start), float(ours.end), landing - ours.feet[stance, :2], xi - landing)
             self._nominal[key] = found
-        return found
+        start, end, step, offset = found
+        if not self.settings.keep_schedule:
+            end += phase.start - start
+        return end, step, offset
+
+    @staticmethod
+    def _match(schedule: FootstepPlan, plan: FootstepPlan, index: int, swing: int) -> int | None:
+        """The phase of ``schedule`` that is single support ``index`` of ``plan``, or ``None``.
+
+        ``schedule`` is an online planner's plan with the gait's timing. Both are built from the
+        planner's same steps, so a phase has the same index in both when the phases match in
+        number, support and landing; a retime that shifted the later steps (``keep_schedule =
+        false``, or a late landing's shortest double support) leaves their lift-off times apart.
+        Otherwise the phase under way is matched by its lift-off time.
+        """
+        ours, theirs = schedule.phases, plan.phases
+        if (
+            len(ours) == len(theirs)
+            and index + 1 < len(ours)
+            and ours[index].support is theirs[index].support
+            and np.allclose(ours[index + 1].feet[swing, :2], theirs[index + 1].feet[swing, :2], atol=1e-9)
+        ):
+            return index
+        start = theirs[index].start
+        k = int(schedule.phase_at(start + 1e-9))
+        if ours[k].support is not theirs[index].support or abs(ours[k].start - start) > 1e-9:
+            return None
+        if k + 1 >= len(ours):
+            return None
+        return k
 
     def landing(
         self, t: float, state: Array, plan: FootstepPlan, index: int, stance_xy: Array

@@ -312,6 +312,11 @@ def test_plant_and_physics_settings_in_a_scenario_file():
     ("data", "field"),
     [
         ({"plant": "mujoco"}, "plant"),
+        ({"robot": "talos", "plant": "mujoco", "physics": {"estimator": "ekf"}}, "physics.estimator"),
+        (
+            {"robot": "talos", "plant": "mujoco", "physics": {"estimator_acceleration": 0.0}},
+            "physics.estimator_acceleration",
+        ),
         ({"plant": "bullet", "robot": "talos"}, "plant"),
         ({"robot": "talos", "plant": "mujoco", "physics": {"friction": 0.0}}, "physics.friction"),
         (
@@ -337,3 +342,92 @@ def test_a_margin_wider_than_the_sole_is_refused():
     with pytest.raises(ConfigError) as error:
         simulate(scenario)
     assert error.value.field == "physics.zmp_margin"
+
+
+def _synthetic_estimate(sigma_p, sigma_v, sigma_a, ticks=1200, seed=1):
+    """Filter a noisy synthetic COM walk; RMS errors (estimate, raw) of position [m] and velocity [m/s].
+
+    The truth follows a known jerk plus an unknown acceleration of standard deviation 1 m/s^2
+    constant over each tick (what the filter's process noise models; the walk in MuJoCo has
+    about 0.6 m/s^2).
+    """
+    from vhwalkgen.model.integrator import propagate
+    from vhwalkgen.physics.estimator import ComEstimator
+
+    rng = np.random.default_rng(seed)
+    tick = 0.005
+    estimator = ComEstimator(tick, sigma_p, sigma_v, sigma_a)
+    x = np.zeros((3, 3))  # (axis, position / velocity / acceleration)
+    x[2, 0] = 0.83
+    est, raw = [], []
+    for i in range(ticks):
+        jerk = np.array([np.sin(2 * np.pi * i * tick), 3 * np.cos(np.pi * i * tick), 0.0])
+        yp, yv = x[:, 0] + rng.normal(0, sigma_p, 3), x[:, 1] + rng.normal(0, sigma_v, 3)
+        if i == 0:
+            estimator.reset(yp, yv)
+            p, v = yp, yv
+        else:
+            p, v = estimator.update(yp, yv)
+        est.append(np.r_[p - x[:, 0], v - x[:, 1]])
+        raw.append(np.r_[yp - x[:, 0], yv - x[:, 1]])
+        estimator.predict(x[:, 2], jerk)
+        w = rng.normal(0.0, 1.0, 3)
+        x = propagate(x, jerk, tick)
+        x[:, 0] += w * tick * tick / 2
+        x[:, 1] += w * tick
+    e, r = np.array(est)[100:], np.array(raw)[100:]  # (after the first half second)
+
+    def rms(a):
+        return float(np.sqrt((a**2).mean()))
+
+    return (rms(e[:, :3]), rms(e[:, 3:])), (rms(r[:, :3]), rms(r[:, 3:]))
+
+
+def test_estimator_is_below_the_raw_noise():
+    """1 mm / 1 cm/s of noise: the estimate's position error a quarter of it, velocity two thirds."""
+    (ep, ev), (rp, rv) = _synthetic_estimate(0.001, 0.01, 1.0)
+    assert rp == pytest.approx(0.001, rel=0.1) and rv == pytest.approx(0.01, rel=0.1)
+    assert ep < 0.3 * rp  # (measured: 0.22 mm)
+    assert ev < 0.75 * rv  # (measured: 6.2 mm/s: the unknown acceleration moves it 5 mm/s a tick)
+
+
+def test_estimator_without_noise_is_the_measurement():
+    from vhwalkgen.physics.estimator import ComEstimator
+
+    estimator = ComEstimator(0.005, 0.0, 0.0, 1.0)
+    estimator.reset(np.zeros(3), np.zeros(3))
+    estimator.predict(np.ones(3), np.ones(3))
+    p, v = estimator.update(np.array([0.1, 0.2, 0.3]), np.array([-1.0, 0.0, 1.0]))
+    assert np.array_equal(p, [0.1, 0.2, 0.3]) and np.array_equal(v, [-1.0, 0.0, 1.0])
+
+
+def test_estimator_setting_auto_filters_only_with_noise():
+    assert not PhysicsSettings().filtered
+    assert PhysicsSettings(noise_velocity=0.01).filtered
+    assert not PhysicsSettings(noise_velocity=0.01, estimator="off").filtered
+    assert PhysicsSettings(estimator="kalman").filtered
+
+
+@pytest.mark.parametrize("estimator", ["auto", "off"])
+def test_noisy_walk_needs_the_estimator(estimator):
+    """1 mm / 1 cm/s of noise on the measured COM: filtered, the first step stays on its sole.
+
+    Unfiltered, the noise goes into each tick's plan and the IK's COM target: the stance foot
+    tips over its edge (the measured ZMP leaves the sole) and the robot falls in the first step.
+    """
+    scenario = load_scenario("flat").replace(robot="talos", plant="mujoco", duration=2.0)
+    settings = dataclasses.replace(
+        scenario.physics, noise_position=0.001, noise_velocity=0.01, estimator=estimator
+    )
+    result = simulate(scenario.replace(physics=settings))
+    p = result.summary["physics"]
+    if estimator == "off":
+        assert not p["checks"]["measured_zmp_excursion_max_m"]["holds"]
+        return
+    assert result.summary["outcome"] == "completed"
+    assert p["checks"]["measured_zmp_excursion_max_m"]["holds"]
+    assert p["checks"]["pelvis_min_m"]["value"] > 0.9
+    errors = p["com_state_error"]
+    assert errors["sensor_position_m"] == pytest.approx(0.001 * np.sqrt(3), rel=0.15)
+    assert errors["given_position_m"] < 0.5 * errors["sensor_position_m"]
+    assert errors["given_velocity_mps"] < 0.8 * errors["sensor_velocity_mps"]

@@ -3,9 +3,10 @@
 Every control tick (the scenario's ``tick``, 5 ms):
 
 1. the COM position and velocity are measured from the simulator (Pinocchio's COM of MuJoCo's
-   ``qpos``/``qvel``, plus the sensor noise of ``[physics]``); the acceleration is the one the
-   previous tick's plan had for now (a simulator's COM acceleration is the contact forces'
-   chatter);
+   ``qpos``/``qvel``, plus the sensor noise of ``[physics]``) and, with the estimator
+   (``physics.estimator``), filtered (:class:`~vhwalkgen.physics.estimator.ComEstimator`, the
+   previous tick's plan its known input); the acceleration is the one the previous tick's plan
+   had for now (a simulator's COM acceleration is the contact forces' chatter);
 2. the controller (:class:`~vhwalkgen.sim.controller.WalkingController`) plans from that state;
 3. the whole-body controller (:mod:`vhwalkgen.physics.control`) turns the plan's COM at the end
    of the tick and the feet into joint references and feed-forward torques;
@@ -32,6 +33,7 @@ from vhwalkgen.footsteps.swing import sole_rotation
 from vhwalkgen.model.integrator import propagate
 from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.physics.control import WholeBodyController, support_shares
+from vhwalkgen.physics.estimator import ComEstimator
 from vhwalkgen.physics.model import PhysicsModel, build_model
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.loop import closed_loop
@@ -58,8 +60,10 @@ def leg_torque_columns(physics: PhysicsModel) -> list[str]:
 #: the root link above the terrain; ``torque_ratio`` the largest commanded joint torque over its
 #: limit (before the clamp); ``ik_error`` [m, rad] and ``ik_iterations``; ``physics_ms`` [ms]
 #: the tick's wall time (plan, IK, feed-forward and the physics steps), ``wholebody_ms`` [ms] the IK and
-#: feed-forward's part, ``mujoco_ms`` [ms] the physics steps'; then ``tau_<joint>`` [N m] per
-#: leg joint.
+#: feed-forward's part, ``mujoco_ms`` [ms] the physics steps'; ``true_com_{x,y,z}`` [m] and
+#: ``true_com_v{x,y,z}`` [m/s] the simulator's COM state, ``measured_com_{x,y,z}`` and
+#: ``measured_com_v{x,y,z}`` what the sensor gave (noise included; the ``com_*`` columns are what
+#: the generator was given: the estimate when filtered); then ``tau_<joint>`` [N m] per leg joint.
 PHYSICS_COLUMNS = (
     [f"plan_com_{a}" for a in "xyz"]
     + ["measured_zmp_x", "measured_zmp_y"]
@@ -75,6 +79,7 @@ PHYSICS_COLUMNS = (
         "wholebody_ms",
         "mujoco_ms",
     ]
+    + [f"{kind}_com_{q}{a}" for kind in ("true", "measured") for q in ("", "v") for a in "xyz"]
 )
 
 
@@ -204,6 +209,13 @@ def simulate_physics(
     mujoco.mj_forward(model, data)
 
     rng = np.random.default_rng(settings.seed)
+    estimator = (
+        ComEstimator(
+            scenario.tick, settings.noise_position, settings.noise_velocity, settings.estimator_acceleration
+        )
+        if settings.filtered
+        else None
+    )
     pushes = []
     for d in scenario.disturbances:
         if isinstance(d, Impulse):
@@ -233,11 +245,18 @@ def simulate_physics(
         t = i * scenario.tick
         q, v = physics.to_pinocchio(data.qpos, data.qvel)
         pin.centerOfMass(pm, pd, q, v)
-        com, vcom = pd.com[0].copy(), pd.vcom[0].copy()
+        true_com, true_vcom = pd.com[0].copy(), pd.vcom[0].copy()
+        com, vcom = true_com, true_vcom
         if settings.noise_position > 0.0:
             com = com + rng.normal(0.0, settings.noise_position, 3)
         if settings.noise_velocity > 0.0:
             vcom = vcom + rng.normal(0.0, settings.noise_velocity, 3)
+        measured_com, measured_vcom = com, vcom
+        if estimator is not None:
+            if i == 0:
+                estimator.reset(com, vcom)
+            else:
+                com, vcom = estimator.update(com, vcom)
         state = np.column_stack([com, vcom, acceleration])
         outcome = controller.tick(t, state)
         p = outcome.plan
@@ -317,6 +336,9 @@ def simulate_physics(
         n["solve_ms"][i] = p.solve_ms
         n["qp_ms"][i] = p.qp_ms
         n["phase_end"][i] = outcome.phase_end
+        for k, a in enumerate("xyz"):
+            n[f"true_com_{a}"][i], n[f"true_com_v{a}"][i] = true_com[k], true_vcom[k]
+            n[f"measured_com_{a}"][i], n[f"measured_com_v{a}"][i] = measured_com[k], measured_vcom[k]
         n["ik_error"][i] = reference.ik_error
         n["ik_iterations"][i] = reference.ik_iterations
         plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
@@ -338,6 +360,8 @@ def simulate_physics(
             ratio = max(ratio, float(np.max(np.abs(demanded) / physics.effort)))
             mujoco.mj_step(model, data)
         n["mujoco_ms"][i] = 1e3 * (time.perf_counter() - physics_start)
+        if estimator is not None:
+            estimator.predict(state[:, 2], outcome.jerk)
         acceleration = nxt[:, 2]
         planned_com = nxt[:, 0]
         # measurements at the end of the tick's last step (before the next tick reads the state)

@@ -14,12 +14,14 @@ import numpy as np
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS"]
+__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS", "ESTIMATORS"]
 
 #: The plants a scenario can run on: the paper's point mass, or a robot in MuJoCo.
 PLANTS = ("point_mass", "mujoco")
 #: Where the whole-body IK holds a supporting sole (:attr:`PhysicsSettings.support_target`).
 SUPPORT_TARGETS = ("measured", "loaded", "plan")
+#: What the generator plans from (:attr:`PhysicsSettings.estimator`).
+ESTIMATORS = ("auto", "kalman", "off")
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,13 @@ class PhysicsSettings:
         support_target: Where the whole-body IK holds a supporting sole (:data:`SUPPORT_TARGETS`):
             ``"measured"`` where it is measured, ``"loaded"`` there once it carries a tenth of
             the weight and at the plan's foothold before, ``"plan"`` at the plan's foothold.
+        estimator: What the generator plans from (:data:`ESTIMATORS`): ``"kalman"`` the COM
+            state of the Kalman filter :class:`~vhwalkgen.physics.estimator.ComEstimator` (the
+            plan's jerk its known input, the noisy measurement its correction), ``"off"`` the
+            measured state as it is, ``"auto"`` the filter when there is sensor noise
+            (``noise_position`` or ``noise_velocity`` > 0) and the measurement otherwise.
+        estimator_acceleration: The filter's process noise: standard deviation of the COM
+            acceleration the plan does not predict, constant over a tick [m/s^2].
     """
 
     timestep: float = 0.001
@@ -57,6 +66,8 @@ class PhysicsSettings:
     meshes: bool = False
     zmp_margin: tuple[float, float] = (0.015, 0.0)
     support_target: str = "measured"
+    estimator: str = "auto"
+    estimator_acceleration: float = 1.0
 
     def __post_init__(self) -> None:
         v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)
@@ -77,6 +88,15 @@ class PhysicsSettings:
             raise ConfigError(
                 "physics.support_target", self.support_target, f"one of {', '.join(SUPPORT_TARGETS)}"
             )
+        if self.estimator not in ESTIMATORS:
+            raise ConfigError("physics.estimator", self.estimator, f"one of {', '.join(ESTIMATORS)}")
+        v.real("physics.estimator_acceleration", self.estimator_acceleration, minimum=0.0, exclusive=True)
+
+    @property
+    def filtered(self) -> bool:
+        """Whether the generator plans from the Kalman filter's estimate (:attr:`estimator`)."""
+        noisy = self.noise_position > 0.0 or self.noise_velocity > 0.0
+        return self.estimator == "kalman" or (self.estimator == "auto" and noisy)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``[physics]`` table."""

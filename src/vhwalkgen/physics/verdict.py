@@ -23,7 +23,9 @@ does. ``fell`` is the pelvis check alone (the run stops there).
     by ``physics.zmp_margin``).
 
 Reported besides (no limit): the ZMP of the measured forces against the point mass's of eq. 2,
-the plan's COM against the measured one, the cost of a tick and the real-time factor.
+the plan's COM against the measured one, the RMS error of the COM state the generator was given
+and of the sensor's against the simulator's (``com_state_error``), the cost of a tick and the
+real-time factor.
 """
 
 from __future__ import annotations
@@ -114,6 +116,22 @@ class _SoleBox:
         return self._bounds[name] if name in self._bounds else self._log[name]
 
 
+def _state_errors(log: Any) -> dict[str, float]:
+    """RMS errors of the COM state the generator was given and of the sensor's, from the true one.
+
+    Keys ``{given,sensor}_{position_m,velocity_mps}``: the root mean square over the ticks of the
+    3-D error's norm [m, m/s] (the given state is the estimate when filtered, else the sensor's).
+    """
+    out = {}
+    for kind, prefix in (("given", "com"), ("sensor", "measured_com")):
+        for quantity, q, unit in (("position", "", "m"), ("velocity", "v", "mps")):
+            e = np.column_stack(
+                [np.asarray(log[f"{prefix}_{q}{a}"]) - np.asarray(log[f"true_com_{q}{a}"]) for a in "xyz"]
+            )
+            out[f"{kind}_{quantity}_{unit}"] = float(np.sqrt((e**2).sum(axis=1).mean())) if len(e) else 0.0
+    return out
+
+
 def physics_verdict(
     log: Any,
     scenario: Any,
@@ -162,7 +180,8 @@ def physics_verdict(
         }
     fell = not checks["pelvis_min_m"]["holds"]
     planned = np.column_stack([log[f"plan_com_{a}"] for a in "xyz"])
-    measured = np.column_stack([log[f"com_{a}"] for a in "xyz"])
+    truth = "true_com" if "true_com_x" in log.numeric else "com"  # (older logs: no true COM)
+    measured = np.column_stack([log[f"{truth}_{a}"] for a in "xyz"])
     point_mass = np.column_stack([log["zmp_x"], log["zmp_y"]])
     gap = np.linalg.norm(mz[loaded] - point_mass[loaded], axis=1)
     names = [n for n in log.numeric if n.startswith("tau_")]
@@ -182,6 +201,7 @@ def physics_verdict(
         "torque_limits": limits,
         "com_plan_minus_measured_max_m": float(np.linalg.norm(planned - measured, axis=1).max(initial=0.0)),
         "measured_zmp_minus_point_mass_max_m": float(gap.max(initial=0.0)),
+        "com_state_error": _state_errors(log) if truth == "true_com" else {},
         "leg_torque_ratio_max": torques,
         "tick_ms": {
             "median": float(np.median(ms)) if ms.size else 0.0,

@@ -312,6 +312,7 @@ def test_plant_and_physics_settings_in_a_scenario_file():
     ("data", "field"),
     [
         ({"plant": "mujoco"}, "plant"),
+        ({"robot": "talos", "plant": "mujoco", "physics": {"swing": "jump"}}, "physics.swing"),
         ({"robot": "talos", "plant": "mujoco", "physics": {"estimator": "ekf"}}, "physics.estimator"),
         (
             {"robot": "talos", "plant": "mujoco", "physics": {"estimator_acceleration": 0.0}},
@@ -431,3 +432,80 @@ def test_noisy_walk_needs_the_estimator(estimator):
     assert errors["sensor_position_m"] == pytest.approx(0.001 * np.sqrt(3), rel=0.15)
     assert errors["given_position_m"] < 0.5 * errors["sensor_position_m"]
     assert errors["given_velocity_mps"] < 0.8 * errors["sensor_velocity_mps"]
+
+
+def test_swing_replanner_is_the_profile_when_the_landing_stays():
+    """A landing that does not move: the re-planned quintic is the profile's minimum-jerk move."""
+    from vhwalkgen.footsteps.swing import SwingProfile
+    from vhwalkgen.physics.swing import SwingReplanner
+
+    profile = SwingProfile()
+    replanner = SwingReplanner(0.005, profile.lift, profile.lower)
+    p0, p1 = np.array([0.0, -0.1]), np.array([0.5, -0.1])
+    replanner.start(1, p0)
+    worst = 0.0
+    for i in range(160):
+        t = 2.0 + 0.005 * i
+        xy, _ = replanner.step(1, t, 2.0, 2.8, p1)
+        s = (t + 0.005 - 2.0) / 0.8
+        expected = profile.position(np.r_[p0, 0.0], np.r_[p1, 0.0], 0.05, s)[:2]
+        worst = max(worst, float(np.abs(xy - expected).max()))
+    assert worst < 1e-9
+
+
+def test_swing_replanner_follows_a_late_landing_with_a_bounded_acceleration():
+    """The landing moves 6 cm sideways at 70 % of the swing (2.56 s), 0.08 s before the end of
+    the horizontal move: the profile's target jumps by 5.5 cm in one tick. The re-planned
+    reference moves at most a centimetre a tick with accelerations within the limit up to the
+    end of the move, is put on the landing there (the rest: 3.1 cm) and stays at rest."""
+    from vhwalkgen.footsteps.swing import SwingProfile
+    from vhwalkgen.physics.swing import SwingReplanner, quintic
+
+    profile = SwingProfile()
+    tick, limit = 0.005, 20.0
+    replanner = SwingReplanner(tick, profile.lift, profile.lower, max_acceleration=limit)
+    p0, p1, moved = np.array([0.0, -0.1]), np.array([0.5, -0.1]), np.array([0.5, -0.04])
+    arrival = 2.0 + (1.0 - profile.lower) * 0.8
+    replanner.start(1, p0)
+    previous, velocity = p0, np.zeros(2)
+    jumps = []
+    for i in range(160):
+        t = 2.0 + tick * i
+        landing = p1 if t < 2.0 + 0.7 * 0.8 else moved
+        xy, v = replanner.step(1, t, 2.0, 2.8, landing)
+        step, acceleration = float(np.linalg.norm(xy - previous)), float(np.linalg.norm(v - velocity)) / tick
+        if t + tick < arrival - 1e-9:
+            assert step < 0.01 and acceleration < limit * 1.05
+        else:
+            jumps.append(step)
+        previous, velocity = xy, v
+    assert np.allclose(previous, moved, atol=1e-12) and np.allclose(velocity, 0.0, atol=1e-12)
+    assert 0.02 < jumps[0] < 0.035 and max(jumps[1:]) < 1e-12
+    s0, s1 = 0.7 - tick / 0.8, 0.7
+    blend = [profile.position(np.r_[p0, 0.0], np.r_[q, 0.0], 0.05, s)[:2] for q, s in ((p1, s0), (moved, s1))]
+    assert np.linalg.norm(blend[1] - blend[0]) > 0.05  # (what the profile's target does there)
+    p, v, a = quintic(np.zeros(1), np.array([0.3]), np.array([-2.0]), np.array([0.1]), 0.4, 0.4)
+    assert p[0] == pytest.approx(0.1) and abs(v[0]) < 1e-12 and abs(a[0]) < 1e-9
+
+
+@pytest.mark.parametrize("swing", ["replan", "profile"])
+def test_forward_push_at_mid_swing(swing):
+    """0.2 m/s forward on the pelvis at mid-swing (2.4 s): the generator moves the landing
+    forward; the re-planned swing follows it and the stance sole stays flat (measured: no ZMP
+    excursion, slip 7.9 mm); the profile's swing jumps to it and the stance foot tips (the
+    measured ZMP 245 mm out of the sole, slip 26 mm)."""
+    from vhwalkgen.sim.plant import Impulse
+
+    scenario = load_scenario("flat").replace(
+        robot="talos", plant="mujoco", duration=3.2, disturbances=(Impulse(2.4, (0.2, 0.0, 0.0)),)
+    )
+    scenario = scenario.replace(physics=dataclasses.replace(scenario.physics, swing=swing))
+    result = simulate(scenario)
+    checks = result.summary["physics"]["checks"]
+    assert result.summary["outcome"] == "completed"
+    if swing == "profile":
+        assert checks["measured_zmp_excursion_max_m"]["value"] > 0.05
+        return
+    assert checks["measured_zmp_excursion_max_m"]["holds"]
+    assert checks["slip_max_m"]["value"] < 0.01
+    assert checks["landing_error_max_m"]["value"] < 0.025

@@ -35,6 +35,7 @@ from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.physics.control import WholeBodyController, support_shares
 from vhwalkgen.physics.estimator import ComEstimator
 from vhwalkgen.physics.model import PhysicsModel, build_model
+from vhwalkgen.physics.swing import SwingReplanner
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.loop import closed_loop
 from vhwalkgen.sim.plans import PlanRecord
@@ -224,6 +225,9 @@ def simulate_physics(
         elif isinstance(d, Force):
             pushes.append((d.start, d.end, np.array(d.force)))
 
+    replanner = (
+        SwingReplanner(scenario.tick, profile.lift, profile.lower) if settings.swing == "replan" else None
+    )
     leg_columns = leg_torque_columns(physics)
     log = TrajectoryLog(scenario.ticks, PHYSICS_COLUMNS + leg_columns)
     config = controller.generator.config
@@ -278,6 +282,8 @@ def simulate_physics(
             measured_yaw = _yaw(data.xmat[physics.sole_bodies[k]])
             if outcome.support.value in (side, "double"):
                 lift[k] = None
+                if replanner is not None:
+                    replanner.stop(k)
                 mode = settings.support_target
                 held = mode == "measured" or (mode == "loaded" and force[k, 2] > LOADED_SHARE * weight)
                 if i > 0 and held:  # a supporting sole: where it is
@@ -293,6 +299,12 @@ def simulate_physics(
             start, end, offset, turn = swing
             fade = 1.0 - min(max((t + scenario.tick - start) / max(end - start, 1e-9), 0.0), 1.0)
             position = ahead[k] + fade * offset
+            if replanner is not None:  # the horizontal reference re-planned to the landing now
+                if not replanner.swinging(k):
+                    replanner.start(k, measured_sole[:2])
+                landing = p.feet[1, k] if config.phases > 1 else ahead[k]
+                xy, _ = replanner.step(k, t, start, float(outcome.phase_end), landing)
+                position = np.array([xy[0], xy[1], ahead[k, 2]])
             normal = profile.normal(terrain, position[0], position[1])
             targets[k] = pin.SE3(sole_rotation(normal, yaw_ahead[k] + fade * turn), position)
         ik_start = time.perf_counter()

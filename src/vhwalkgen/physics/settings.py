@@ -14,7 +14,7 @@ import numpy as np
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS", "ESTIMATORS"]
+__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS", "ESTIMATORS", "SWINGS"]
 
 #: The plants a scenario can run on: the paper's point mass, or a robot in MuJoCo.
 PLANTS = ("point_mass", "mujoco")
@@ -22,6 +22,8 @@ PLANTS = ("point_mass", "mujoco")
 SUPPORT_TARGETS = ("measured", "loaded", "plan")
 #: What the generator plans from (:attr:`PhysicsSettings.estimator`).
 ESTIMATORS = ("auto", "kalman", "off")
+#: How the whole-body IK's swing target moves (:attr:`PhysicsSettings.swing`).
+SWINGS = ("replan", "profile")
 
 
 @dataclass(frozen=True)
@@ -51,6 +53,11 @@ class PhysicsSettings:
             plan's jerk its known input, the noisy measurement its correction), ``"off"`` the
             measured state as it is, ``"auto"`` the filter when there is sensor noise
             (``noise_position`` or ``noise_velocity`` > 0) and the measurement otherwise.
+        swing: The swing foot's target (:data:`SWINGS`): ``"replan"`` horizontally a quintic
+            re-planned every tick from the target's own state to the plan's landing now, at rest
+            at the touchdown (:class:`~vhwalkgen.physics.swing.SwingReplanner`; a landing that
+            moves late is followed without a jump), ``"profile"`` the controller's swing profile
+            to the landing now (jumps when the landing moves).
         estimator_acceleration: The filter's process noise: standard deviation of the COM
             acceleration the plan does not predict, constant over a tick [m/s^2].
     """
@@ -67,6 +74,7 @@ class PhysicsSettings:
     zmp_margin: tuple[float, float] = (0.015, 0.0)
     support_target: str = "measured"
     estimator: str = "auto"
+    swing: str = "replan"
     estimator_acceleration: float = 1.0
 
     def __post_init__(self) -> None:
@@ -90,6 +98,8 @@ class PhysicsSettings:
             )
         if self.estimator not in ESTIMATORS:
             raise ConfigError("physics.estimator", self.estimator, f"one of {', '.join(ESTIMATORS)}")
+        if self.swing not in SWINGS:
+            raise ConfigError("physics.swing", self.swing, f"one of {', '.join(SWINGS)}")
         v.real("physics.estimator_acceleration", self.estimator_acceleration, minimum=0.0, exclusive=True)
 
     @property

@@ -183,10 +183,10 @@ def test_walk_completes_upright(walk):
 
 
 def test_every_landing_where_the_plan_put_it(walk):
-    """Each landed foot, at the end of its double support, within 2.5 cm of the plan's foothold.
+    """Each landed foot, at the end of its double support, within 2 cm of the plan's foothold.
 
-    (The issue asks 2 cm: the landing foot slides about 1.2 cm back as it takes its load, so
-    the walk lands 2.1-2.2 cm off; docs/physics.md.)
+    (Measured: 13.4 mm; with the supporting sole held where it is measured rather than latched,
+    the landing foot slid about 1.2 cm back before it took its load, 2.1-2.2 cm; docs/physics.md.)
     """
     log = walk.log
     support = np.asarray(log["support"]).astype(str)
@@ -200,7 +200,7 @@ def test_every_landing_where_the_plan_put_it(walk):
             error = np.hypot(
                 log[f"{side}_sole_x"][j] - log[f"{side}_x"][i], log[f"{side}_sole_y"][j] - log[f"{side}_y"][i]
             )
-            assert error < 0.025
+            assert error < 0.02
             assert abs(log[f"{side}_sole_z"][j] - log[f"{side}_z"][i]) < 0.002  # on the floor
             landed += 1
     assert landed >= 1
@@ -492,8 +492,8 @@ def test_swing_replanner_follows_a_late_landing_with_a_bounded_acceleration():
 def test_forward_push_at_mid_swing(swing):
     """0.2 m/s forward on the pelvis at mid-swing (2.4 s): the generator moves the landing
     forward; the re-planned swing follows it and the stance sole stays flat (measured: no ZMP
-    excursion, slip 7.9 mm); the profile's swing jumps to it and the stance foot tips (the
-    measured ZMP 245 mm out of the sole, slip 26 mm)."""
+    excursion, slip 7.4 mm, landing 13.4 mm); the profile's swing jumps to it and the stance
+    foot tips (the measured ZMP 268 mm out of the sole, slip 43 mm)."""
     from vhwalkgen.sim.plant import Impulse
 
     scenario = load_scenario("flat").replace(
@@ -508,13 +508,13 @@ def test_forward_push_at_mid_swing(swing):
         return
     assert checks["measured_zmp_excursion_max_m"]["holds"]
     assert checks["slip_max_m"]["value"] < 0.01
-    assert checks["landing_error_max_m"]["value"] < 0.025
+    assert checks["landing_error_max_m"]["value"] < 0.02
 
 
 def test_unmodelled_payload_keeps_the_stance_foot_flat():
     """+5 kg on the torso that the controller does not know about, the first two steps.
 
-    Measured: the landings within 18.3 mm of the plan, slip 7.3 mm, the measured ZMP inside the
+    Measured: the landings within 12.3 mm of the plan, slip 5.0 mm, the measured ZMP inside the
     sole. (With the profile's swing, over the 6 s the stance foot tipped by 174 mm.)
     """
     scenario = load_scenario("flat").replace(robot="talos", plant="mujoco", duration=3.2)
@@ -523,6 +523,18 @@ def test_unmodelled_payload_keeps_the_stance_foot_flat():
     checks = result.summary["physics"]["checks"]
     assert result.summary["outcome"] == "completed"
     assert checks["measured_zmp_excursion_max_m"]["holds"]
-    assert checks["landing_error_max_m"]["value"] < 0.022
-    assert checks["slip_max_m"]["value"] < 0.01
+    assert checks["landing_error_max_m"]["value"] < 0.02
+    assert checks["slip_max_m"]["value"] < 0.008
     assert checks["pelvis_min_m"]["value"] > 0.9
+
+
+def test_latched_support_keeps_a_landing_foot_where_it_touched_down(walk):
+    """Held where it is measured, a landed foot that carries no load yet follows its own drift
+    (it slid back 1.2 cm: the landing 20.7 mm off); latched where it touched down (the default),
+    it stays (13.4 mm, most of it the touchdown's own offset)."""
+    latched = walk.summary["physics"]["checks"]["landing_error_max_m"]["value"]
+    settings = dataclasses.replace(walk.scenario.physics, support_target="measured")
+    scenario = walk.scenario.replace(physics=settings)
+    measured = simulate(scenario).summary["physics"]["checks"]["landing_error_max_m"]["value"]
+    assert walk.scenario.physics.support_target == "latched"
+    assert latched < 0.016 and measured > 0.019

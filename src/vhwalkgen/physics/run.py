@@ -242,6 +242,8 @@ def simulate_physics(
     previous_yaw: Array | None = None
     # per foot in swing: (lift-off time, landing time, lift-off offset from the plan [m], yaw offset [rad])
     lift: list[tuple[float, float, Array, float] | None] = [None, None]
+    # per supporting foot with support_target "latched": where it is held (x [m], y [m], yaw [rad])
+    latch: list[tuple[float, float, float] | None] = [None, None]
     force = np.zeros((2, 3))  # the soles' contact forces at the end of the previous tick [N]
     t_start = time.perf_counter()
     for i in range(scenario.ticks):
@@ -285,12 +287,22 @@ def simulate_physics(
                 if replanner is not None:
                     replanner.stop(k)
                 mode = settings.support_target
-                held = mode == "measured" or (mode == "loaded" and force[k, 2] > LOADED_SHARE * weight)
-                if i > 0 and held:  # a supporting sole: where it is
+                loaded = force[k, 2] > LOADED_SHARE * weight
+                held = mode == "measured" or (mode == "loaded" and loaded)
+                if mode == "latched" and i > 0:  # where it was when it touched down or last carried load
+                    held_at = latch[k]
+                    if held_at is None or loaded:
+                        held_at = (float(measured_sole[0]), float(measured_sole[1]), measured_yaw)
+                        latch[k] = held_at
+                    x, y, latched_yaw = held_at
+                    normal = profile.normal(terrain, x, y)
+                    targets[k] = pin.SE3(sole_rotation(normal, latched_yaw), np.array([x, y, feet[k, 2]]))
+                elif i > 0 and held:  # a supporting sole: where it is
                     x, y = float(measured_sole[0]), float(measured_sole[1])
                     normal = profile.normal(terrain, x, y)
                     targets[k] = pin.SE3(sole_rotation(normal, measured_yaw), np.array([x, y, feet[k, 2]]))
                 continue
+            latch[k] = None
             if lift[k] is None:  # lift-off: the swing starts from where the sole is
                 offset = np.array([measured_sole[0] - feet[k, 0], measured_sole[1] - feet[k, 1], 0.0])
                 lift[k] = (t, float(outcome.phase_end), offset, measured_yaw - yaw[k])

@@ -19,7 +19,7 @@ __all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS", "ESTIMATORS", "SWINGS
 #: The plants a scenario can run on: the paper's point mass, or a robot in MuJoCo.
 PLANTS = ("point_mass", "mujoco")
 #: Where the whole-body IK holds a supporting sole (:attr:`PhysicsSettings.support_target`).
-SUPPORT_TARGETS = ("measured", "loaded", "plan")
+SUPPORT_TARGETS = ("measured", "loaded", "plan", "latched")
 #: What the generator plans from (:attr:`PhysicsSettings.estimator`).
 ESTIMATORS = ("auto", "kalman", "off")
 #: How the whole-body IK's swing target moves (:attr:`PhysicsSettings.swing`).
@@ -46,8 +46,11 @@ class PhysicsSettings:
             momentum moves it by several centimetres fore-aft, ROBOT-NOTES); the verdict still
             checks the measured ZMP against the whole sole.
         support_target: Where the whole-body IK holds a supporting sole (:data:`SUPPORT_TARGETS`):
-            ``"measured"`` where it is measured, ``"loaded"`` there once it carries a tenth of
-            the weight and at the plan's foothold before, ``"plan"`` at the plan's foothold.
+            ``"latched"`` where it was measured when it last carried a tenth of the weight (or,
+            not loaded yet, where it touched down: a sole that carries no load does not drift
+            along with itself), ``"measured"`` where it is measured, ``"loaded"`` there once it
+            carries a tenth of the weight and at the plan's foothold before, ``"plan"`` at the
+            plan's foothold.
         estimator: What the generator plans from (:data:`ESTIMATORS`): ``"kalman"`` the COM
             state of the Kalman filter :class:`~vhwalkgen.physics.estimator.ComEstimator` (the
             plan's jerk its known input, the noisy measurement its correction), ``"off"`` the
@@ -72,7 +75,7 @@ class PhysicsSettings:
     seed: int = 0
     meshes: bool = False
     zmp_margin: tuple[float, float] = (0.015, 0.0)
-    support_target: str = "measured"
+    support_target: str = "latched"
     estimator: str = "auto"
     swing: str = "replan"
     estimator_acceleration: float = 1.0

@@ -183,10 +183,10 @@ def test_walk_completes_upright(walk):
 
 
 def test_every_landing_where_the_plan_put_it(walk):
-    """Each landed foot, at the end of its double support, within 2.5 cm of the plan's foothold.
+    """Each landed foot, at the end of its double support, within 2 cm of the plan's foothold.
 
-    (The issue asks 2 cm: the landing foot slides about 1.2 cm back as it takes its load, so
-    the walk lands 2.1-2.2 cm off; docs/physics.md.)
+    (Measured: 13.4 mm; with the supporting sole held where it is measured rather than latched,
+    the landing foot slid about 1.2 cm back before it took its load, 2.1-2.2 cm; docs/physics.md.)
     """
     log = walk.log
     support = np.asarray(log["support"]).astype(str)
@@ -200,7 +200,7 @@ def test_every_landing_where_the_plan_put_it(walk):
             error = np.hypot(
                 log[f"{side}_sole_x"][j] - log[f"{side}_x"][i], log[f"{side}_sole_y"][j] - log[f"{side}_y"][i]
             )
-            assert error < 0.025
+            assert error < 0.02
             assert abs(log[f"{side}_sole_z"][j] - log[f"{side}_z"][i]) < 0.002  # on the floor
             landed += 1
     assert landed >= 1
@@ -312,6 +312,12 @@ def test_plant_and_physics_settings_in_a_scenario_file():
     ("data", "field"),
     [
         ({"plant": "mujoco"}, "plant"),
+        ({"robot": "talos", "plant": "mujoco", "physics": {"swing": "jump"}}, "physics.swing"),
+        ({"robot": "talos", "plant": "mujoco", "physics": {"estimator": "ekf"}}, "physics.estimator"),
+        (
+            {"robot": "talos", "plant": "mujoco", "physics": {"estimator_acceleration": 0.0}},
+            "physics.estimator_acceleration",
+        ),
         ({"plant": "bullet", "robot": "talos"}, "plant"),
         ({"robot": "talos", "plant": "mujoco", "physics": {"friction": 0.0}}, "physics.friction"),
         (
@@ -337,3 +343,198 @@ def test_a_margin_wider_than_the_sole_is_refused():
     with pytest.raises(ConfigError) as error:
         simulate(scenario)
     assert error.value.field == "physics.zmp_margin"
+
+
+def _synthetic_estimate(sigma_p, sigma_v, sigma_a, ticks=1200, seed=1):
+    """Filter a noisy synthetic COM walk; RMS errors (estimate, raw) of position [m] and velocity [m/s].
+
+    The truth follows a known jerk plus an unknown acceleration of standard deviation 1 m/s^2
+    constant over each tick (what the filter's process noise models; the walk in MuJoCo has
+    about 0.6 m/s^2).
+    """
+    from vhwalkgen.model.integrator import propagate
+    from vhwalkgen.physics.estimator import ComEstimator
+
+    rng = np.random.default_rng(seed)
+    tick = 0.005
+    estimator = ComEstimator(tick, sigma_p, sigma_v, sigma_a)
+    x = np.zeros((3, 3))  # (axis, position / velocity / acceleration)
+    x[2, 0] = 0.83
+    est, raw = [], []
+    for i in range(ticks):
+        jerk = np.array([np.sin(2 * np.pi * i * tick), 3 * np.cos(np.pi * i * tick), 0.0])
+        yp, yv = x[:, 0] + rng.normal(0, sigma_p, 3), x[:, 1] + rng.normal(0, sigma_v, 3)
+        if i == 0:
+            estimator.reset(yp, yv)
+            p, v = yp, yv
+        else:
+            p, v = estimator.update(yp, yv)
+        est.append(np.r_[p - x[:, 0], v - x[:, 1]])
+        raw.append(np.r_[yp - x[:, 0], yv - x[:, 1]])
+        estimator.predict(x[:, 2], jerk)
+        w = rng.normal(0.0, 1.0, 3)
+        x = propagate(x, jerk, tick)
+        x[:, 0] += w * tick * tick / 2
+        x[:, 1] += w * tick
+    e, r = np.array(est)[100:], np.array(raw)[100:]  # (after the first half second)
+
+    def rms(a):
+        return float(np.sqrt((a**2).mean()))
+
+    return (rms(e[:, :3]), rms(e[:, 3:])), (rms(r[:, :3]), rms(r[:, 3:]))
+
+
+def test_estimator_is_below_the_raw_noise():
+    """1 mm / 1 cm/s of noise: the estimate's position error a quarter of it, velocity two thirds."""
+    (ep, ev), (rp, rv) = _synthetic_estimate(0.001, 0.01, 1.0)
+    assert rp == pytest.approx(0.001, rel=0.1) and rv == pytest.approx(0.01, rel=0.1)
+    assert ep < 0.3 * rp  # (measured: 0.22 mm)
+    assert ev < 0.75 * rv  # (measured: 6.2 mm/s: the unknown acceleration moves it 5 mm/s a tick)
+
+
+def test_estimator_without_noise_is_the_measurement():
+    from vhwalkgen.physics.estimator import ComEstimator
+
+    estimator = ComEstimator(0.005, 0.0, 0.0, 1.0)
+    estimator.reset(np.zeros(3), np.zeros(3))
+    estimator.predict(np.ones(3), np.ones(3))
+    p, v = estimator.update(np.array([0.1, 0.2, 0.3]), np.array([-1.0, 0.0, 1.0]))
+    assert np.array_equal(p, [0.1, 0.2, 0.3]) and np.array_equal(v, [-1.0, 0.0, 1.0])
+
+
+def test_estimator_setting_auto_filters_only_with_noise():
+    assert not PhysicsSettings().filtered
+    assert PhysicsSettings(noise_velocity=0.01).filtered
+    assert not PhysicsSettings(noise_velocity=0.01, estimator="off").filtered
+    assert PhysicsSettings(estimator="kalman").filtered
+
+
+@pytest.mark.parametrize("estimator", ["auto", "off"])
+def test_noisy_walk_needs_the_estimator(estimator):
+    """1 mm / 1 cm/s of noise on the measured COM: filtered, the first step stays on its sole.
+
+    Unfiltered, the noise goes into each tick's plan and the IK's COM target: the stance foot
+    tips over its edge (the measured ZMP leaves the sole) and the robot falls in the first step.
+    """
+    scenario = load_scenario("flat").replace(robot="talos", plant="mujoco", duration=2.0)
+    settings = dataclasses.replace(
+        scenario.physics, noise_position=0.001, noise_velocity=0.01, estimator=estimator
+    )
+    result = simulate(scenario.replace(physics=settings))
+    p = result.summary["physics"]
+    if estimator == "off":
+        assert not p["checks"]["measured_zmp_excursion_max_m"]["holds"]
+        return
+    assert result.summary["outcome"] == "completed"
+    assert p["checks"]["measured_zmp_excursion_max_m"]["holds"]
+    assert p["checks"]["pelvis_min_m"]["value"] > 0.9
+    errors = p["com_state_error"]
+    assert errors["sensor_position_m"] == pytest.approx(0.001 * np.sqrt(3), rel=0.15)
+    assert errors["given_position_m"] < 0.5 * errors["sensor_position_m"]
+    assert errors["given_velocity_mps"] < 0.8 * errors["sensor_velocity_mps"]
+
+
+def test_swing_replanner_is_the_profile_when_the_landing_stays():
+    """A landing that does not move: the re-planned quintic is the profile's minimum-jerk move."""
+    from vhwalkgen.footsteps.swing import SwingProfile
+    from vhwalkgen.physics.swing import SwingReplanner
+
+    profile = SwingProfile()
+    replanner = SwingReplanner(0.005, profile.lift, profile.lower)
+    p0, p1 = np.array([0.0, -0.1]), np.array([0.5, -0.1])
+    replanner.start(1, p0)
+    worst = 0.0
+    for i in range(160):
+        t = 2.0 + 0.005 * i
+        xy, _ = replanner.step(1, t, 2.0, 2.8, p1)
+        s = (t + 0.005 - 2.0) / 0.8
+        expected = profile.position(np.r_[p0, 0.0], np.r_[p1, 0.0], 0.05, s)[:2]
+        worst = max(worst, float(np.abs(xy - expected).max()))
+    assert worst < 1e-9
+
+
+def test_swing_replanner_follows_a_late_landing_with_a_bounded_acceleration():
+    """The landing moves 6 cm sideways at 70 % of the swing (2.56 s), 0.08 s before the end of
+    the horizontal move: the profile's target jumps by 5.5 cm in one tick. The re-planned
+    reference moves at most a centimetre a tick with accelerations within the limit up to the
+    end of the move, is put on the landing there (the rest: 3.1 cm) and stays at rest."""
+    from vhwalkgen.footsteps.swing import SwingProfile
+    from vhwalkgen.physics.swing import SwingReplanner, quintic
+
+    profile = SwingProfile()
+    tick, limit = 0.005, 20.0
+    replanner = SwingReplanner(tick, profile.lift, profile.lower, max_acceleration=limit)
+    p0, p1, moved = np.array([0.0, -0.1]), np.array([0.5, -0.1]), np.array([0.5, -0.04])
+    arrival = 2.0 + (1.0 - profile.lower) * 0.8
+    replanner.start(1, p0)
+    previous, velocity = p0, np.zeros(2)
+    jumps = []
+    for i in range(160):
+        t = 2.0 + tick * i
+        landing = p1 if t < 2.0 + 0.7 * 0.8 else moved
+        xy, v = replanner.step(1, t, 2.0, 2.8, landing)
+        step, acceleration = float(np.linalg.norm(xy - previous)), float(np.linalg.norm(v - velocity)) / tick
+        if t + tick < arrival - 1e-9:
+            assert step < 0.01 and acceleration < limit * 1.05
+        else:
+            jumps.append(step)
+        previous, velocity = xy, v
+    assert np.allclose(previous, moved, atol=1e-12) and np.allclose(velocity, 0.0, atol=1e-12)
+    assert 0.02 < jumps[0] < 0.035 and max(jumps[1:]) < 1e-12
+    s0, s1 = 0.7 - tick / 0.8, 0.7
+    blend = [profile.position(np.r_[p0, 0.0], np.r_[q, 0.0], 0.05, s)[:2] for q, s in ((p1, s0), (moved, s1))]
+    assert np.linalg.norm(blend[1] - blend[0]) > 0.05  # (what the profile's target does there)
+    p, v, a = quintic(np.zeros(1), np.array([0.3]), np.array([-2.0]), np.array([0.1]), 0.4, 0.4)
+    assert p[0] == pytest.approx(0.1) and abs(v[0]) < 1e-12 and abs(a[0]) < 1e-9
+
+
+@pytest.mark.parametrize("swing", ["replan", "profile"])
+def test_forward_push_at_mid_swing(swing):
+    """0.2 m/s forward on the pelvis at mid-swing (2.4 s): the generator moves the landing
+    forward; the re-planned swing follows it and the stance sole stays flat (measured: no ZMP
+    excursion, slip 7.4 mm, landing 13.4 mm); the profile's swing jumps to it and the stance
+    foot tips (the measured ZMP 268 mm out of the sole, slip 43 mm)."""
+    from vhwalkgen.sim.plant import Impulse
+
+    scenario = load_scenario("flat").replace(
+        robot="talos", plant="mujoco", duration=3.2, disturbances=(Impulse(2.4, (0.2, 0.0, 0.0)),)
+    )
+    scenario = scenario.replace(physics=dataclasses.replace(scenario.physics, swing=swing))
+    result = simulate(scenario)
+    checks = result.summary["physics"]["checks"]
+    assert result.summary["outcome"] == "completed"
+    if swing == "profile":
+        assert checks["measured_zmp_excursion_max_m"]["value"] > 0.05
+        return
+    assert checks["measured_zmp_excursion_max_m"]["holds"]
+    assert checks["slip_max_m"]["value"] < 0.01
+    assert checks["landing_error_max_m"]["value"] < 0.02
+
+
+def test_unmodelled_payload_keeps_the_stance_foot_flat():
+    """+5 kg on the torso that the controller does not know about, the first two steps.
+
+    Measured: the landings within 12.3 mm of the plan, slip 5.0 mm, the measured ZMP inside the
+    sole. (With the profile's swing, over the 6 s the stance foot tipped by 174 mm.)
+    """
+    scenario = load_scenario("flat").replace(robot="talos", plant="mujoco", duration=3.2)
+    scenario = scenario.replace(physics=dataclasses.replace(scenario.physics, payload=5.0))
+    result = simulate(scenario)
+    checks = result.summary["physics"]["checks"]
+    assert result.summary["outcome"] == "completed"
+    assert checks["measured_zmp_excursion_max_m"]["holds"]
+    assert checks["landing_error_max_m"]["value"] < 0.02
+    assert checks["slip_max_m"]["value"] < 0.008
+    assert checks["pelvis_min_m"]["value"] > 0.9
+
+
+def test_latched_support_keeps_a_landing_foot_where_it_touched_down(walk):
+    """Held where it is measured, a landed foot that carries no load yet follows its own drift
+    (it slid back 1.2 cm: the landing 20.7 mm off); latched where it touched down (the default),
+    it stays (13.4 mm, most of it the touchdown's own offset)."""
+    latched = walk.summary["physics"]["checks"]["landing_error_max_m"]["value"]
+    settings = dataclasses.replace(walk.scenario.physics, support_target="measured")
+    scenario = walk.scenario.replace(physics=settings)
+    measured = simulate(scenario).summary["physics"]["checks"]["landing_error_max_m"]["value"]
+    assert walk.scenario.physics.support_target == "latched"
+    assert latched < 0.016 and measured > 0.019

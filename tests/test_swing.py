@@ -92,3 +92,19 @@ def test_the_swing_starts_and_ends_at_rest() -> None:
     assert np.allclose(profile.position(p0, p1, apex, 0.0), p0)
     assert np.allclose(profile.position(p0, p1, apex, 1.0), p1)
     assert profile.position(p0, p1, apex, 0.5)[2] == pytest.approx(apex)
+
+
+def test_sole_rotation_is_a_rotation_with_the_normal_as_z_and_the_heading_as_x() -> None:
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        normal = rng.normal(size=3)
+        normal[2] = abs(normal[2]) + 0.2
+        yaw = float(rng.uniform(-4.0, 4.0))
+        R = sole_rotation(normal, yaw)
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
+        np.testing.assert_allclose(R[:, 2], normal / np.linalg.norm(normal), atol=1e-12)
+        heading = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+        # x is the heading made orthogonal to the normal: in the plane of heading and normal, forwards
+        expected = heading - (heading @ R[:, 2]) * R[:, 2]
+        np.testing.assert_allclose(R[:, 0], expected / np.linalg.norm(expected), atol=1e-12)

@@ -56,14 +56,20 @@ def min_jerk(tau: float) -> tuple[float, float, float]:
 def sole_rotation(normal: Array, yaw: float) -> Array:
     """``(3, 3)`` orientation of a sole whose z axis is ``normal`` and whose toes point along ``yaw``.
 
-    The x axis is the heading ``(cos yaw, sin yaw, 0)`` made orthogonal to the normal.
+    The x axis is the heading ``(cos yaw, sin yaw, 0)`` made orthogonal to the normal. (Scalar
+    arithmetic: NumPy's per-call cost is most of a 3-vector's cross product; the whole-body and
+    physics loops call this several times a tick.)
     """
-    n = np.asarray(normal, dtype=float)
-    n = n / np.linalg.norm(n)
-    heading = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    x = heading - (heading @ n) * n
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(n, x), n])
+    nx, ny, nz = (float(c) for c in normal)
+    scale = 1.0 / math.sqrt(nx * nx + ny * ny + nz * nz)
+    nx, ny, nz = nx * scale, ny * scale, nz * scale
+    hx, hy = math.cos(yaw), math.sin(yaw)
+    along = hx * nx + hy * ny
+    xx, xy, xz = hx - along * nx, hy - along * ny, -along * nz
+    scale = 1.0 / math.sqrt(xx * xx + xy * xy + xz * xz)
+    xx, xy, xz = xx * scale, xy * scale, xz * scale
+    yx, yy, yz = ny * xz - nz * xy, nz * xx - nx * xz, nx * xy - ny * xx  # n x x
+    return np.array([[xx, yx, nx], [xy, yy, ny], [xz, yz, nz]])
 
 
 def terrain_normal(terrain: Terrain, x: float, y: float) -> Array:

@@ -31,7 +31,6 @@ from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import mean_yaw
 from vhwalkgen.footsteps.swing import sole_rotation
 from vhwalkgen.model.integrator import propagate
-from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.physics.control import WholeBodyController, support_shares
 from vhwalkgen.physics.estimator import ComEstimator
 from vhwalkgen.physics.model import PhysicsModel, build_model
@@ -331,35 +330,9 @@ def simulate_physics(
         )
         n["wholebody_ms"][i] = 1e3 * (time.perf_counter() - ik_start)
         # log what the tick measured and decided
-        n["t"][i] = t
+        log.record(i, t, state, outcome, bounds, g, feet=feet, feet_yaw=yaw)
         for k, a in enumerate("xyz"):
-            n[f"com_{a}"][i], n[f"com_v{a}"][i], n[f"com_a{a}"][i] = state[k]
             n[f"plan_com_{a}"][i] = planned_com[k]
-        assert outcome.com_reference is not None
-        n["com_ref_x"][i], n["com_ref_y"][i], n["com_ref_z"][i] = outcome.com_reference
-        n["zmp_x"][i], n["zmp_y"][i] = zmp_from_state(state[:, 0], state[:, 2], outcome.support_centre[2], g)
-        n["support_x"][i], n["support_y"][i], n["support_z"][i] = outcome.support_centre
-        n["zmp_x_min"][i], n["zmp_x_max"][i] = bounds.zmp_x
-        n["zmp_y_min"][i], n["zmp_y_max"][i] = bounds.zmp_y
-        n["support_yaw"][i] = outcome.support_yaw
-        for s, side in enumerate(("left", "right")):
-            n[f"{side}_x"][i], n[f"{side}_y"][i], n[f"{side}_z"][i] = feet[s]
-            n[f"{side}_yaw"][i] = yaw[s]
-        log.text["support"][i] = outcome.support.value
-        if outcome.fallback:
-            log.text["status"][i] = "fallback_exhausted" if outcome.fallback_exhausted else "fallback"
-        else:
-            log.text["status"][i] = p.status.value
-        log.text["solve_status"][i] = outcome.solve_status.value if outcome.solve_status else ""
-        n["iterations"][i] = p.iterations
-        n["max_violation"][i] = p.max_violation
-        n["objective"][i] = p.objective
-        n["fallback"][i] = float(outcome.fallback)
-        n["jerk_correction"][i] = outcome.jerk_correction
-        n["build_ms"][i] = outcome.build_ms
-        n["solve_ms"][i] = p.solve_ms
-        n["qp_ms"][i] = p.qp_ms
-        n["phase_end"][i] = outcome.phase_end
         for k, a in enumerate("xyz"):
             n[f"true_com_{a}"][i], n[f"true_com_v{a}"][i] = true_com[k], true_vcom[k]
             n[f"measured_com_{a}"][i], n[f"measured_com_v{a}"][i] = measured_com[k], measured_vcom[k]

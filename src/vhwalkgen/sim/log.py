@@ -21,11 +21,13 @@ from __future__ import annotations
 import csv
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from vhwalkgen.io.atomic import write_atomic
+from vhwalkgen.model.zmp import zmp_from_state
 
 __all__ = ["TrajectoryLog", "COLUMNS"]
 
@@ -84,6 +86,64 @@ class TrajectoryLog:
         self.size = ticks
         self.numeric = {k: c[:ticks] for k, c in self.numeric.items()}
         self.text = {k: c[:ticks] for k, c in self.text.items()}
+
+    def record(
+        self,
+        i: int,
+        t: float,
+        state: NDArray,
+        outcome: Any,
+        bounds: Any,
+        gravity: float,
+        feet: NDArray | None = None,
+        feet_yaw: NDArray | None = None,
+    ) -> None:
+        """Write tick ``i``'s row: the COM state the generator was given and what it decided.
+
+        Args:
+            i: The row.
+            t: Its time [s].
+            state: ``(3, 3)`` the COM state (axis; position, velocity, acceleration) [m, m/s, m/s^2].
+            outcome: The controller's :class:`~vhwalkgen.sim.controller.TickOutcome`.
+            bounds: The generator's :class:`~vhwalkgen.mpc.bounds.Bounds` (the logged ZMP box).
+            gravity: [m/s^2], for the ZMP of eq. 2.
+            feet: ``(2, 3)`` the logged feet [m] (default the outcome's).
+            feet_yaw: ``(2,)`` their yaws [rad] (default the outcome's; not written when neither).
+        """
+        n, p = self.numeric, outcome.plan
+        n["t"][i] = t
+        for k, a in enumerate("xyz"):
+            n[f"com_{a}"][i], n[f"com_v{a}"][i], n[f"com_a{a}"][i] = state[k]
+        assert outcome.com_reference is not None
+        n["com_ref_x"][i], n["com_ref_y"][i], n["com_ref_z"][i] = outcome.com_reference
+        n["zmp_x"][i], n["zmp_y"][i] = zmp_from_state(
+            state[:, 0], state[:, 2], outcome.support_centre[2], gravity
+        )
+        n["support_x"][i], n["support_y"][i], n["support_z"][i] = outcome.support_centre
+        n["zmp_x_min"][i], n["zmp_x_max"][i] = bounds.zmp_x
+        n["zmp_y_min"][i], n["zmp_y_max"][i] = bounds.zmp_y
+        n["support_yaw"][i] = outcome.support_yaw
+        feet = outcome.feet if feet is None else feet
+        feet_yaw = outcome.feet_yaw if feet_yaw is None else feet_yaw
+        for s, side in enumerate(("left", "right")):
+            n[f"{side}_x"][i], n[f"{side}_y"][i], n[f"{side}_z"][i] = feet[s]
+            if feet_yaw is not None:
+                n[f"{side}_yaw"][i] = feet_yaw[s]
+        self.text["support"][i] = outcome.support.value
+        if outcome.fallback:
+            self.text["status"][i] = "fallback_exhausted" if outcome.fallback_exhausted else "fallback"
+        else:
+            self.text["status"][i] = p.status.value
+        self.text["solve_status"][i] = outcome.solve_status.value if outcome.solve_status else ""
+        n["iterations"][i] = p.iterations
+        n["max_violation"][i] = p.max_violation
+        n["objective"][i] = p.objective
+        n["fallback"][i] = float(outcome.fallback)
+        n["jerk_correction"][i] = outcome.jerk_correction
+        n["build_ms"][i] = outcome.build_ms
+        n["solve_ms"][i] = p.solve_ms
+        n["qp_ms"][i] = p.qp_ms
+        n["phase_end"][i] = outcome.phase_end
 
     def __getitem__(self, name: str) -> NDArray:
         return self.numeric[name] if name in self.numeric else self.text[name]

@@ -6,7 +6,6 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from vhwalkgen.model.zmp import zmp_from_state
 from vhwalkgen.sim.controller import WalkingController
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.loop import closed_loop
@@ -59,7 +58,7 @@ def simulate(
     log = TrajectoryLog(scenario.ticks)
     config = controller.generator.config
     plans = PlanRecord.empty(scenario.ticks, config.steps, config.phases, config.dt)
-    n, t_start = log.numeric, time.perf_counter()
+    t_start = time.perf_counter()
     for i in range(scenario.ticks):
         t = i * scenario.tick
         x = plant.state
@@ -67,37 +66,8 @@ def simulate(
             joystick(t)
         outcome = controller.tick(t, x)
         p = outcome.plan
-        n["t"][i] = t
-        for k, a in enumerate("xyz"):
-            n[f"com_{a}"][i], n[f"com_v{a}"][i], n[f"com_a{a}"][i] = x[k]
-        assert outcome.com_reference is not None
-        n["com_ref_x"][i], n["com_ref_y"][i], n["com_ref_z"][i] = outcome.com_reference
-        zmp = zmp_from_state(x[:, 0], x[:, 2], outcome.support_centre[2], g)
-        n["zmp_x"][i], n["zmp_y"][i] = zmp
-        n["support_x"][i], n["support_y"][i], n["support_z"][i] = outcome.support_centre
-        n["zmp_x_min"][i], n["zmp_x_max"][i] = bounds.zmp_x
-        n["zmp_y_min"][i], n["zmp_y_max"][i] = bounds.zmp_y
-        n["support_yaw"][i] = outcome.support_yaw
-        for s, side in enumerate(("left", "right")):
-            n[f"{side}_x"][i], n[f"{side}_y"][i], n[f"{side}_z"][i] = outcome.feet[s]
-            if outcome.feet_yaw is not None:
-                n[f"{side}_yaw"][i] = outcome.feet_yaw[s]
-        log.text["support"][i] = outcome.support.value
-        if outcome.fallback:
-            log.text["status"][i] = "fallback_exhausted" if outcome.fallback_exhausted else "fallback"
-        else:
-            log.text["status"][i] = p.status.value
-        log.text["solve_status"][i] = outcome.solve_status.value if outcome.solve_status else ""
-        n["iterations"][i] = p.iterations
-        n["max_violation"][i] = p.max_violation
-        n["objective"][i] = p.objective
-        n["fallback"][i] = float(outcome.fallback)
-        n["jerk_correction"][i] = outcome.jerk_correction
-        n["build_ms"][i] = outcome.build_ms
-        n["solve_ms"][i] = p.solve_ms
-        n["qp_ms"][i] = p.qp_ms
+        log.record(i, t, x, outcome, bounds, g)
         plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
-        n["phase_end"][i] = outcome.phase_end
         plant.advance(outcome.jerk)
         if progress is not None and (i + 1) % 100 == 0:
             progress(i + 1)

@@ -264,12 +264,12 @@ def test_talos_flat_supporting_feet_within_reach(talos_runs) -> None:
     assert worst_high <= 1e-3 and worst_low <= 1e-3
 
 
-def test_talos_tick_cost_with_and_without_reach(talos_runs) -> None:
+def test_talos_flat_walk_is_the_same_with_inactive_reach_rows(talos_runs) -> None:
+    """On the flat walk no reach row is active (the COM leaves 0.2 m of reach): the rows must not
+    change the walk (their cost is measured in ``vhwalkgen bench``'s robot rows, not here)."""
     _, on, off = talos_runs
-    rows = []
-    for name, result in (("reach on", on), ("reach off", off)):
-        log = result.log
-        rows.append((name, float(np.median(log["solve_ms"])), float(np.median(log["iterations"]))))
-        assert len(log["solve_ms"]) >= 300
-    for name, ms, iterations in rows:
-        print(f"{name}: median solve {ms:.3f} ms, median SQP iterations {iterations:.0f}")
+    assert on.log.size == off.log.size >= 600
+    for column in ("com_x", "com_y", "com_z", "left_x", "left_y", "right_x", "right_y"):
+        assert np.abs(on.log[column] - off.log[column]).max() < 1e-9, column
+    np.testing.assert_array_equal(on.log["iterations"], off.log["iterations"])
+    assert on.summary["outcome"] == off.summary["outcome"] == "completed"

@@ -36,6 +36,7 @@ nav:
       - Footsteps: api/footsteps.md
       - Model: api/model.md
       - Closed loop (sim): api/sim.md
+      - Robots and the whole body: api/robot.md
       - Physics (MuJoCo): api/physics.md
       - Problem files (io): api/io.md
       - Scenarios and run folders: api/scenario.md

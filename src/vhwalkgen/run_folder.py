@@ -92,7 +92,8 @@ def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: 
         result.log.write_csv(folder / "trajectory.csv")
         summary = dict(result.summary)
         summary["plan"] = result.scenario.footstep_plan().to_dict()
-        write_atomic(folder / "summary.json", json.dumps(summary, indent=2, default=_json_default) + "\n")
+        # (a plan's last phase ends at infinity: written as Infinity, which Python's json reads)
+        write_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
         written = [folder / "trajectory.csv", folder / "summary.json"]
         body = getattr(result, "wholebody", None)
         if body is not None:
@@ -121,12 +122,6 @@ def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: 
     return [Path(out) / name for name in names]
 
 
-def _json_default(value: Any) -> Any:
-    if value == float("inf"):
-        return "inf"
-    raise TypeError(repr(value))
-
-
 def load_run(folder: Path) -> tuple[TrajectoryLog, dict[str, Any]]:
     """Read a run folder written by :func:`write_run`."""
     folder = Path(folder)
@@ -136,9 +131,6 @@ def load_run(folder: Path) -> tuple[TrajectoryLog, dict[str, Any]]:
                 "run folder", str(folder), f"a folder holding {name} (written by `vhwalkgen simulate`)"
             )
     summary = json.loads((folder / "summary.json").read_text())
-    for phase in summary.get("plan", []):
-        if phase.get("end") == "inf":
-            phase["end"] = float("inf")
     return TrajectoryLog.read_csv(folder / "trajectory.csv"), summary
 
 

@@ -115,24 +115,34 @@ def test_without_reach_there_are_no_rows_and_no_report() -> None:
     assert block.stop == block.start
 
 
-@pytest.mark.parametrize("backend", ("daqp", "quadprog"))
-def test_converged_solve_keeps_the_legs_in_reach(backend) -> None:
-    case = CASES[0]
-    h = case.horizon
-    # A COM reference 0.35 m above the walk's: the point mass rises out of the legs' reach.
-    high = dataclasses.replace(h, com_reference=h.com_reference + np.array([0.0, 0.0, 0.35]))
-    yaw = np.zeros(h.phases)
-    # With the line search: full steps (SQPSettings.converged) cycle between two iterates when
-    # the reach rows are strongly active (the goal-only Hessian has none of their curvature).
-    sqp = SQPSettings(
+def _out_of_reach(horizon):
+    """``horizon`` with a COM reference 0.35 m above the walk's: the point mass rises out of reach."""
+    return dataclasses.replace(horizon, com_reference=horizon.com_reference + np.array([0.0, 0.0, 0.35]))
+
+
+def _converging(tolerance: float) -> SQPSettings:
+    """SQP run to ``tolerance``, with the line search.
+
+    Full steps (SQPSettings.converged) cycle between two iterates when the reach rows are strongly
+    active (the goal-only Hessian has none of their curvature).
+    """
+    return SQPSettings(
         max_iterations=300,
-        step_tolerance=1e-9,
-        violation_tolerance=1e-9,
+        step_tolerance=tolerance,
+        violation_tolerance=tolerance,
         line_search=True,
         soft_constraints=False,
         max_backtracks=20,
     )
-    changes: dict[str, object] = {"backend": backend, "sqp": sqp}
+
+
+@pytest.mark.parametrize("backend", ("daqp", "quadprog"))
+def test_converged_solve_keeps_the_legs_in_reach(backend) -> None:
+    case = CASES[0]
+    h = case.horizon
+    high = _out_of_reach(h)
+    yaw = np.zeros(h.phases)
+    changes: dict[str, object] = {"backend": backend, "sqp": _converging(1e-9)}
     free = WalkingGenerator(case.with_config(**changes).config).solve(high)
     assert free.status.ok
     d_free = hip_distances(free.com_position, free.feet, h.preview_phase, yaw, REACH)
@@ -150,17 +160,8 @@ def test_converged_solve_keeps_the_legs_in_reach(backend) -> None:
 def _reach_problem(backend: str = "daqp"):
     """A horizon whose point mass leaves the legs' reach, and our converged solve of it with reach."""
     case = CASES[0]
-    h = case.horizon
-    high = dataclasses.replace(h, com_reference=h.com_reference + np.array([0.0, 0.0, 0.35]))
-    sqp = SQPSettings(
-        max_iterations=300,
-        step_tolerance=1e-10,
-        violation_tolerance=1e-10,
-        line_search=True,
-        soft_constraints=False,
-        max_backtracks=20,
-    )
-    config = case.with_config(reach=REACH, backend=backend, sqp=sqp).config
+    high = _out_of_reach(case.horizon)
+    config = case.with_config(reach=REACH, backend=backend, sqp=_converging(1e-10)).config
     plan = WalkingGenerator(config).solve(high)
     assert plan.status.ok and plan.violations["reach"] <= 1e-9
     return config, high, plan

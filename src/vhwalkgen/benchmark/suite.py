@@ -39,6 +39,7 @@ from vhwalkgen.benchmark.peers import IpoptPeer, SlsqpPeer
 from vhwalkgen.benchmark.replay import ReplayTiming, replay
 from vhwalkgen.benchmark.scaling import growth_of, preview_scaling, step_scaling
 from vhwalkgen.benchmark.stats import summarise
+from vhwalkgen.errors import ConfigError
 from vhwalkgen.generator import WalkingGenerator
 from vhwalkgen.qp import available_backends
 from vhwalkgen.scenario import load_scenario
@@ -179,6 +180,19 @@ def _timing_case(adapt: bool, pushed: bool, duration: float) -> Any:
     return scenario
 
 
+def _rounds_row(name: str, mode: str, scenario: Any, s: BenchSettings, swing: Any = None) -> dict[str, Any]:
+    """A closed-loop row of ``scenario`` walked ``s.loop_rounds`` times.
+
+    The middle round by median tick, with each tick's fastest CPU time over the rounds as its floor.
+    """
+    rounds = [time_closed_loop(scenario, swing=swing) for _ in range(s.loop_rounds)]
+    row = _loop_row(name, False, _middle(rounds, lambda r: float(np.median(r.tick))))
+    row["mode"] = mode
+    row["rounds"] = len(rounds)
+    row.update(_stats("floor", np.min([r.tick_cpu for r in rounds], axis=0)))
+    return row
+
+
 def _robot_rows(
     s: BenchSettings, say: Callable[[str], None]
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
@@ -186,11 +200,11 @@ def _robot_rows(
 
     Without Pinocchio or the robot's model, one IK row says why and no tick rows are made.
     """
-    try:
-        from vhwalkgen.robot import load_robot
+    from vhwalkgen.robot import load_robot
 
+    try:
         robot = load_robot(ROBOT)
-    except ImportError as error:
+    except ConfigError as error:  # (the robot extra missing: Pinocchio or the model package)
         return [], [{"scenario": f"not run ({error})", "ticks": 0}]
     from vhwalkgen.robot.scenario import swing_profile, with_robot
     from vhwalkgen.sim.run import simulate
@@ -202,12 +216,7 @@ def _robot_rows(
         with_reach = with_robot(base, robot.description)
         for label, scenario in (("reach on", with_reach), ("reach off", with_reach.replace(reach=None))):
             say(f"closed loop: {name} ({ROBOT}, {label}), {s.duration:g} s x {s.loop_rounds}")
-            rounds = [time_closed_loop(scenario, swing=swing) for _ in range(s.loop_rounds)]
-            row = _loop_row(name, False, _middle(rounds, lambda r: float(np.median(r.tick))))
-            row["mode"] = f"default, {ROBOT}, {label}"
-            row["rounds"] = len(rounds)
-            row.update(_stats("floor", np.min([r.tick_cpu for r in rounds], axis=0)))
-            ticks.append(row)
+            ticks.append(_rounds_row(name, f"default, {ROBOT}, {label}", scenario, s, swing))
         say(f"whole-body IK: {name} ({ROBOT}), {s.duration:g} s")
         result = simulate(base.replace(robot=ROBOT))
         timing = result.summary["timing"]
@@ -356,13 +365,7 @@ def run_benchmarks(
         ]
     for label, adapt, pushed in TIMING_CASES:
         say(f"closed loop: paper-sim1 ({label}), {s.duration:g} s x {s.loop_rounds}")
-        scenario = _timing_case(adapt, pushed, s.duration)
-        rounds = [time_closed_loop(scenario) for _ in range(s.loop_rounds)]
-        loop_row = _loop_row("paper-sim1", False, _middle(rounds, lambda r: float(np.median(r.tick))))
-        loop_row["mode"] = label
-        loop_row["rounds"] = len(rounds)
-        loop_row.update(_stats("floor", np.min([r.tick_cpu for r in rounds], axis=0)))
-        rows.append(loop_row)
+        rows.append(_rounds_row("paper-sim1", label, _timing_case(adapt, pushed, s.duration), s))
     robot_ticks, sections["wholebody"] = _robot_rows(s, say)
     sections["ticks"] = rows + robot_ticks
     assert recorded is not None

@@ -218,9 +218,8 @@ class RobotModel:
             for c, s in zip(self.leg_joints, soles, strict=True)
         )
         bent = straight.copy()
-        for qk in self.knee_q:  # the knee at its flexion limit (the larger one in magnitude)
-            low, high = model.lowerPositionLimit[qk], model.upperPositionLimit[qk]
-            bent[qk] = high if abs(high) >= abs(low) else low
+        for qk in self.knee_q:  # the knee at its flexion limit
+            bent[qk] = self.knee_flexion_limit(qk)
         pin.framesForwardKinematics(model, self.data, bent)
         shortest = max(
             float(np.linalg.norm(self.data.oMi[c[0]].translation - self.data.oMf[i].translation))
@@ -242,6 +241,14 @@ class RobotModel:
             source=source,
             version=version,
         )
+
+    def knee_flexion_limit(self, qk: int) -> float:
+        """The flexion limit [rad] of the knee at configuration index ``qk``.
+
+        Its limit of the larger magnitude (knees bend one way; the other limit is near straight).
+        """
+        low, high = self.model.lowerPositionLimit[qk], self.model.upperPositionLimit[qk]
+        return float(high if abs(high) >= abs(low) else low)
 
     def straight_legs(self) -> Array:
         """The reference posture with every leg joint at 0, the root at the origin."""

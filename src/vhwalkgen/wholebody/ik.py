@@ -29,6 +29,7 @@ start), so a tick usually needs one or two iterations.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -343,11 +344,9 @@ def start_posture(robot: RobotModel) -> Array:
     larger in magnitude); Talos's half-sitting reference is kept as it is.
     """
     q = robot.reference.copy()
-    m = robot.model
     for qk in robot.knee_q:
         if abs(q[qk]) < 0.05:
-            low, high = m.lowerPositionLimit[qk], m.upperPositionLimit[qk]
-            q[qk] = START_KNEE_BEND if abs(high) >= abs(low) else -START_KNEE_BEND
+            q[qk] = math.copysign(START_KNEE_BEND, robot.knee_flexion_limit(qk))
     return q
 
 

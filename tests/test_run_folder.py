@@ -104,7 +104,7 @@ def test_a_disk_error_midway_is_one_line_and_the_earlier_run_stays(
     def full(path: object, body: object) -> None:
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(run_folder, "write_atomic", full)  # the summary, after the log
+    monkeypatch.setattr(run_folder, "write_json_atomic", full)  # the summary, after the log
     code = main(["simulate", "flat", "--duration", "0.1", "--out", str(out), "--quiet", "--no-plot"])
     err = capsys.readouterr().err
     assert code == 2
@@ -209,3 +209,29 @@ def test_a_run_folder_with_its_report_is_still_a_run_folder(result: SimulationRe
     assert main(["report", str(out)]) == 0  # writes out/report.html
     write_run(result, out, plot=False)  # replaced whole, the report with it
     assert {p.name for p in out.iterdir()} == DATA
+
+
+def _refuse(constant: str) -> None:
+    raise ValueError(f"not strict JSON: {constant}")
+
+
+def test_summary_is_strict_json(result: SimulationResult, tmp_path: Path) -> None:
+    """summary.json parses without NaN/Infinity (jq and browsers refuse those): the plan's endless
+    last phase is written with ``"end": null``, every other phase with its end; and the figures,
+    which read the plan back, still draw."""
+    write_run(result, tmp_path / "run", plot=True)
+    text = (tmp_path / "run" / "summary.json").read_text()
+    summary = json.loads(text, parse_constant=_refuse)
+    plan = result.scenario.footstep_plan()
+    ends = [phase["end"] for phase in summary["plan"]]
+    assert ends[-1] is None and plan.phases[-1].end == float("inf")
+    assert ends[:-1] == [p.end for p in plan.phases[:-1]]
+    assert summary["plan"][0]["start"] == plan.phases[0].start
+    assert FIGURES <= {p.name for p in (tmp_path / "run").iterdir()}
+
+
+def test_a_non_finite_summary_value_is_written_as_null(result: SimulationResult, tmp_path: Path) -> None:
+    broken = SimulationResult(**{**vars(result), "summary": {**result.summary, "worst": float("nan")}})
+    write_run(broken, tmp_path / "run", plot=False)
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text(), parse_constant=_refuse)
+    assert summary["worst"] is None and summary["outcome"] == result.summary["outcome"]

@@ -14,7 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from vhwalkgen.errors import ConfigError
-from vhwalkgen.io.atomic import check_replaceable, replace_folder, write_atomic
+from vhwalkgen.io.atomic import check_replaceable, replace_folder
+from vhwalkgen.io.json_text import write_json_atomic
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.plans import PLANS_FILE, PlanRecord
 from vhwalkgen.sim.result import SimulationResult
@@ -92,8 +93,7 @@ def write_run(result: SimulationResult, out: Path, *, plot: bool = True, force: 
         result.log.write_csv(folder / "trajectory.csv")
         summary = dict(result.summary)
         summary["plan"] = result.scenario.footstep_plan().to_dict()
-        # (a plan's last phase ends at infinity: written as Infinity, which Python's json reads)
-        write_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+        write_json_atomic(folder / "summary.json", summary)  # strict JSON: non-finite numbers as null
         written = [folder / "trajectory.csv", folder / "summary.json"]
         body = getattr(result, "wholebody", None)
         if body is not None:

@@ -558,12 +558,15 @@ class FootstepPlan:
         return self.phases[-1].start
 
     def to_dict(self) -> list[dict[str, Any]]:
-        """Phases as plain data (for summaries)."""
+        """Phases as plain data (for summaries): ``end`` is ``None`` for the final, endless phase.
+
+        (Strict JSON has no infinity: a phase that never ends is written as ``null``.)
+        """
         return [
             {
                 "support": p.support.value,
                 "start": p.start,
-                "end": p.end,
+                "end": p.end if math.isfinite(p.end) else None,
                 "left": p.feet[0].tolist(),
                 "right": p.feet[1].tolist(),
                 "left_yaw": float(p.yaw[0]),

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 import sys
 from collections.abc import Mapping
@@ -34,7 +33,7 @@ import vhwalkgen.terrain.factory  # noqa: F401  (registers the terrain table)
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.support import Support
 from vhwalkgen.generator import GeneratorConfig, Plan
-from vhwalkgen.io.atomic import write_atomic
+from vhwalkgen.io.json_text import dumps, finite_or_none, write_json_atomic
 from vhwalkgen.mapping import Key, Numbers, Table, codec_for, join, register
 from vhwalkgen.mpc.horizon import HorizonInput
 from vhwalkgen.sqp.settings import SQPSettings
@@ -405,47 +404,6 @@ def read_problem(path: str | os.PathLike[str]) -> Problem:
     return problem_from_dict(parse_json(text, source), source=source)
 
 
-def _finite_or_none(value: Any) -> Any:
-    """Non-finite floats become ``null`` (strict JSON has no NaN); everything else is unchanged."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _finite_or_none(x) for k, x in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite_or_none(x) for x in value]
-    if isinstance(value, np.generic):
-        return _finite_or_none(value.item())
-    return value
-
-
-def _format(value: Any, depth: int) -> str:
-    pad, inner = "  " * depth, "  " * (depth + 1)
-    if isinstance(value, dict) and value:
-        items = (f"{inner}{json.dumps(str(k))}: {_format(x, depth + 1)}" for k, x in value.items())
-        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
-    if isinstance(value, list) and any(isinstance(x, (dict, list)) for x in value):
-        return "[\n" + ",\n".join(inner + _format(x, depth + 1) for x in value) + "\n" + pad + "]"
-    return json.dumps(value, allow_nan=False)
-
-
-def dumps(data: Any) -> str:
-    """Strict JSON text ending in a newline: indented, each list of numbers on one line.
-
-    Non-finite numbers are written as ``null`` (strict JSON has no NaN); floats are written
-    with all their digits, so reading the text back gives the same numbers.
-    """
-    return _format(_finite_or_none(data), 0) + "\n"
-
-
-def write_json_atomic(path: str | os.PathLike[str], data: Any) -> Path:
-    """Write ``data`` as JSON to ``path`` atomically (see :func:`vhwalkgen.io.atomic.write_atomic`).
-
-    Raises:
-        ConfigError: The folder is not writable.
-    """
-    return write_atomic(path, dumps(data))
-
-
 def write_problem(path: str | os.PathLike[str], config: GeneratorConfig, horizon: HorizonInput) -> Path:
     """Write :func:`problem_to_dict` of ``config`` and ``horizon`` to ``path`` (atomically)."""
     return write_json_atomic(path, problem_to_dict(config, horizon))
@@ -453,7 +411,7 @@ def write_problem(path: str | os.PathLike[str], config: GeneratorConfig, horizon
 
 def solution_to_dict(plan: Plan) -> dict[str, Any]:
     """The solution-file form of ``plan``: :meth:`Plan.to_dict`, with non-finite numbers as ``null``."""
-    solution: dict[str, Any] = _finite_or_none(plan.to_dict())
+    solution: dict[str, Any] = finite_or_none(plan.to_dict())
     return solution
 
 

@@ -144,7 +144,7 @@ def figure_feet(
     contact = (log["support"] == "left") | (log["support"] == "double")
     ref_t, ref_x, ref_z = [], [], []
     for phase in reference:
-        end = min(phase["end"], float(t[-1]))
+        end = float(t[-1]) if phase["end"] is None else min(phase["end"], float(t[-1]))
         if phase["start"] > t[-1]:
             break
         ref_t += [phase["start"], end]

@@ -102,3 +102,13 @@ def test_each_command_has_its_own_help(name: str, capsys: pytest.CaptureFixture[
     code, out, _ = run([name, "--help"], capsys)
     assert code == 0
     assert out.startswith(f"Usage: vhwalkgen {name} ")
+
+
+def test_python_dash_m_runs_the_command_line() -> None:
+    import subprocess
+
+    out = subprocess.run(
+        [sys.executable, "-m", "vhwalkgen", "scenarios"], capture_output=True, text=True, check=False
+    )
+    assert out.returncode == 0, out.stderr
+    assert [line.split()[0] for line in out.stdout.splitlines()] == sorted(shipped_scenarios())

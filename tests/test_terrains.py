@@ -62,6 +62,19 @@ def test_height_and_gradient_in_one_call_equal_the_two_calls(name, shape):
 
 
 @pytest.mark.parametrize("name", sorted(TERRAINS))
+def test_one_point_as_floats_equals_the_array_query_bit_for_bit(name):
+    """A query with Python floats (the loops' scalar fast path) gives the array query's values."""
+    terrain = TERRAINS[name]
+    x, y = points(terrain, 50)
+    height, gx, gy = terrain.height_and_gradient(x, y)
+    for i in range(x.size):
+        one = terrain.height_and_gradient(float(x[i]), float(y[i]))
+        assert [np.shape(v) for v in one] == [(), (), ()]
+        assert [float(v) for v in one] == [height[i], gx[i], gy[i]]
+        assert float(terrain.height(float(x[i]), 0)) == terrain.height(x[i : i + 1], np.zeros(1))[0]
+
+
+@pytest.mark.parametrize("name", sorted(TERRAINS))
 def test_round_trip_through_dict(name):
     terrain = TERRAINS[name]
     again = terrain_from_dict(terrain.to_dict())

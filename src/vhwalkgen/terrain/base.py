@@ -88,9 +88,15 @@ class ClosedFormTerrain(Terrain):
         return self._evaluate(x, y)
 
     def _evaluate(self, x: ArrayLike, y: ArrayLike) -> tuple[Array, Array, Array]:
-        xa, ya = as_arrays(x, y)
         z0, sx, sy, ax, kx, ay, ky = self.closed_form()
-        height, dzdx, dzdy = np.full(xa.shape, z0), np.full(xa.shape, sx), np.full(xa.shape, sy)
+        if isinstance(x, (float, int)) and isinstance(y, (float, int)):
+            # One point (the loops' scalar queries): NumPy scalars, the same operations in the
+            # same order as the arrays below (equal values bit for bit), without their set-up.
+            xa, ya = np.float64(x), np.float64(y)
+            height, dzdx, dzdy = np.float64(z0), np.float64(sx), np.float64(sy)
+        else:
+            xa, ya = as_arrays(x, y)
+            height, dzdx, dzdy = np.full(xa.shape, z0), np.full(xa.shape, sx), np.full(xa.shape, sy)
         if sx != 0.0:
             height = height + sx * xa
         if sy != 0.0:

@@ -188,6 +188,14 @@ def test_bad_scenario_name_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture
     assert not out.exists()
 
 
+def test_misspelt_robot_exits_2_before_the_run(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    code, stdout, err = run_cli(["simulate", "flat", "--robot", "tlos", "--out", str(out)], capsys)
+    assert_one_line_error(code, stdout, err, "robot", "tlos", "talos", "g1", "TOML")
+    assert "tick/s" not in err  # refused before the progress bar
+    assert not out.exists()
+
+
 @pytest.mark.parametrize(
     ("text", "needles"),
     [
@@ -197,8 +205,9 @@ def test_bad_scenario_name_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture
         ('[terrain]\nkind = "moon"\n', ("terrain.kind",)),
         ("duration = \n", ("scenario", "valid TOML")),
         ("tick = 0.5\n", ("tick", "horizon.dt")),
+        ('robot = "talos2"\n', ("robot: got 'talos2'", "talos")),
     ],
-    ids=["wrong type", "min > max", "backend", "terrain", "syntax", "tick > dt"],
+    ids=["wrong type", "min > max", "backend", "terrain", "syntax", "tick > dt", "robot"],
 )
 def test_bad_scenario_file_exits_2(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str, needles: tuple[str, ...]

@@ -27,6 +27,7 @@ from vhwalkgen.footsteps.velocity import VelocityCommand
 from vhwalkgen.generator import GeneratorConfig
 from vhwalkgen.mapping import Key, Table
 from vhwalkgen.physics.settings import PLANTS, PhysicsSettings
+from vhwalkgen.robot import PRESETS as ROBOT_PRESETS
 from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sim.plant import Force, Impulse
 from vhwalkgen.sim.timing import TimingSettings
@@ -97,8 +98,9 @@ class Scenario:
             raise ConfigError("plant", self.plant, f"one of {', '.join(PLANTS)}")
         if self.plant == "mujoco" and self.robot is None:
             raise ConfigError("plant", self.plant, 'a robot as well (robot = "talos", or --robot talos)')
-        if self.robot is not None and (not isinstance(self.robot, str) or not self.robot):
-            raise ConfigError("robot", self.robot, "a robot preset name or a robot TOML file")
+        if self.robot is not None and not _robot_spec(self.robot):
+            presets = ", ".join(sorted(ROBOT_PRESETS))
+            raise ConfigError("robot", self.robot, f"a preset ({presets}) or a robot TOML file (*.toml)")
         v.real("freeze_landing", self.freeze_landing, minimum=0.0)
         if not isinstance(self.reactive_stepping, bool):
             raise ConfigError("reactive_stepping", self.reactive_stepping, "true or false")
@@ -146,6 +148,13 @@ class Scenario:
         """The scenario as plain data, in the file's layout (:data:`SCENARIO_FILE`)."""
         data: dict[str, Any] = SCENARIO_FILE.encode(self)
         return data
+
+
+def _robot_spec(robot: Any) -> bool:
+    """Whether ``robot`` names a preset or a robot file (a ``*.toml`` name, or a file that exists)."""
+    if not isinstance(robot, str) or not robot:
+        return False
+    return robot in ROBOT_PRESETS or robot.endswith(".toml") or Path(robot).is_file()
 
 
 #: SQP settings a scenario file does not have (the closed loop sets them).

@@ -1,8 +1,9 @@
 """Compiling the package's hot loops with Numba: one loader for every kernel set.
 
 The constraint kernels (:mod:`vhwalkgen.mpc.kernels`), the reach rows
-(:mod:`vhwalkgen.mpc.families.reach`), the foot elimination (:mod:`vhwalkgen.mpc.elimination`)
-and the footstep plan's window sampling (:mod:`vhwalkgen.footsteps.kernels`) each hand their
+(:mod:`vhwalkgen.mpc.families.reach`), the foot elimination (:mod:`vhwalkgen.mpc.elimination`),
+the footstep plan's window sampling (:mod:`vhwalkgen.footsteps.kernels`) and the swing's apex
+(:mod:`vhwalkgen.footsteps.swing_kernels`) each hand their
 plain-Python loops to a :class:`KernelSet`. Numba is a core dependency and these loops are the
 package's one implementation; nothing imports Numba until a set is loaded, so ``import
 vhwalkgen`` stays cheap. :func:`compile_all` compiles
@@ -36,6 +37,7 @@ _KERNEL_MODULES = (
     "vhwalkgen.mpc.elimination",
     "vhwalkgen.mpc.families.reach",
     "vhwalkgen.footsteps.kernels",
+    "vhwalkgen.footsteps.swing_kernels",
 )
 
 _log = logging.getLogger("vhwalkgen")

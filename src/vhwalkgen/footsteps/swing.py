@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
+from vhwalkgen.footsteps import swing_kernels as _swing_kernels
 from vhwalkgen.terrain.base import Terrain
 
 __all__ = ["SwingProfile", "min_jerk", "sole_rotation", "swing_blend", "DEFAULT_SOLE"]
@@ -74,9 +75,10 @@ def sole_rotation(normal: Array, yaw: float) -> Array:
 
 def terrain_normal(terrain: Terrain, x: float, y: float) -> Array:
     """``(3,)`` unit normal of the terrain at ``x``, ``y`` [m]."""
-    gx, gy = terrain.gradient(np.array([x]), np.array([y]))
-    n = np.array([-float(gx[0]), -float(gy[0]), 1.0])
-    return n / np.linalg.norm(n)
+    gx, gy = terrain.gradient(float(x), float(y))
+    nx, ny = -float(gx), -float(gy)
+    scale = 1.0 / math.sqrt(nx * nx + ny * ny + 1.0)
+    return np.array([nx * scale, ny * scale, scale])
 
 
 def swing_blend(s: float, lift: float, lower: float) -> float:
@@ -124,6 +126,10 @@ class SwingProfile:
         gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 5), np.linspace(lo[1], hi[1], 3))
         grid = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
         object.__setattr__(self, "_points", grid)  # (15, 3) sole points checked for clearance
+        move = 1.0 - self.lift - self.lower
+        progress = np.linspace(self.lift, self.lift + move, self.samples + 2)[1:-1]  # inside the move
+        object.__setattr__(self, "_progress", progress)  # (samples,) where the clearance is checked
+        object.__setattr__(self, "_blend", _min_jerk_values((progress - self.lift) / move))  # (samples,)
 
     def normal(self, terrain: Terrain, x: float, y: float) -> Array:
         """The sole's normal at a foothold: the terrain's (``tilt``) or vertical."""
@@ -136,36 +142,23 @@ class SwingProfile:
     def apex(self, terrain: Terrain, p0: Array, p1: Array, yaw0: float, yaw1: float) -> float:
         """The apex height [m] of the swing from ``p0`` to ``p1`` ``(3,)`` (yaws in rad).
 
-        All ``samples`` progress values at once: the sole's pose at each, the terrain under its
-        points, and the least apex each needs (the largest of them and the nominal one is kept).
+        All ``samples`` progress values at once (:mod:`vhwalkgen.footsteps.swing_kernels`): the
+        sole's pose at each, the terrain under its points in one query, and the least apex each
+        needs (the largest of them and the nominal one is kept).
         """
         z0, z1 = float(p0[2]), float(p1[2])
         nominal = max(z0, z1) + self.height
         n0, n1 = self.normal(terrain, p0[0], p0[1]), self.normal(terrain, p1[0], p1[1])
         points: Array = self._points  # type: ignore[attr-defined]
-        move = 1.0 - self.lift - self.lower
-        s = np.linspace(self.lift, self.lift + move, self.samples + 2)[1:-1]  # (S,) inside the move
-        h = _min_jerk_values((s - self.lift) / move)  # (S,) horizontal blend
-        xy = p0[:2] + h[:, None] * (np.asarray(p1[:2]) - p0[:2])  # (S, 2)
-        yaw = yaw0 + h * _wrap(yaw1 - yaw0)
-        n = (1.0 - h)[:, None] * n0 + h[:, None] * n1  # (S, 3) the sole's normal (sole_rotation)
-        n /= np.linalg.norm(n, axis=1, keepdims=True)
-        heading = np.column_stack([np.cos(yaw), np.sin(yaw), np.zeros_like(yaw)])
-        x = heading - np.sum(heading * n, axis=1, keepdims=True) * n
-        x /= np.linalg.norm(x, axis=1, keepdims=True)
-        y = np.cross(n, x)
-        # (S, P, 3) each sole point in the world, relative to the sole origin (the points lie at z 0)
-        world = points[None, :, 0, None] * x[:, None, :] + points[None, :, 1, None] * y[:, None, :]
-        ground = terrain.height(
-            (xy[:, 0, None] + world[..., 0]).ravel(), (xy[:, 1, None] + world[..., 1]).ravel()
-        ).reshape(world.shape[:2])
-        need = np.max(ground + self.clearance - world[..., 2], axis=1)  # the sole origin's least height
-        rising = s <= 0.5
-        base = np.where(rising, z0, z1)
-        phi = _min_jerk_values(np.where(rising, 2.0 * s, 2.0 - 2.0 * s))
-        lifted = phi > 1e-9
-        needed = base[lifted] + (need[lifted] - base[lifted]) / phi[lifted]
-        return float(max(nominal, needed.max())) if needed.size else nominal
+        blend: Array = self._blend  # type: ignore[attr-defined]
+        kernels = _swing_kernels.load()
+        xy = np.empty((2, blend.size, len(points)))
+        height = np.empty((blend.size, len(points)))
+        start, end = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+        kernels.sole_points(start, end, n0, n1, float(yaw0), _wrap(yaw1 - yaw0), blend, points, xy, height)
+        ground = np.ascontiguousarray(terrain.height(xy[0], xy[1]), dtype=float).reshape(height.shape)
+        progress: Array = self._progress  # type: ignore[attr-defined]
+        return float(kernels.least_apex(ground, height, progress, z0, z1, self.clearance, nominal))
 
     def position(self, p0: Array, p1: Array, apex: float, s: float) -> Array:
         """``(3,)`` position of the sole frame at progress ``s`` of the swing from ``p0`` to ``p1`` [m]."""

@@ -12,10 +12,10 @@ import pytest
 from vhwalkgen._compiled import COMPILING_MESSAGE
 
 
-def _simulate(out, cache):
+def _simulate(out, cache, quiet=True):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
     command = [sys.executable, "-m", "vhwalkgen.cli", "simulate", "paper-sim1", "--duration", "1"]
-    command += ["--no-plot", "--quiet", "--out", str(out)]
+    command += ["--no-plot", "--out", str(out)] + (["--quiet"] if quiet else [])
     return subprocess.run(command, env=env, capture_output=True, text=True, timeout=300, check=True)
 
 
@@ -27,8 +27,10 @@ def _tick_ms(folder):
 @pytest.mark.slow
 def test_an_empty_kernel_cache_compiles_before_the_first_tick(tmp_path):
     cache = tmp_path / "numba-cache"
-    first = _simulate(tmp_path / "first", cache)
+    first = _simulate(tmp_path / "first", cache, quiet=False)
     assert first.stderr.count(COMPILING_MESSAGE) == 1
+    # said before the progress bar starts, on a line of its own (not inside the bar's line)
+    assert COMPILING_MESSAGE in [line.strip() for line in first.stderr.splitlines()], first.stderr
     ticks = _tick_ms(tmp_path / "first")
     assert len(ticks) == 200
     # Compiling took seconds; host noise alone reaches tens of ms here, a compilation never less than ~1 s.

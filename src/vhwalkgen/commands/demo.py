@@ -63,6 +63,7 @@ def _write_demo(out: Path, plot: bool, quiet: bool, duration: float | None) -> d
     """The demo's runs, figures and table, written into ``out``; each run's verdict."""
     from tqdm import tqdm
 
+    from vhwalkgen._compiled import compile_all
     from vhwalkgen.io.atomic import write_atomic
     from vhwalkgen.run_folder import write_run
     from vhwalkgen.scenario import load_scenario
@@ -74,6 +75,7 @@ def _write_demo(out: Path, plot: bool, quiet: bool, duration: float | None) -> d
     rows = []
     results = {}
     verdicts: dict[tuple[str, str], Verdict] = {}
+    compile_all()  # before the progress bars: its one line "compiling kernels" stands alone
     for mode, faithful in modes:
         for name in _RUNS:
             sc = load_scenario(name).replace(paper_faithful=faithful)

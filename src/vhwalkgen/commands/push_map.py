@@ -93,6 +93,7 @@ def push_map(
     import numpy as np
     from tqdm import tqdm
 
+    from vhwalkgen._compiled import compile_all
     from vhwalkgen.io.atomic import check_replaceable, replace_folder, write_atomic
     from vhwalkgen.parallel import run_tasks
     from vhwalkgen.run_folder import foreign_files
@@ -145,6 +146,7 @@ def push_map(
         partial.unlink(missing_ok=True)
     todo = [task for task in tasks if (task[1], task[2], task[3]) not in done]
     out.mkdir(parents=True, exist_ok=True)
+    compile_all()  # before the progress bar (a serial map walks in this process)
     with (
         tqdm(total=len(todo), desc="push map", unit="bisection", disable=quiet, leave=False) as bar,
         open(partial, "a", newline="", encoding="utf-8") as handle,

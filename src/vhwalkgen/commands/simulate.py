@@ -85,6 +85,7 @@ def simulate(
 
     from tqdm import tqdm
 
+    from vhwalkgen._compiled import compile_all
     from vhwalkgen.run_folder import check_run_folder, write_run
     from vhwalkgen.scenario import load_scenario
     from vhwalkgen.sim.run import simulate as run
@@ -103,6 +104,7 @@ def simulate(
     if iterations is not None:
         changes["sqp"] = dataclasses.replace(sc.generator.sqp, max_iterations=iterations)
     sc = sc.replace(**changes)
+    compile_all()  # before the progress bar: its one line "compiling kernels" stands alone
     with tqdm(total=sc.ticks, desc=sc.name, unit="tick", disable=quiet, leave=False) as bar:
         done = [0]
 

@@ -26,9 +26,11 @@ def sweep(
     """
     from tqdm import tqdm
 
+    from vhwalkgen._compiled import compile_all
     from vhwalkgen.sweep import load_spec, run_sweep
 
     parsed = load_spec(spec)
+    compile_all()  # before the progress bar (a serial sweep walks in this process)
     with tqdm(total=len(parsed.cells), desc="sweep", unit="cell", disable=quiet, leave=False) as bar:
         rows, ran = run_sweep(
             parsed, out, engine=engine, address=address, num_cpus=jobs, progress=bar.update, plot=not no_plot

@@ -7,9 +7,10 @@
 * **SciPy SLSQP** with finite differences: the goal and the constraint functions in NumPy, no
   derivatives given (SciPy differences them), as a first attempt would look.
 
-Both are given the tick's own rows: the generator's linear rows and bounds, its ZMP, terrain and
-leg-reach functions, and the start the walk gave our SQP. Their solutions are scored with the generator's
-goal and violation measures, so every solver's objective and violation mean the same thing.
+Both are given the tick's own rows: the generator's linear rows and bounds, its ZMP (box, or the
+soles' hull from the tick's normals, centre weights and bounds), terrain and leg-reach functions,
+and the start the walk gave our SQP. Their solutions are scored with the generator's goal and
+violation measures, so every solver's objective and violation mean the same thing.
 """
 
 from __future__ import annotations
@@ -116,9 +117,28 @@ class IpoptPeer:
         centre = [ca.mtimes(W, feet[e]) for e in range(3)]
         b = acc[2] + generator.config.gravity
         zmp_rows = []
-        for e, (low, high) in enumerate(generator.config.bounds.zmp):
-            w = (pos[e] - centre[e]) * b - (pos[2] - centre[2]) * acc[e]
-            zmp_rows += [w - high * b, low * b - w]
+        region = cons.zmp_region
+        hull_params: list[Any] = []
+        if region is None:
+            for e, (low, high) in enumerate(generator.config.bounds.zmp):
+                w = (pos[e] - centre[e]) * b - (pos[2] - centre[2]) * acc[e]
+                zmp_rows += [w - high * b, low * b - w]
+        else:
+            # The soles' hull: rows r S + s, n^T ((p - c_r) b - (z - c_rz) p'') - h b with each row's
+            # normal n, centre c_r (its own weights of the feet) and bound h, parameters per tick.
+            R = region.shape[1]
+            Wr = ca.SX.sym("Wr", R * S, 2 * M)
+            normal = [ca.SX.sym("nx", R * S), ca.SX.sym("ny", R * S)]
+            bound = ca.SX.sym("h", R * S)
+            rep = [ca.repmat(v, R, 1) for v in (*pos, *acc)]  # (R S,): sample s at r S + s
+            lever = rep[2] - ca.mtimes(Wr, feet[2])
+            b_rows = rep[5] + generator.config.gravity
+            w_rows: Any = 0
+            for e in range(2):
+                w_e = (rep[e] - ca.mtimes(Wr, feet[e])) * b_rows - lever * rep[3 + e]
+                w_rows = w_rows + normal[e] * w_e
+            zmp_rows.append(w_rows - bound * b_rows)
+            hull_params = [ca.vec(Wr), normal[0], normal[1], bound]
         fx, fy, fz = feet
         if isinstance(terrain, SineTerrain):
             height = terrain.amplitude * ca.sin(terrain.wavenumber * fx) + terrain.offset
@@ -160,7 +180,7 @@ class IpoptPeer:
             reach_params = [ca.vec(hips), ca.vec(picks[0]), ca.vec(picks[1])]
         H = ca.DM(ca.sparsify(ca.DM(goal.hessian)))
         f = 0.5 * ca.mtimes([x.T, H, x]) + ca.dot(q, x)
-        p = ca.vertcat(q, ca.vec(state), ca.vec(W), ca.vec(capture), *reach_params)
+        p = ca.vertcat(q, ca.vec(state), ca.vec(W), ca.vec(capture), *reach_params, *hull_params)
         options: dict[str, Any] = {
             "ipopt.tol": tolerance,
             "ipopt.max_iter": max_iter,
@@ -191,7 +211,14 @@ class IpoptPeer:
         zmp = cons.blocks["zmp"].stop - cons.blocks["zmp"].start
         terrain = cons.blocks["terrain"].stop - cons.blocks["terrain"].start
         low += [np.full(zmp, -np.inf), np.zeros(terrain)]
-        high += [np.zeros(zmp), np.zeros(terrain)]
+        region = cons.zmp_region
+        hull: list[Array] = []
+        if region is None:
+            high += [np.zeros(zmp), np.zeros(terrain)]
+        else:  # rows that are off: no bound (and h = 0 in them)
+            nx, ny, _, _, h, on = (v.ravel() for v in region)
+            high += [np.where(on != 0.0, 0.0, np.inf), np.zeros(terrain)]
+            hull = [cons.region_centre_map().ravel(order="F"), nx, ny, np.where(on != 0.0, h, 0.0)]
         reach: list[Array] = []
         if self._reach is not None:
             r_low, r_high = self._reach.value_bounds()
@@ -212,6 +239,7 @@ class IpoptPeer:
                 cons.support_centre_map().ravel(order="F"),
                 capture.ravel(order="F"),
                 *reach,
+                *hull,
             ]
         )
         t0 = time.perf_counter()

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["zmp_from_state", "clamp_next_zmp"]
+__all__ = ["zmp_from_state", "clamp_next_zmp", "clamp_next_zmp_polygon", "project_on_polygon"]
 
 
 def zmp_from_state(
@@ -96,4 +96,90 @@ def clamp_next_zmp(
     jerk_u += (target_u - offset_u) / slope
     jerk_v += (target_v - offset_v) / slope
     out[0], out[1] = cos * jerk_u - sin * jerk_v, sin * jerk_u + cos * jerk_v
+    return out
+
+
+def project_on_polygon(
+    point: NDArray[np.float64], normals: NDArray[np.float64], offsets: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    r"""The point of the convex polygon :math:`\{p : n_r^T p \le o_r\}` closest to ``point``.
+
+    Args:
+        point: ``(2,)`` [m].
+        normals: ``(R, 2)`` unit outward normals [1].
+        offsets: ``(R,)`` [m]; the polygon must be bounded and not empty.
+
+    Returns:
+        ``(2,)`` [m]: ``point`` itself when inside; else its projection on an edge or a vertex.
+    """
+    p = np.asarray(point, dtype=float)
+    gap = normals @ p - offsets
+    if np.all(gap <= 0.0):
+        return p.copy()
+    tolerance = 1e-12 * (1.0 + float(np.abs(offsets).max()))
+    best, best_distance = p, np.inf
+    candidates = [p - gap[r] * normals[r] for r in range(len(offsets)) if gap[r] > 0.0]
+    for r in range(len(offsets)):
+        for q in range(r + 1, len(offsets)):
+            pair = normals[[r, q]]
+            if abs(np.linalg.det(pair)) > 1e-12:
+                candidates.append(np.linalg.solve(pair, offsets[[r, q]]))
+    for c in candidates:
+        distance = float(np.hypot(*(c - p)))
+        if distance < best_distance and np.all(normals @ c - offsets <= tolerance):
+            best, best_distance = c, distance
+    return np.asarray(best, dtype=float)
+
+
+def clamp_next_zmp_polygon(
+    state: NDArray[np.float64],
+    jerk: NDArray[np.float64],
+    tau: float,
+    height: float,
+    normals: NDArray[np.float64],
+    offsets: NDArray[np.float64],
+    gravity: float = 9.81,
+) -> NDArray[np.float64]:
+    r"""The jerk closest to ``jerk`` whose ZMP after ``tau`` seconds lies in a convex polygon.
+
+    :func:`clamp_next_zmp` for a region given by its edges, :math:`n_r^T p \le o_r` (the soles'
+    hull in double support, :mod:`vhwalkgen.mpc.hull`): with the vertical jerk fixed, the ZMP at
+    :math:`\tau` is ``base + slope * (jx, jy)`` with one scalar slope for both axes, so the closest
+    horizontal jerk moves the ZMP to its projection on the polygon (:func:`project_on_polygon`).
+
+    Args:
+        state: ``(3, 3)`` COM state now (rows x, y, z; columns p, v, a).
+        jerk: ``(3,)`` planned jerk [m/s^3].
+        tau: Tick [s].
+        height: Height of the support at ``tau`` [m] (the ZMP's plane).
+        normals: ``(R, 2)`` the polygon's unit outward normals [1].
+        offsets: ``(R,)`` its edges' offsets [m] (world frame).
+        gravity: [m/s^2].
+
+    Returns:
+        ``(3,)`` jerk; equal to ``jerk`` when its ZMP is already inside.
+    """
+    out = np.array(jerk, dtype=float)
+    (px, vx, ax), (py, vy, ay), (pz, vz, az) = np.asarray(state, dtype=float).tolist()
+    jx, jy, jz = out.tolist()
+    half_tau2, tau3 = tau * tau / 2, tau**3 / 6
+    z = pz + vz * tau + az * half_tau2 + jz * tau3
+    zdd = az + jz * tau + gravity
+    if zdd <= 0:
+        return out
+    lever = (z - height) / zdd
+    slope = tau3 - lever * tau
+    if slope == 0.0:
+        return out
+    zmp = np.array(
+        [
+            px + vx * tau + ax * half_tau2 - lever * ax + slope * jx,
+            py + vy * tau + ay * half_tau2 - lever * ay + slope * jy,
+        ]
+    )
+    target = project_on_polygon(zmp, normals, offsets)
+    if target[0] == zmp[0] and target[1] == zmp[1]:
+        return out
+    out[0] += (target[0] - zmp[0]) / slope
+    out[1] += (target[1] - zmp[1]) / slope
     return out

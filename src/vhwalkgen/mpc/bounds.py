@@ -1,4 +1,4 @@
-"""Bounds of the inequality constraints: ZMP box, foot distance, unilateral contact."""
+"""Bounds of the inequality constraints: ZMP region, foot distance, unilateral contact."""
 
 from __future__ import annotations
 
@@ -8,9 +8,12 @@ from typing import Any
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["Bounds"]
+__all__ = ["Bounds", "DOUBLE_SUPPORT_REGIONS"]
 
 Interval = tuple[float, float]
+
+#: What :attr:`Bounds.double_support` may be.
+DOUBLE_SUPPORT_REGIONS = ("hull", "box")
 
 
 @dataclass(frozen=True)
@@ -30,6 +33,13 @@ class Bounds:
             or ``None`` for none (the paper has none).
         com_height: ``(min, max)`` of the COM height above the support centre at every preview
             step [m] (leg length), or ``None`` for none (the paper has none).
+        double_support: The ZMP region in double support. ``"box"``: the ``zmp_x`` x ``zmp_y``
+            box around the support centre (the paper's midpoint, or the moving centre: the box
+            slides from foot to foot). ``"hull"``: the convex hull of the two feet's boxes, each
+            the ``zmp_x`` x ``zmp_y`` box in its foot's frame (turned by the foot's yaw): the two
+            soles' hull (docs/robot.md). ``None`` (the default): ``"hull"`` in a scenario with a
+            robot (:func:`vhwalkgen.robot.scenario.with_robot` sets it), ``"box"`` otherwise.
+            Single support is the same box either way.
     """
 
     zmp_x: Interval = (-0.1, 0.1)
@@ -39,8 +49,13 @@ class Bounds:
     min_zdd_plus_g: float = field(default=0.981)
     max_zdd_plus_g: float | None = None
     com_height: Interval | None = None
+    double_support: str | None = None
 
     def __post_init__(self) -> None:
+        if self.double_support is not None and self.double_support not in DOUBLE_SUPPORT_REGIONS:
+            raise ConfigError(
+                "double_support", self.double_support, 'one of "hull", "box" (or unset: hull with a robot)'
+            )
         if self.com_height is not None:
             low, high = v.interval("com_height", self.com_height)
             if low <= 0:
@@ -70,6 +85,11 @@ class Bounds:
                     f"a number >= min_zdd_plus_g = {self.min_zdd_plus_g:g}",
                 )
             object.__setattr__(self, "max_zdd_plus_g", top)
+
+    @property
+    def hull(self) -> bool:
+        """Whether the double-support ZMP region is the feet's hull (``double_support == "hull"``)."""
+        return self.double_support == "hull"
 
     @property
     def zmp(self) -> tuple[Interval, Interval]:

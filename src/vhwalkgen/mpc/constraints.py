@@ -276,6 +276,16 @@ class HorizonConstraints:
         if form is not None:
             self._height, self._slope = self._ground[0], (self._ground[1], self._ground[2])
         self._residual = np.zeros(len(self._linear_present) + 5)
+        # The soles' hull (bounds.double_support == "hull"): the region rows and their evaluation;
+        # the box kernels then skip the ZMP rows (no samples: empty per-sample arrays).
+        self._hull = self._zmp.hull
+        self._region = self._zmp.region
+        self._hv = np.zeros((4, *self._region.shape[1:]))
+        self._hull_out = np.zeros(2)
+        self._zmp_samples = 0 if self._hull else S
+        self._box_tick = np.zeros((12, 0)) if self._hull else self._zmp_tick
+        self._box_cols = np.zeros((6, 0), dtype=np.int64) if self._hull else self._zmp_cols
+        self._box_rows = np.zeros((*self._rows.shape[:3], 0, N)) if self._hull else self._rows
         #: The families violations() reports from their rows (linear, in row order; zero-size ones too),
         #: and (family, index into the residuals) of those that have rows.
         self._reported_names = tuple(f.name for f in self.families if f.linear and f.reported)
@@ -344,6 +354,8 @@ class HorizonConstraints:
         if not self._ground_form.size:
             fx, fy, _ = self._foot
             self._set_terrain(fx, fy)
+        if self._hull:
+            self._kernels.hull_evaluate(self._chi, self._ev, self._region, self._zmp_cols, self._hv)
         for family, _ in self._evaluated:
             family.evaluate(self._chi)
 
@@ -359,7 +371,8 @@ class HorizonConstraints:
     def nonlinear_values(self, chi: Array) -> Array:
         """The nonlinear rows' functions at ``chi``, leaving the evaluated iterate alone.
 
-        ZMP rows first (``g <= 0``, in the block's row order: axis, upper/lower, sample), then the
+        ZMP rows first (``g <= 0``, in the block's row order: axis, upper/lower, sample; with the
+        soles' hull region row, sample, 0 for a row that is off), then the
         terrain rows (``g = z - height(x, y) = 0``), then each self-evaluated family's
         (:attr:`evaluated_families`, bounds by their ``value_bounds``). For finite differences and
         other solvers.
@@ -369,14 +382,45 @@ class HorizonConstraints:
         jerks = chi[: 3 * N].reshape(3, N)
         position = self._free_position + jerks @ Z["pos_u"].T
         acceleration = self._free_acceleration + jerks @ Z["acc_u"].T
-        centre = self._w_left * chi[self._col_left] + self._w_right * chi[self._col_right]
         b = acceleration[2] + self.gravity
-        w = (position[:2] - centre[:2]) * b - (position[2] - centre[2]) * acceleration[:2]
-        w = self._rho[:, 0] * w[0] + self._rho[:, 1] * w[1]  # in the box frame
-        zmp = np.stack([w - self._zmp.high[:, None] * b, self._zmp.low[:, None] * b - w], axis=1)
+        if self._hull:  # (R, S) rows: each its own normal, centre and bound
+            nx, ny, wl, wr, h, on = self._region
+            centre = wl * chi[self._col_left][:, None, :] + wr * chi[self._col_right][:, None, :]  # (3, R, S)
+            a = position[:2, None, :] - centre[:2]
+            c = position[2] - centre[2]
+            along = nx * a[0] + ny * a[1]
+            zmp = np.where(
+                on != 0.0, along * b - c * (nx * acceleration[0] + ny * acceleration[1]) - h * b, 0.0
+            )
+        else:
+            centre = self._w_left * chi[self._col_left] + self._w_right * chi[self._col_right]
+            w = (position[:2] - centre[:2]) * b - (position[2] - centre[2]) * acceleration[:2]
+            w = self._rho[:, 0] * w[0] + self._rho[:, 1] * w[1]  # in the box frame
+            zmp = np.stack([w - self._zmp.high[:, None] * b, self._zmp.low[:, None] * b - w], axis=1)
         fx, fy, fz = chi[self._foot_xyz]
         evaluated = [family.values(chi) for family, _ in self._evaluated]
         return np.concatenate([zmp.ravel(), fz - self.terrain.height(fx, fy), *evaluated])
+
+    @property
+    def zmp_region(self) -> Array | None:
+        """``(6, HULL_ROWS, N + K)`` this tick's soles' hull rows (:attr:`Zmp.region`), or ``None`` (box)."""
+        return self._region if self._hull else None
+
+    def region_centre_map(self) -> Array:
+        """``(HULL_ROWS (N + K), 2 M)`` with the hull: each region row's centre map of this tick.
+
+        Row ``r (N + K) + s``: the centre of region row r at sample s is this row times the foot
+        block of one axis (feet ordered side, phase), as :meth:`support_centre_map` is per sample.
+        """
+        R, S = self._region.shape[1:]
+        M = self.layout.phases
+        out = np.zeros((R, S, 2 * M))
+        samples = np.arange(S)
+        base = self._foot_base[0, 0]
+        for r in range(R):
+            out[r, samples, self._col_left[0] - base] = self._region[2, r]
+            out[r, samples, self._col_right[0] - base] += self._region[3, r]
+        return out.reshape(R * S, 2 * M)
 
     @property
     def evaluated_families(self) -> list[tuple[EvaluatedFamily, Rows]]:
@@ -407,9 +451,9 @@ class HorizonConstraints:
             self.lower,
             self._chi,
             self._ev,
-            self._zmp_tick,
-            self._zmp_cols,
-            self._rows,
+            self._box_tick,
+            self._box_cols,
+            self._box_rows,
             self._const,
             self._starts,
             self._foot_values,
@@ -418,14 +462,33 @@ class HorizonConstraints:
             self._height,
             self._foot_inverse,
         )
+        if self._hull:
+            self._kernels.hull_linearize(
+                self._AM,
+                self.upper,
+                self._chi,
+                self._ev,
+                self._region,
+                self._hv,
+                self._zmp_cols,
+                self._rows,
+                self._zmp_start,
+                self.layout.foot_offset,
+                self._foot_inverse,
+            )
         for family, rows in self._evaluated:
             factored = None if self.M is None else self.M[rows.start : rows.start + family.size]
             family.linearize(rows, factored)
 
     # ------------------------------------------------------------------------------ violations
     def zmp_excursion(self) -> Array:
-        """``(2, N + K)`` distance [m] by which the ZMP leaves its box at each sample (0 inside)."""
+        """``(2, N + K)`` distance [m] by which the ZMP leaves its box at each sample (0 inside).
+
+        With the soles' hull, ``(HULL_ROWS, N + K)``: the distance beyond each region row's edge.
+        """
         b = np.maximum(self._b, 1e-12)
+        if self._hull:
+            return np.maximum(np.where(self._region[5] != 0.0, self._hv[0] / b, 0.0), 0.0)
         offset = self.moment_box / b  # ZMP minus support centre (eq. 2), in the box frame
         return np.maximum(np.maximum(offset - self._zmp.high[:, None], self._zmp.low[:, None] - offset), 0.0)
 
@@ -481,7 +544,13 @@ class HorizonConstraints:
                 self._ev,
                 self._const,
                 self.layout.steps,
+                self._zmp_samples,
                 self._residual,
             )
+            if self._hull:
+                self._kernels.hull_residuals(self._ev, self._region, self._hv, self._hull_out)
+                F = len(self._linear_present)
+                self._residual[F + 1] = self._hull_out[0]
+                self._residual[F + 4] += self._hull_out[1]
             self._residual_valid = True
         return self._residual

@@ -25,6 +25,9 @@ Shared array layouts (S = N + K ZMP samples, N preview steps, M phases, n = 3 N 
 * ``const`` ``(7,)`` float: gravity [m/s^2], ZMP box x min, y min, x max, y max [m], contact
   margin and maximum of ``z'' + g`` [m/s^2] (``inf`` without a maximum).
 * ``ev`` ``(19, S)`` float, written by :func:`evaluate`: rows ``EV_*`` below.
+* ``region`` ``(6, R, S)`` float, per tick, with the soles' hull (:mod:`vhwalkgen.mpc.hull`):
+  each of the R region rows' normal x, y [1], left and right weight [1], bound [m], on (1) or off
+  (0) at each sample; ``hv`` ``(4, R, S)`` float, written by :func:`hull_evaluate`.
 * ``ground_form`` ``(7,)`` float: a terrain's closed form ``(z0, sx, sy, ax, kx, ay, ky)``
   (:meth:`vhwalkgen.terrain.Terrain.closed_form`), or empty when it has none.
 """
@@ -291,6 +294,7 @@ def residuals(
     ev: NDArray[np.float64],
     const: NDArray[np.float64],
     steps: int,
+    zmp_samples: int,
     out: NDArray[np.float64],
 ) -> None:
     """Every violation check at the evaluated iterate in one pass, into ``out`` ``(F + 5,)``.
@@ -313,6 +317,8 @@ def residuals(
         ev: ``(19, S)`` :func:`evaluate`'s output.
         const: ``(7,)`` gravity, ZMP box, contact limits (module's layouts).
         steps: N, the grid steps among the S samples (the first N).
+        zmp_samples: The samples whose box rows to check: S, or 0 with the soles' hull (whose
+            rows :func:`hull_residuals` checks; the ZMP entries of ``out`` are then 0).
         out: ``(F + 5,)`` output.
     """
     r = A_lin @ chi
@@ -339,7 +345,7 @@ def residuals(
             worst = v
         total += v
     out[F] = worst
-    S = ev.shape[1]
+    S = zmp_samples
     worst = -np.inf
     for i in range(2):
         low, high = const[1 + i], const[3 + i]
@@ -369,6 +375,163 @@ def residuals(
     out[F + 2] = below_worst
     out[F + 3] = above_worst
     out[F + 4] = total
+
+
+def hull_evaluate(
+    chi: NDArray[np.float64],
+    ev: NDArray[np.float64],
+    region: NDArray[np.float64],
+    cols: NDArray[np.int64],
+    hv: NDArray[np.float64],
+) -> None:
+    r"""The soles' hull rows' quantities at ``chi`` into ``hv`` ``(4, R, S)``, after :func:`evaluate`.
+
+    Per region row r and sample s, with the row's centre ``w_L f_L + w_R f_R``:
+    ``hv[0]`` the row's function :math:`g = n^T a\, b - c\, n^T d - h b` [m^2/s^2] (``<= 0``),
+    ``hv[1]`` :math:`n^T a` [m], ``hv[2]`` :math:`c` [m], ``hv[3]`` :math:`n^T d` [m/s^2]; zero for
+    a row that is off.
+
+    Args:
+        chi: ``(n,)`` iterate.
+        ev: ``(19, S)`` :func:`evaluate`'s output at ``chi`` (position, acceleration, ``b``).
+        region: ``(6, R, S)`` the rows: normal x, y, left and right weight, bound h [m], on.
+        cols: ``(6, S)`` the feet's columns in chi per sample (module's layouts).
+        hv: ``(4, R, S)`` output.
+    """
+    R, S = region.shape[1], region.shape[2]
+    for s in range(S):
+        b = ev[EV_B, s]
+        px, py, pz = ev[EV_POSITION, s], ev[EV_POSITION + 1, s], ev[EV_POSITION + 2, s]
+        ddx, ddy = ev[EV_ACCELERATION, s], ev[EV_ACCELERATION + 1, s]
+        lx, ly, lz = chi[cols[0, s]], chi[cols[1, s]], chi[cols[2, s]]
+        rx, ry, rz = chi[cols[3, s]], chi[cols[4, s]], chi[cols[5, s]]
+        for r in range(R):
+            if region[5, r, s] == 0.0:
+                hv[0, r, s] = hv[1, r, s] = hv[2, r, s] = hv[3, r, s] = 0.0
+                continue
+            nx, ny, wl, wr = region[0, r, s], region[1, r, s], region[2, r, s], region[3, r, s]
+            an = nx * (px - (wl * lx + wr * rx)) + ny * (py - (wl * ly + wr * ry))
+            c = pz - (wl * lz + wr * rz)
+            dn = nx * ddx + ny * ddy
+            hv[0, r, s] = an * b - c * dn - region[4, r, s] * b
+            hv[1, r, s] = an
+            hv[2, r, s] = c
+            hv[3, r, s] = dn
+
+
+def hull_linearize(
+    AM: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    chi: NDArray[np.float64],
+    ev: NDArray[np.float64],
+    region: NDArray[np.float64],
+    hv: NDArray[np.float64],
+    cols: NDArray[np.int64],
+    rows: NDArray[np.float64],
+    first: int,
+    offset: int,
+    foot_inverse: NDArray[np.float64],
+) -> None:
+    r"""The soles' hull rows' Jacobian and upper bounds at the evaluated iterate, in ``A`` (and ``M``).
+
+    Row (region row r, sample s) at ``first + r S + s``:
+    :math:`\nabla g = n_e (b P_{pu} - c P_{au})` on the x (e = 0) and y jerks,
+    :math:`-n^T d\, P_{pu} + (n^T a - h) P_{au}` on the z jerks, :math:`-n_e b w` on a foot's x
+    and y and :math:`n^T d\, w` on its z (w its weight in the row's centre), and
+    ``upper = J chi - g(chi)``. A row that is off is zero, with ``upper = inf``. With ``M``, the
+    rows' foot columns are ``A``'s times ``foot_inverse``.
+
+    Args:
+        AM: ``(K_M, m, n)`` ``A``, then ``M`` when ``K_M = 2``.
+        upper: ``(m,)`` upper row bounds (written: the hull rows).
+        chi: ``(n,)`` the evaluated iterate.
+        ev: ``(19, S)`` :func:`evaluate`'s output at ``chi``.
+        region: ``(6, R, S)`` the rows (:func:`hull_evaluate`).
+        hv: ``(4, R, S)`` :func:`hull_evaluate`'s output at ``chi``.
+        cols: ``(6, S)`` the feet's columns in chi per sample (module's layouts).
+        rows: ``(2, K_M, 3, S, N)`` the jerks' position and acceleration rows (module's layouts).
+        first: The first hull row in ``A``.
+        offset: Index of the first foot coordinate in chi.
+        foot_inverse: ``(6 M,)`` the diagonal of ``R^{-1}`` over the feet (unused when ``K_M = 1``).
+    """
+    K = AM.shape[0]
+    n = AM.shape[2]
+    R, S = region.shape[1], region.shape[2]
+    N = rows.shape[4]
+    for s in range(S):
+        b = ev[EV_B, s]
+        for r in range(R):
+            row = first + r * S + s
+            on = region[5, r, s] != 0.0
+            if not on:
+                for k in range(K):
+                    for j in range(3 * N):
+                        AM[k, row, j] = 0.0
+                for entry in range(6):
+                    AM[0, row, cols[entry, s]] = 0.0
+                upper[row] = np.inf
+            else:
+                nx, ny, h = region[0, r, s], region[1, r, s], region[4, r, s]
+                an, c, dn = hv[1, r, s], hv[2, r, s], hv[3, r, s]
+                for k in range(K):
+                    for t in range(N):
+                        p0, q0 = rows[0, k, 0, s, t], rows[1, k, 0, s, t]
+                        p1, q1 = rows[0, k, 1, s, t], rows[1, k, 1, s, t]
+                        p2, q2 = rows[0, k, 2, s, t], rows[1, k, 2, s, t]
+                        AM[k, row, t] = nx * (b * p0 - c * q0)
+                        AM[k, row, N + t] = ny * (b * p1 - c * q1)
+                        AM[k, row, 2 * N + t] = -dn * p2 + (an - h) * q2
+                total = 0.0
+                for j in range(3 * N):
+                    total += AM[0, row, j] * chi[j]
+                for side in range(2):
+                    weight = region[2 + side, r, s]
+                    for axis in range(3):
+                        col = cols[3 * side + axis, s]
+                        if axis == 2:
+                            v = dn * weight
+                        else:
+                            v = -(nx if axis == 0 else ny) * b * weight
+                        AM[0, row, col] = v
+                        total += v * chi[col]
+                upper[row] = total - hv[0, r, s]
+            if K > 1:
+                for j in range(offset, n):
+                    AM[1, row, j] = AM[0, row, j] * foot_inverse[j - offset]
+
+
+def hull_residuals(
+    ev: NDArray[np.float64], region: NDArray[np.float64], hv: NDArray[np.float64], out: NDArray[np.float64]
+) -> None:
+    """The hull rows' worst ZMP excursion [m] (0 inside) and summed violation into ``out`` ``(2,)``.
+
+    The excursion of a row is ``g / b`` (``b`` at least 1e-12): the distance [m] of the ZMP beyond
+    the row's edge; the sum adds each row's ``max(g, 0)`` in the row's own unit [m^2/s^2], as the
+    box rows' do. NaN propagates.
+
+    Args:
+        ev: ``(19, S)`` :func:`evaluate`'s output.
+        region: ``(6, R, S)`` the rows (:func:`hull_evaluate`).
+        hv: ``(4, R, S)`` :func:`hull_evaluate`'s output.
+        out: ``(2,)`` output: worst excursion, summed violation.
+    """
+    R, S = region.shape[1], region.shape[2]
+    worst = 0.0
+    total = 0.0
+    for s in range(S):
+        b = ev[EV_B, s]
+        scale = b if b > 1e-12 else 1e-12
+        for r in range(R):
+            if region[5, r, s] == 0.0:
+                continue
+            g = hv[0, r, s]
+            v = g / scale
+            if v != v or v > worst:
+                worst = v
+            if g != g or g > 0.0:
+                total += g
+    out[0] = worst
+    out[1] = total
 
 
 def goal_value_gradient(
@@ -499,7 +662,15 @@ def _warm_up(k: SimpleNamespace) -> None:
     k.linearize(AM, bound, bound.copy(), chi, ev, tick, cols, rows, const, starts, foot, h, h, h, ones)
     A_lin = np.zeros((3, n))
     out = np.zeros(6)
-    k.residuals(chi, A_lin, np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64), foot, h, ev, const, N, out)
+    k.residuals(
+        chi, A_lin, np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64), foot, h, ev, const, N, S, out
+    )
+    region, hv = np.zeros((6, 8, S)), np.zeros((4, 8, S))
+    region[5, :4] = 1.0  # (rows on and off)
+    AM_hull, bound_hull = np.zeros((K, 8 * S, n)), np.zeros(8 * S)
+    k.hull_evaluate(chi, ev, region, cols, hv)
+    k.hull_linearize(AM_hull, bound_hull, chi, ev, region, hv, cols, rows, 0, 3 * N, ones)
+    k.hull_residuals(ev, region, hv, np.zeros(2))
     k.goal_value_gradient(chi, np.zeros((3, N, N)), np.zeros(6 * M), chi, 0.0)
     k.goal_tick(
         np.zeros((3, 3)),
@@ -517,7 +688,16 @@ def _warm_up(k: SimpleNamespace) -> None:
 _KERNEL_SET = KernelSet(
     {
         name: globals()[name]
-        for name in ("evaluate", "linearize", "residuals", "goal_value_gradient", "goal_tick")
+        for name in (
+            "evaluate",
+            "linearize",
+            "residuals",
+            "hull_evaluate",
+            "hull_linearize",
+            "hull_residuals",
+            "goal_value_gradient",
+            "goal_tick",
+        )
     },
     "the constraint kernels are",
     _warm_up,

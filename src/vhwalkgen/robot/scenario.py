@@ -5,10 +5,14 @@ is set (docs/robot.md):
 
 * ``bounds.zmp_x`` and ``bounds.zmp_y`` become the sole patch's extent in the sole frame,
   ``(x_min, x_max)`` and ``(y_min, y_max)`` around the sole frame's origin, so the patch's
-  offset (Talos: its centre 6 mm behind the frame) is kept: in single support the box is the
-  real sole's box (turned with the foot's yaw). In double support the same box slides along the
-  segment between the two sole frames (the moving centre): it stays inside the convex hull of
-  the two soles, which it under-approximates;
+  offset (Talos: its centre 6 mm behind the frame) is kept: in single support the ZMP region is
+  the real sole's box (turned with the foot's yaw);
+* ``bounds.double_support``, unless the scenario sets it, becomes ``"hull"``: in double support
+  the ZMP region is the convex hull of the two soles, each turned by its foot's yaw, as linear
+  rows in the feet's positions (:mod:`vhwalkgen.mpc.hull`; the normals and which foot owns each
+  edge fixed per tick from the phase's feet). ``"box"`` keeps the former region, the sole box
+  around the support centre (sliding along the segment between the sole frames with the moving
+  centre), which lies inside the hull;
 * ``com_height`` becomes the robot's nominal COM height (standing height minus its knee bend);
 * a force push's mass becomes the robot's mass (an impulse is stored as its velocity change);
 * ``reach`` (:class:`~vhwalkgen.mpc.families.reach.LegReach`) becomes the robot's hips and leg
@@ -37,7 +41,9 @@ __all__ = ["with_robot", "swing_profile"]
 def with_robot(scenario: Any, robot: RobotDescription) -> Any:
     """``scenario`` (a :class:`~vhwalkgen.scenario.Scenario`) with its robot's sole, COM, mass, reach."""
     (x0, x1), (y0, y1) = robot.sole_box
-    bounds = dataclasses.replace(scenario.generator.bounds, zmp_x=(x0, x1), zmp_y=(y0, y1))
+    given = scenario.generator.bounds
+    region = "hull" if given.double_support is None else given.double_support
+    bounds = dataclasses.replace(given, zmp_x=(x0, x1), zmp_y=(y0, y1), double_support=region)
     pushes = tuple(
         dataclasses.replace(d, mass=robot.mass) if isinstance(d, Force) else d for d in scenario.disturbances
     )

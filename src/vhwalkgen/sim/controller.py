@@ -32,8 +32,9 @@ from vhwalkgen.footsteps.reference import PendulumComReference
 from vhwalkgen.footsteps.support import LEFT, RIGHT, Support
 from vhwalkgen.footsteps.swing import SwingProfile, swing_blend
 from vhwalkgen.generator import GeneratorConfig, Plan, WalkingGenerator
-from vhwalkgen.model.zmp import clamp_next_zmp
+from vhwalkgen.model.zmp import clamp_next_zmp, clamp_next_zmp_polygon
 from vhwalkgen.mpc.horizon import HorizonInput
+from vhwalkgen.mpc.hull import BOUND, NX, NY, ON, W_LEFT, W_RIGHT, RegionCache
 from vhwalkgen.sim.mode import LoopMode
 from vhwalkgen.sim.timing import StepTiming, TimingSettings
 from vhwalkgen.sqp.status import SolveStatus
@@ -165,6 +166,8 @@ class WalkingController:
         self._steps, self._dt, self._phases = config.steps, config.dt, config.phases
         self._terrain = config.terrain
         self._zmp_bounds, self._gravity = config.bounds.zmp, config.gravity
+        self._hull = config.bounds.hull
+        self._regions = RegionCache(self._zmp_bounds)
         self._capture_omega = (
             None if config.capture_height is None else float(np.sqrt(config.gravity / config.capture_height))
         )
@@ -413,15 +416,21 @@ class WalkingController:
         planned_jerk = jerk  # (clamp_next_zmp returns a new array)
         if self.clamp_next_zmp:
             next_centre = self._next_centre(window, plan.feet, weights_next)
-            jerk = clamp_next_zmp(
-                state,
-                jerk,
-                self.tick_period,
-                next_centre,
-                self._zmp_bounds,
-                self._gravity,
-                yaw=yaw_next,
-            )
+            region = self._next_region(window, plan.feet)
+            if region is None:
+                jerk = clamp_next_zmp(
+                    state,
+                    jerk,
+                    self.tick_period,
+                    next_centre,
+                    self._zmp_bounds,
+                    self._gravity,
+                    yaw=yaw_next,
+                )
+            else:
+                jerk = clamp_next_zmp_polygon(
+                    state, jerk, self.tick_period, float(next_centre[2]), *region, self._gravity
+                )
         if self._pendulum is not None:
             feet_ref = self.footsteps.phases[first].feet
             reference_now = pendulum[now] + centre_now - weights_now @ feet_ref
@@ -501,6 +510,24 @@ class WalkingController:
         """
         phase = int(window.sample_phase[-1])  # the window's last sample: the next tick
         return weights @ (planned[phase] if phase > 0 else self._committed_feet)
+
+    def _next_region(self, window: HorizonWindow, planned: Array) -> tuple[Array, Array] | None:
+        """With the soles' hull and the next tick in double support: its edges (normals, offsets).
+
+        ``(R, 2)`` unit normals and ``(R,)`` offsets [m] of ``n^T p <= o`` in the world, the hull of
+        the two soles of the next tick's feet (:func:`vhwalkgen.mpc.hull.support_rows`, cached); ``None``
+        otherwise (the box clamp).
+        """
+        phase = int(window.sample_phase[-1])  # the window's last sample: the next tick
+        if not self._hull or window.support[phase] is not Support.DOUBLE:
+            return None
+        feet = (planned[phase] if phase > 0 else self._committed_feet)[:, :2]
+        yaw = np.zeros(2) if window.foot_yaw is None else window.foot_yaw[phase]
+        rows = self._regions.rows(Support.DOUBLE, feet, yaw)
+        on = rows[ON] != 0.0
+        normals = rows[[NX, NY]][:, on].T
+        centres = rows[W_LEFT, on][:, None] * feet[0] + rows[W_RIGHT, on][:, None] * feet[1]
+        return normals, rows[BOUND, on] + np.einsum("ij,ij->i", normals, centres)
 
     def _pins(self, t: float, window: HorizonWindow, previous_feet: Array | None) -> Array | None:
         """x, y to hold fixed per window phase and foot (NaN where free), or ``None``.

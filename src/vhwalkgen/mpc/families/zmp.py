@@ -13,6 +13,19 @@ world offsets are first turned into the box's frame by ``rho``. The rows' values
 are the compiled loops of :mod:`vhwalkgen.mpc.kernels` (``evaluate``, ``linearize``); this family
 keeps the per-tick structure they read: the box's rotation at each sample and which foot
 columns its rows touch.
+
+**The soles' hull** (``Bounds.double_support == "hull"``): :data:`~vhwalkgen.mpc.hull.HULL_ROWS`
+rows per sample instead of 4, each with its own normal ``n``, centre weights ``w_L``, ``w_R`` and
+bound ``h`` (:mod:`vhwalkgen.mpc.hull`: the stance sole in single support, the convex hull of
+both soles in double support):
+
+.. math::
+    n^T (a_r b - c_r d) \le h\, b, \qquad a_r = x - (w_L f_L + w_R f_R),\;
+    c_r = z - (w_L f_L + w_R f_R)_z ,
+
+which divided by ``b`` is ``n^T (zmp - centre_r) <= h``. The rows' normals, weights and bounds are
+fixed per tick from each phase's feet (:meth:`Zmp.region_feet`); the kernels ``hull_evaluate``
+and ``hull_linearize`` evaluate and linearise them.
 """
 
 from __future__ import annotations
@@ -20,8 +33,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from vhwalkgen.footsteps.support import Support
 from vhwalkgen.mpc.bounds import Bounds
 from vhwalkgen.mpc.families.base import Array, RowFamily, Rows, Tick
+from vhwalkgen.mpc.horizon import HorizonInput
+from vhwalkgen.mpc.hull import HULL_ROWS, RegionCache
 from vhwalkgen.mpc.layout import DecisionLayout
 
 __all__ = ["Zmp"]
@@ -30,12 +46,20 @@ __all__ = ["Zmp"]
 class Zmp(RowFamily):
     """4 S rows (box axis, upper/lower, sample): x upper, x lower, y upper, y lower.
 
+    With the hull (``bounds.hull``), ``HULL_ROWS`` S rows instead (region row, sample).
+
     Args:
         layout: Decision layout.
-        bounds: The ZMP box.
+        bounds: The ZMP box (and ``double_support``: the box or the soles' hull).
         samples: S, the grid steps and the extra sample times.
         rho: ``(2, 2, S)`` view into the kernels' per-sample data where the box rotation
             ``rho[box axis, world axis, sample]`` is written (the identity without yaw).
+
+    Attributes:
+        hull: Whether the rows are the soles' hull.
+        region: ``(6, HULL_ROWS, S)`` with the hull, this tick's rows at each sample: normal x,
+            normal y [1], left and right weight [1], bound h [m], on (1) or off (0)
+            (:func:`vhwalkgen.mpc.hull.support_rows`); ``(6, HULL_ROWS, 0)`` without.
     """
 
     name = "zmp"
@@ -45,7 +69,12 @@ class Zmp(RowFamily):
 
     def __init__(self, layout: DecisionLayout, bounds: Bounds, samples: int, rho: Array) -> None:
         super().__init__(layout)
-        self.size = 4 * samples
+        self.hull = bounds.hull
+        self.rows_per_sample = HULL_ROWS if self.hull else 4
+        self.size = self.rows_per_sample * samples
+        self.box = (bounds.zmp_x, bounds.zmp_y)
+        self.region = np.zeros((6, HULL_ROWS, samples if self.hull else 0))
+        self._cache = RegionCache(self.box)
         self.low = np.array([bounds.zmp_x[0], bounds.zmp_y[0]])
         self.high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
         self.rho = rho
@@ -58,12 +87,19 @@ class Zmp(RowFamily):
         # Flat indices of the foot entries (axis, bound, entry, sample) in phase 0; add the
         # sample's phase. Entries: x of left, right; y of left, right; z of left, right (a box
         # turned by a yaw involves both horizontal coordinates).
-        L, n, S = self.layout, rows.A.shape[1], self.size // 4
-        local = np.arange(self.size).reshape(2, 2, S)
+        # With the hull: (region row, entry, sample).
+        L, n, S = self.layout, rows.A.shape[1], self.size // self.rows_per_sample
         entries = np.array([L.foot(axis, side, 0) for axis in range(3) for side in range(2)])
-        self._flat_base = local[:, :, None, :] * n + entries[None, None, :, None]
+        if self.hull:
+            local = np.arange(self.size).reshape(HULL_ROWS, S)
+            self._flat_base = local[:, None, :] * n + entries[None, :, None]
+        else:
+            local = np.arange(self.size).reshape(2, 2, S)
+            self._flat_base = local[:, :, None, :] * n + entries[None, None, :, None]
 
     def set_tick(self, rows: Rows, tick: Tick) -> None:
+        if self.hull:
+            self._set_region(tick)
         yaw = tick.horizon.zmp_yaw
         if yaw is None:
             if self._turned:
@@ -78,7 +114,40 @@ class Zmp(RowFamily):
             np.put(rows.A, self._flat, 0.0)
             self._flat = (self._flat_base + tick.phase_of).ravel()
 
+    @staticmethod
+    def region_feet(horizon: HorizonInput) -> tuple[Array, Array]:
+        """``(M, 2, 2)`` x, y [m] and ``(M, 2)`` yaw [rad] of the feet that place each phase's region.
+
+        Phase 0's feet are the committed ones; a foot in contact in phase k - 1 keeps its place
+        in phase k (no-slide); any other foot is at its reference (``foot_reference``), or at
+        its pin (``feet_pinned``) where it has one. Yaws are ``foot_yaw`` (zero without).
+        """
+        M = horizon.phases
+        feet = np.array(horizon.foot_reference[:, :, :2], dtype=float)
+        pins = horizon.feet_pinned
+        if pins is not None:
+            feet = np.where(np.isnan(pins), feet, pins)
+        feet[0] = horizon.feet_committed
+        for k in range(1, M):
+            for side, held in enumerate(horizon.support[k - 1].contact):
+                if held:
+                    feet[k, side] = feet[k - 1, side]
+        yaw = np.zeros((M, 2)) if horizon.foot_yaw is None else np.asarray(horizon.foot_yaw, dtype=float)
+        return feet, yaw
+
+    def _set_region(self, tick: Tick) -> None:
+        """This tick's region rows at every sample (each phase's computed once, and cached)."""
+        horizon = tick.horizon
+        feet, yaw = self.region_feet(horizon)
+        per_phase = np.empty((horizon.phases, 6, HULL_ROWS))
+        for k, support in enumerate(horizon.support):
+            per_phase[k] = self._cache.rows(Support(support), feet[k], yaw[k])
+        self.region[:] = per_phase[tick.phase_of].transpose(1, 2, 0)
+
     @property
     def foot_entries(self) -> NDArray[np.int64]:
-        """Flat indices (in the family's rows) of this tick's foot entries, axis, bound, entry, sample."""
+        """Flat indices (in the family's rows) of this tick's foot entries.
+
+        Box axis, bound, entry, sample; with the hull, region row, entry, sample.
+        """
         return self._flat

@@ -476,11 +476,14 @@ class _Rows:
         return self._log[name][self._rows]
 
 
-def zmp_excursion(log: Columns, tick: int | None = None) -> np.ndarray:
+def zmp_excursion(log: Columns, tick: int | None = None, *, hull: bool = False) -> np.ndarray:
     """``(ticks,)`` distance [m] by which the logged ZMP leaves its logged box (0 inside).
 
     The offset from the support centre is measured in the box's frame (turned by ``support_yaw``).
-    With ``tick``, only that row (a ``(1,)`` array).
+    With ``tick``, only that row (a ``(1,)`` array). With ``hull`` (the generator's
+    ``Bounds.double_support == "hull"``), a double-support row's region is the convex hull of the
+    two logged feet's boxes, each turned by its foot's logged yaw, and the excursion the largest
+    distance beyond one of its edges (:func:`vhwalkgen.mpc.hull.support_rows`, the generator's rows).
     """
     rows = slice(None) if tick is None else slice(tick, tick + 1)
 
@@ -494,6 +497,23 @@ def zmp_excursion(log: Columns, tick: int | None = None) -> np.ndarray:
     for axis, along in zip("xy", offset, strict=True):
         high, low = column(f"zmp_{axis}_max"), column(f"zmp_{axis}_min")
         out = np.maximum(out, np.maximum(along - high, low - along))
+    if hull:
+        from vhwalkgen.footsteps.support import Support
+        from vhwalkgen.mpc.hull import RegionCache
+
+        double = np.flatnonzero(np.asarray(column("support")).astype(str) == "double")
+        zmp = np.stack([column("zmp_x"), column("zmp_y")], axis=1)
+        feet = np.stack([[column(f"{side}_{a}") for a in "xy"] for side in ("left", "right")])  # (2, 2, T)
+        yaw = np.stack([np.nan_to_num(column(f"{side}_yaw")) for side in ("left", "right")])  # (2, T)
+        caches: dict[tuple[float, ...], RegionCache] = {}
+        for i in double:
+            box = (float(column("zmp_x_min")[i]), float(column("zmp_x_max")[i]))
+            box_y = (float(column("zmp_y_min")[i]), float(column("zmp_y_max")[i]))
+            cache = caches.setdefault((*box, *box_y), RegionCache((box, box_y)))
+            nx, ny, wl, wr, h, on = cache.rows(Support.DOUBLE, feet[:, :, i], yaw[:, i])
+            centre = wl[:, None] * feet[0, :, i] + wr[:, None] * feet[1, :, i]  # (R, 2)
+            beyond = nx * (zmp[i, 0] - centre[:, 0]) + ny * (zmp[i, 1] - centre[:, 1]) - h
+            out[i] = float(np.max(np.where(on != 0.0, beyond, -np.inf)))
     return np.maximum(out, 0.0)
 
 

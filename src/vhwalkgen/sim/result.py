@@ -112,7 +112,9 @@ def summarise(
             "solve": timing_stats(n["solve_ms"]),
             "qp": timing_stats(n["qp_ms"]),
         },
-        "zmp_excursion": excursion_stats(zmp_excursion(log, hull=scenario.generator.bounds.hull), scenario.tick),
+        "zmp_excursion": excursion_stats(
+            zmp_excursion(log, hull=scenario.generator.bounds.hull), scenario.tick
+        ),
         "status_counts": dict(Counter(log.text["status"])),
         "sqp_iterations": {"mean": float(n["iterations"].mean()), "max": int(n["iterations"].max())},
         "fall_checks": {

@@ -352,3 +352,14 @@ def test_talos_closed_loop_zmp_in_the_soles_and_using_the_hull(talos_walk) -> No
     metrics = result.summary["robot"]["wholebody"]["multibody_zmp_excursion"]
     print(f"{name}: multibody ZMP out of the support polygon {1e3 * metrics['worst_m']:.2f} mm")
     assert metrics["worst_m"] <= 1e-3
+
+
+def test_the_setting_goes_through_a_problem_file() -> None:
+    from vhwalkgen.io.problem_file import problem_from_dict, problem_to_dict
+
+    case = JACOBIAN_CASES[0]
+    config = dataclasses.replace(case.config, bounds=_hull(case.config.bounds))
+    data = problem_to_dict(config, case.horizon)
+    assert data["double_support"] == "hull"
+    assert problem_from_dict(data).config.bounds.double_support == "hull"
+    assert "double_support" not in problem_to_dict(case.config, case.horizon)  # (unset: not written)

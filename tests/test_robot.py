@@ -127,15 +127,18 @@ def test_g1_walks_flat_with_its_own_step_width():
     assert result.summary["outcome"] == "completed"
     assert result.summary["scenario"]["walk"]["step_width"] == 0.13  # the scenario as run
     assert set(np.asarray(log["status"]).astype(str)) <= {"converged", "iteration_limit"}
-    # The ZMP of the logged COM state (eq. 2) inside the sole box around the support centre.
+    # The ZMP of the logged COM state (eq. 2) inside the sole box around the support centre in
+    # single support; in double support inside the soles' hull (the summary's excursion).
     g = 9.81
+    single = np.asarray(log["support"]).astype(str) != "double"
     for axis in "xy":
         zmp = log[f"com_{axis}"] - (log["com_z"] - log["support_z"]) * log[f"com_a{axis}"] / (
             log["com_az"] + g
         )
-        offset = zmp - log[f"support_{axis}"]
+        offset = (zmp - log[f"support_{axis}"])[single]
         low, high = g1.sole_box["xy".index(axis)]  # (flat and straight: the box's frame is the world's)
         assert offset.min() >= low - 1e-3 and offset.max() <= high + 1e-3
+    assert result.summary["zmp_excursion"]["worst_m"] <= 1e-3
     lateral = np.abs(log["left_y"] - log["right_y"])
     assert np.median(lateral) == pytest.approx(0.13, abs=1e-3)
     # The whole body follows: from a start with bent knees the IK does not pitch the pelvis over

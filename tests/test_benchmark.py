@@ -192,7 +192,9 @@ def test_a_tiny_suite_writes_its_report(tmp_path):
         assert not robot_rows and wholebody[0]["scenario"].startswith("not run")
     else:  # each robot walk with and without its reach rows, and the IK's time beside it
         assert [(r["scenario"], r["mode"].split(", ")[-1]) for r in robot_rows] == [
-            (name, reach) for name in ROBOT_CASES for reach in ("reach on", "reach off")
+            (name, variant)
+            for name in ROBOT_CASES
+            for variant in ("reach on", "reach off", "double-support box")
         ]
         assert [r["scenario"] for r in wholebody] == list(ROBOT_CASES)
         for row in wholebody:

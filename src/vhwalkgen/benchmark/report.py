@@ -214,8 +214,10 @@ def markdown(result: BenchResult, command: str) -> str:
         w("\n### The whole-body IK beside the tick\n\n")
         w(
             "With a robot, the rows above marked with its name walk with the robot's sole, COM height and "
-            'mass; "reach on" with its legs\' reach rows (docs/robot.md), "reach off" the same walk '
-            "without them. Below, the same walks with the whole-body inverse kinematics (joint "
+            "mass, and in double support the soles' hull; \"reach on\" with its legs' reach rows "
+            '(docs/robot.md), "reach off" the same walk without them, "double-support box" with the '
+            "reach rows and the former sliding sole box in double support instead of the hull. Below, "
+            "the same walks with the whole-body inverse kinematics (joint "
             "trajectories, `joints.csv`): its own time per control tick, which runs beside the "
             "generator's tick, not inside it.\n\n"
         )

@@ -196,7 +196,7 @@ def _rounds_row(name: str, mode: str, scenario: Any, s: BenchSettings, swing: An
 def _robot_rows(
     s: BenchSettings, say: Callable[[str], None]
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
-    """The robot's closed-loop rows (reach on and off) and its whole-body IK rows.
+    """The robot's closed-loop rows (reach on and off, the sliding box) and its whole-body IK rows.
 
     Without Pinocchio or the robot's model, one IK row says why and no tick rows are made.
     """
@@ -214,7 +214,14 @@ def _robot_rows(
     for name in ROBOT_CASES:
         base = load_scenario(name).replace(duration=s.duration)
         with_reach = with_robot(base, robot.description)
-        for label, scenario in (("reach on", with_reach), ("reach off", with_reach.replace(reach=None))):
+        boxed = with_reach.replace(
+            bounds=dataclasses.replace(with_reach.generator.bounds, double_support="box")
+        )
+        for label, scenario in (
+            ("reach on", with_reach),
+            ("reach off", with_reach.replace(reach=None)),
+            ("double-support box", boxed),
+        ):
             say(f"closed loop: {name} ({ROBOT}, {label}), {s.duration:g} s x {s.loop_rounds}")
             ticks.append(_rounds_row(name, f"default, {ROBOT}, {label}", scenario, s, swing))
         say(f"whole-body IK: {name} ({ROBOT}), {s.duration:g} s")

@@ -57,8 +57,13 @@ def test_double_support_setting_is_checked_and_defaults_to_the_box() -> None:
     with pytest.raises(ConfigError) as error:
         Bounds(double_support="convex")
     message = str(error.value)
-    assert "double_support" in message and "'convex'" in message and '"hull", "box"' in message
+    assert (
+        "double_support" in message and "'convex'" in message and '"hull", "hull-preview", "box"' in message
+    )
     assert not Bounds().hull and not Bounds(double_support="box").hull and Bounds(double_support="hull").hull
+    assert (
+        Bounds(double_support="hull-preview").hull_preview and not Bounds(double_support="hull").hull_preview
+    )
     assert Bounds().double_support is None  # without a robot: the box (the paper's region)
 
 
@@ -135,9 +140,10 @@ JACOBIAN_CASES = [
 
 @pytest.mark.parametrize("case", JACOBIAN_CASES, ids=[c.name for c in JACOBIAN_CASES])
 @pytest.mark.parametrize("seed", (1, 2))
-def test_jacobian_rows_in_A_and_M_match_finite_differences(case, seed) -> None:
+@pytest.mark.parametrize("region", ("hull", "hull-preview"))
+def test_jacobian_rows_in_A_and_M_match_finite_differences(case, seed, region) -> None:
     config = dataclasses.replace(
-        case.config, backend="daqp", bounds=_hull(case.config.bounds), zmp_sample_times=(0.005,)
+        case.config, backend="daqp", bounds=_hull(case.config.bounds, region), zmp_sample_times=(0.005,)
     )
     generator = WalkingGenerator(config)
     cons = generator.constraints
@@ -149,11 +155,18 @@ def test_jacobian_rows_in_A_and_M_match_finite_differences(case, seed) -> None:
     cons.set_tick(h)
     block = cons.blocks["zmp"]
     assert block.stop - block.start == HULL_ROWS * (config.steps + 1)
-    region = cons.zmp_region
-    assert region is not None
-    on = region[5].ravel() != 0.0
-    bridging = (region[2] * region[3]).ravel() > 0.0
-    assert on.any() and not on.all() and bridging.any()
+    rows = cons.zmp_region
+    assert rows is not None
+    on = rows[5].ravel() != 0.0
+    bridging = (rows[2] * rows[3]).ravel() > 0.0
+    assert on.any() and not on.all()
+    assert bridging.any() or (region == "hull" and h.support[0] is not Support.DOUBLE)
+    phase_of = np.concatenate([h.preview_phase, h.sample_phase])
+    later_double = np.array([s is Support.DOUBLE for s in h.support])[phase_of] & (phase_of > 0)
+    assert later_double.any()
+    # A later double support's rows: the hull on free feet (preview: 6 edges), else the moving box (4).
+    count = (rows[5][:, later_double] != 0.0).sum(axis=0)
+    assert np.all(count > 4) if region == "hull-preview" else np.all(count == 4)
     chi = generator.initial_guess(h) + rng.normal(0.0, 0.05, generator.layout.size)
     chi[: 3 * config.steps] = rng.normal(0.0, 2.0, 3 * config.steps)
     cons.evaluate(chi)
@@ -179,7 +192,7 @@ def test_jacobian_rows_in_A_and_M_match_finite_differences(case, seed) -> None:
     np.testing.assert_allclose((A @ chi - upper)[on], g[on], atol=1e-9)
     # The excursion the SQP reads is g / b per row.
     b = np.maximum(cons.acceleration[2] + config.gravity, 1e-12)
-    worst = max(0.0, float((g.reshape(HULL_ROWS, -1) / b)[region[5] != 0.0].max()))
+    worst = max(0.0, float((g.reshape(HULL_ROWS, -1) / b)[rows[5] != 0.0].max()))
     assert cons.violations()["zmp"] == pytest.approx(worst, rel=1e-12, abs=1e-15)
     # Re-linearised at the same iterate: the same rows (no stale foot entries).
     cons.evaluate(chi)
@@ -188,6 +201,33 @@ def test_jacobian_rows_in_A_and_M_match_finite_differences(case, seed) -> None:
     kernels = kernels_module.load()
     for name in ("hull_evaluate", "hull_linearize", "hull_residuals"):
         assert len(getattr(kernels, name).signatures) == 1, name
+
+
+@pytest.mark.parametrize("case", JACOBIAN_CASES, ids=[c.name for c in JACOBIAN_CASES])
+def test_with_the_hull_later_double_supports_are_the_moving_box(case) -> None:
+    """``"hull"``: the preview's later double supports keep the box around the moving centre (the
+    same row values as the box generator's there); the current phase's samples are the hull's."""
+    h = case.horizon
+    chi = None
+    values = {}
+    for region in ("hull", "box"):
+        generator = WalkingGenerator(
+            dataclasses.replace(case.config, bounds=_hull(case.config.bounds, region))
+        )
+        cons = generator.constraints
+        cons.set_tick(h)
+        if chi is None:
+            rng = np.random.default_rng(5)
+            chi = generator.initial_guess(h) + rng.normal(0.0, 0.02, generator.layout.size)
+        size = cons.blocks["zmp"].stop - cons.blocks["zmp"].start
+        values[region] = cons.nonlinear_values(chi)[:size]
+    S = h.steps
+    hull = values["hull"].reshape(HULL_ROWS, S)
+    box = values["box"].reshape(2, 2, S).reshape(4, S)  # x upper, x lower, y upper, y lower
+    later = np.array([s is Support.DOUBLE for s in h.support])[h.preview_phase] & (h.preview_phase > 0)
+    assert later.any()
+    np.testing.assert_allclose(hull[:4, later], box[:, later], rtol=1e-12, atol=1e-12)
+    assert not hull[4:, later].any()
 
 
 def test_without_the_hull_the_rows_are_the_box_rows() -> None:
@@ -256,7 +296,8 @@ def _talos():
     return robot, with_robot, swing_profile, load_scenario
 
 
-def test_ipopt_with_the_hull_rows_finds_our_converged_solution_on_a_talos_double_support() -> None:
+@pytest.mark.parametrize("region", ("hull", "hull-preview"))
+def test_ipopt_with_the_hull_rows_finds_our_converged_solution_on_a_talos_double_support(region) -> None:
     """CasADi + IPOPT, given the hull rows symbolically (exact Hessian), lands on our optimum.
 
     The horizon is the Talos walk's (paper-sim1) at 0.05 s, standing in double support, where the
@@ -281,8 +322,8 @@ def test_ipopt_with_the_hull_rows_finds_our_converged_solution_on_a_talos_double
         soft_constraints=False,
         max_backtracks=20,
     )
-    config = dataclasses.replace(config, sqp=converging)
     assert config.bounds.double_support == "hull"
+    config = dataclasses.replace(config, sqp=converging, bounds=_hull(config.bounds, region))
     generator = WalkingGenerator(config)
     ours = generator.solve(horizon, start=recorded.start)
     assert ours.status.ok and ours.max_violation <= 1e-9

@@ -13,7 +13,7 @@ __all__ = ["Bounds", "DOUBLE_SUPPORT_REGIONS"]
 Interval = tuple[float, float]
 
 #: What :attr:`Bounds.double_support` may be.
-DOUBLE_SUPPORT_REGIONS = ("hull", "box")
+DOUBLE_SUPPORT_REGIONS = ("hull", "hull-preview", "box")
 
 
 @dataclass(frozen=True)
@@ -35,11 +35,15 @@ class Bounds:
             step [m] (leg length), or ``None`` for none (the paper has none).
         double_support: The ZMP region in double support. ``"box"``: the ``zmp_x`` x ``zmp_y``
             box around the support centre (the paper's midpoint, or the moving centre: the box
-            slides from foot to foot). ``"hull"``: the convex hull of the two feet's boxes, each
-            the ``zmp_x`` x ``zmp_y`` box in its foot's frame (turned by the foot's yaw): the two
-            soles' hull (docs/robot.md). ``None`` (the default): ``"hull"`` in a scenario with a
-            robot (:func:`vhwalkgen.robot.scenario.with_robot` sets it), ``"box"`` otherwise.
-            Single support is the same box either way.
+            slides from foot to foot). ``"hull"``: in the current double support (phase 0, both
+            feet down and committed) the convex hull of the two feet's boxes, each the ``zmp_x`` x
+            ``zmp_y`` box in its foot's frame turned by the foot's yaw (the two soles' hull,
+            docs/robot.md); in the preview's later double supports, whose landing the generator
+            still chooses, the box. ``"hull-preview"``: the hull in every double support of the
+            preview (a later one's rows placed at ``HorizonInput.region_feet``). ``None`` (the
+            default): ``"hull"`` in a scenario with a robot
+            (:func:`vhwalkgen.robot.scenario.with_robot` sets it), ``"box"`` otherwise. Single
+            support is the same box in all three.
     """
 
     zmp_x: Interval = (-0.1, 0.1)
@@ -54,7 +58,9 @@ class Bounds:
     def __post_init__(self) -> None:
         if self.double_support is not None and self.double_support not in DOUBLE_SUPPORT_REGIONS:
             raise ConfigError(
-                "double_support", self.double_support, 'one of "hull", "box" (or unset: hull with a robot)'
+                "double_support",
+                self.double_support,
+                'one of "hull", "hull-preview", "box" (or unset: hull with a robot)',
             )
         if self.com_height is not None:
             low, high = v.interval("com_height", self.com_height)
@@ -88,8 +94,13 @@ class Bounds:
 
     @property
     def hull(self) -> bool:
-        """Whether the double-support ZMP region is the feet's hull (``double_support == "hull"``)."""
-        return self.double_support == "hull"
+        """Whether the current double support's ZMP region is the soles' hull (either hull value)."""
+        return self.double_support in ("hull", "hull-preview")
+
+    @property
+    def hull_preview(self) -> bool:
+        """Whether every double support of the preview is the soles' hull (``"hull-preview"``)."""
+        return self.double_support == "hull-preview"
 
     @property
     def zmp(self) -> tuple[Interval, Interval]:

@@ -53,6 +53,11 @@ class HorizonInput:
         capture_point: ``(2,)`` target [m] of the DCM at step N for generators with a
             capturability constraint (``GeneratorConfig.capture_height``); ``None`` uses the
             support centre at step N (capturable in the last support of the horizon).
+        region_feet: ``(M, 2, 2)`` x, y [m] of the left and right foot in each phase where the
+            soles' hull rows are placed (``Bounds.double_support == "hull"``: their normals and
+            which foot owns each edge; the controller gives its previous plan's feet); ``None``
+            places them at ``foot_reference``. Phase 0 and feet held by no-slide always use the
+            committed feet.
     """
 
     com_state: Array
@@ -67,6 +72,7 @@ class HorizonInput:
     feet_pinned: Array | None = None
     zmp_yaw: Array | None = None
     foot_yaw: Array | None = None
+    region_feet: Array | None = None
 
     def __post_init__(self) -> None:
         support = self.support
@@ -150,6 +156,12 @@ class HorizonInput:
             )
         if self.foot_yaw is not None:
             object.__setattr__(self, "foot_yaw", v.array("foot_yaw", self.foot_yaw, (phases, 2), limit=100.0))
+        if self.region_feet is not None:
+            object.__setattr__(
+                self,
+                "region_feet",
+                v.array("region_feet", self.region_feet, (phases, 2, 2), limit=v.PHYSICAL_LIMIT),
+            )
 
     @classmethod
     def trusted(
@@ -166,6 +178,7 @@ class HorizonInput:
         feet_pinned: Array | None = None,
         zmp_yaw: Array | None = None,
         foot_yaw: Array | None = None,
+        region_feet: Array | None = None,
     ) -> HorizonInput:
         """The same horizon, built without the shape and consistency checks (the control loop's path).
 
@@ -186,6 +199,7 @@ class HorizonInput:
             capture_point,
             zmp_yaw,
             foot_yaw,
+            region_feet,
         )
         if not np.isfinite(np.concatenate([a.ravel() for a in floats if a is not None])).all():
             return cls(
@@ -201,6 +215,7 @@ class HorizonInput:
                 feet_pinned,
                 zmp_yaw,
                 foot_yaw,
+                region_feet,
             )
         out = object.__new__(cls)
         put = object.__setattr__
@@ -217,6 +232,7 @@ class HorizonInput:
             ("feet_pinned", feet_pinned),
             ("zmp_yaw", zmp_yaw),
             ("foot_yaw", foot_yaw),
+            ("region_feet", region_feet),
         ):
             put(out, name, None if value is None else _handed_over(value, np.float64))
         return out

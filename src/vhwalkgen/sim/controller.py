@@ -166,7 +166,7 @@ class WalkingController:
         self._steps, self._dt, self._phases = config.steps, config.dt, config.phases
         self._terrain = config.terrain
         self._zmp_bounds, self._gravity = config.bounds.zmp, config.gravity
-        self._hull = config.bounds.hull
+        self._hull, self._preview = config.bounds.hull, config.bounds.hull_preview
         self._regions = RegionCache(self._zmp_bounds)
         self._capture_omega = (
             None if config.capture_height is None else float(np.sqrt(config.gravity / config.capture_height))
@@ -382,6 +382,9 @@ class WalkingController:
             feet_pinned=self._pins(t, window, previous_feet),
             zmp_yaw=zmp_yaw,
             foot_yaw=foot_yaw,
+            region_feet=None
+            if previous_feet is None or not self._preview
+            else previous_feet[:, :, :2].copy(),
         )
         start = None
         if self._plan is not None:
@@ -512,14 +515,17 @@ class WalkingController:
         return weights @ (planned[phase] if phase > 0 else self._committed_feet)
 
     def _next_region(self, window: HorizonWindow, planned: Array) -> tuple[Array, Array] | None:
-        """With the soles' hull and the next tick in double support: its edges (normals, offsets).
+        """The next tick's soles' hull as edges, when the generator bounds it there; else ``None``.
 
-        ``(R, 2)`` unit normals and ``(R,)`` offsets [m] of ``n^T p <= o`` in the world, the hull of
-        the two soles of the next tick's feet (:func:`vhwalkgen.mpc.hull.support_rows`, cached); ``None``
-        otherwise (the box clamp).
+        The hull bounds the next tick in the current double support (and in a later one with
+        ``"hull-preview"``): ``(R, 2)`` unit normals and ``(R,)`` offsets [m] of ``n^T p <= o`` in
+        the world, the hull of the two soles of the next tick's feet
+        (:func:`vhwalkgen.mpc.hull.support_rows`, cached). ``None``: the box clamp.
         """
         phase = int(window.sample_phase[-1])  # the window's last sample: the next tick
         if not self._hull or window.support[phase] is not Support.DOUBLE:
+            return None
+        if phase > 0 and not self._preview:
             return None
         feet = (planned[phase] if phase > 0 else self._committed_feet)[:, :2]
         yaw = np.zeros(2) if window.foot_yaw is None else window.foot_yaw[phase]

@@ -14,10 +14,12 @@ are the compiled loops of :mod:`vhwalkgen.mpc.kernels` (``evaluate``, ``lineariz
 keeps the per-tick structure they read: the box's rotation at each sample and which foot
 columns its rows touch.
 
-**The soles' hull** (``Bounds.double_support == "hull"``): :data:`~vhwalkgen.mpc.hull.HULL_ROWS`
-rows per sample instead of 4, each with its own normal ``n``, centre weights ``w_L``, ``w_R`` and
-bound ``h`` (:mod:`vhwalkgen.mpc.hull`: the stance sole in single support, the convex hull of
-both soles in double support):
+**The soles' hull** (``Bounds.double_support`` ``"hull"`` or ``"hull-preview"``):
+:data:`~vhwalkgen.mpc.hull.HULL_ROWS` rows per sample instead of 4, each with its own normal
+``n``, centre weights ``w_L``, ``w_R`` and bound ``h`` (:mod:`vhwalkgen.mpc.hull`: the stance
+sole in single support, the convex hull of both soles in the current double support, and with
+``"hull"`` the box around the sample's support centre in the preview's later double supports,
+written as rows of the same form):
 
 .. math::
     n^T (a_r b - c_r d) \le h\, b, \qquad a_r = x - (w_L f_L + w_R f_R),\;
@@ -69,12 +71,14 @@ class Zmp(RowFamily):
 
     def __init__(self, layout: DecisionLayout, bounds: Bounds, samples: int, rho: Array) -> None:
         super().__init__(layout)
-        self.hull = bounds.hull
+        self.hull, self.preview = bounds.hull, bounds.hull_preview
         self.rows_per_sample = HULL_ROWS if self.hull else 4
         self.size = self.rows_per_sample * samples
         self.box = (bounds.zmp_x, bounds.zmp_y)
         self.region = np.zeros((6, HULL_ROWS, samples if self.hull else 0))
         self._cache = RegionCache(self.box)
+        (x0, x1), (y0, y1) = self.box
+        self._extents = np.array([x1, -x0, y1, -y0])  # [m] the box rows' bounds (+x, -x, +y, -y)
         self.low = np.array([bounds.zmp_x[0], bounds.zmp_y[0]])
         self.high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
         self.rho = rho
@@ -119,11 +123,13 @@ class Zmp(RowFamily):
         """``(M, 2, 2)`` x, y [m] and ``(M, 2)`` yaw [rad] of the feet that place each phase's region.
 
         Phase 0's feet are the committed ones; a foot in contact in phase k - 1 keeps its place
-        in phase k (no-slide); any other foot is at its reference (``foot_reference``), or at
-        its pin (``feet_pinned``) where it has one. Yaws are ``foot_yaw`` (zero without).
+        in phase k (no-slide); any other foot is at ``region_feet`` (the controller's previous
+        plan), else at its reference (``foot_reference``), or at its pin (``feet_pinned``) where
+        it has one. Yaws are ``foot_yaw`` (zero without).
         """
         M = horizon.phases
-        feet = np.array(horizon.foot_reference[:, :, :2], dtype=float)
+        given = horizon.foot_reference[:, :, :2] if horizon.region_feet is None else horizon.region_feet
+        feet = np.array(given, dtype=float)
         pins = horizon.feet_pinned
         if pins is not None:
             feet = np.where(np.isnan(pins), feet, pins)
@@ -142,7 +148,25 @@ class Zmp(RowFamily):
         per_phase = np.empty((horizon.phases, 6, HULL_ROWS))
         for k, support in enumerate(horizon.support):
             per_phase[k] = self._cache.rows(Support(support), feet[k], yaw[k])
-        self.region[:] = per_phase[tick.phase_of].transpose(1, 2, 0)
+        region = self.region
+        region[:] = per_phase[tick.phase_of].transpose(1, 2, 0)
+        if self.preview:
+            return
+        # The preview's later double supports: the box around the moving centre, turned by zmp_yaw.
+        double = np.array([support is Support.DOUBLE for support in horizon.support])
+        later = (tick.phase_of > 0) & double[tick.phase_of]
+        if not later.any():
+            return
+        yaw_s = np.zeros(later.sum()) if horizon.zmp_yaw is None else np.asarray(horizon.zmp_yaw)[later]
+        c, s = np.cos(yaw_s), np.sin(yaw_s)
+        box = np.zeros((6, HULL_ROWS, len(yaw_s)))
+        box[0, :4] = c, -c, -s, s
+        box[1, :4] = s, -s, c, -c
+        box[2, :4] = tick.weights[later, 0]
+        box[3, :4] = tick.weights[later, 1]
+        box[4, :4] = self._extents[:, None]
+        box[5, :4] = 1.0
+        region[:, :, later] = box
 
     @property
     def foot_entries(self) -> NDArray[np.int64]:

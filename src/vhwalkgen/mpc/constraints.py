@@ -279,7 +279,7 @@ class HorizonConstraints:
         # The soles' hull (bounds.double_support == "hull"): the region rows and their evaluation;
         # the box kernels then skip the ZMP rows (no samples: empty per-sample arrays).
         self._hull = self._zmp.hull
-        self._region = self._zmp.region
+        self._region, self._table = self._zmp.region, self._zmp.table  # (6, R, S) view, (S, 6, R)
         self._hv = np.zeros((4, *self._region.shape[1:]))
         self._hull_out = np.zeros(2)
         self._zmp_samples = 0 if self._hull else S
@@ -355,7 +355,7 @@ class HorizonConstraints:
             fx, fy, _ = self._foot
             self._set_terrain(fx, fy)
         if self._hull:
-            self._kernels.hull_evaluate(self._chi, self._ev, self._region, self._zmp_cols, self._hv)
+            self._kernels.hull_evaluate(self._chi, self._ev, self._table, self._zmp_cols, self._hv)
         for family, _ in self._evaluated:
             family.evaluate(self._chi)
 
@@ -468,7 +468,7 @@ class HorizonConstraints:
                 self.upper,
                 self._chi,
                 self._ev,
-                self._region,
+                self._table,
                 self._hv,
                 self._zmp_cols,
                 self._rows,
@@ -548,7 +548,7 @@ class HorizonConstraints:
                 self._residual,
             )
             if self._hull:
-                self._kernels.hull_residuals(self._ev, self._region, self._hv, self._hull_out)
+                self._kernels.hull_residuals(self._ev, self._table, self._hv, self._hull_out)
                 F = len(self._linear_present)
                 self._residual[F + 1] = self._hull_out[0]
                 self._residual[F + 4] += self._hull_out[1]

@@ -25,9 +25,9 @@ Shared array layouts (S = N + K ZMP samples, N preview steps, M phases, n = 3 N 
 * ``const`` ``(7,)`` float: gravity [m/s^2], ZMP box x min, y min, x max, y max [m], contact
   margin and maximum of ``z'' + g`` [m/s^2] (``inf`` without a maximum).
 * ``ev`` ``(19, S)`` float, written by :func:`evaluate`: rows ``EV_*`` below.
-* ``region`` ``(6, R, S)`` float, per tick, with the soles' hull (:mod:`vhwalkgen.mpc.hull`):
-  each of the R region rows' normal x, y [1], left and right weight [1], bound [m], on (1) or off
-  (0) at each sample; ``hv`` ``(4, R, S)`` float, written by :func:`hull_evaluate`.
+* ``region`` ``(S, 6, R)`` float, per tick, with the soles' hull (:mod:`vhwalkgen.mpc.hull`):
+  at each sample, each of the R region rows' normal x, y [1], left and right weight [1], bound
+  [m], on (1) or off (0); ``hv`` ``(4, R, S)`` float, written by :func:`hull_evaluate`.
 * ``ground_form`` ``(7,)`` float: a terrain's closed form ``(z0, sx, sy, ax, kx, ay, ky)``
   (:meth:`vhwalkgen.terrain.Terrain.closed_form`), or empty when it has none.
 """
@@ -394,11 +394,11 @@ def hull_evaluate(
     Args:
         chi: ``(n,)`` iterate.
         ev: ``(19, S)`` :func:`evaluate`'s output at ``chi`` (position, acceleration, ``b``).
-        region: ``(6, R, S)`` the rows: normal x, y, left and right weight, bound h [m], on.
+        region: ``(S, 6, R)`` the rows: normal x, y, left and right weight, bound h [m], on.
         cols: ``(6, S)`` the feet's columns in chi per sample (module's layouts).
         hv: ``(4, R, S)`` output.
     """
-    R, S = region.shape[1], region.shape[2]
+    S, R = region.shape[0], region.shape[2]
     for s in range(S):
         b = ev[EV_B, s]
         px, py, pz = ev[EV_POSITION, s], ev[EV_POSITION + 1, s], ev[EV_POSITION + 2, s]
@@ -406,14 +406,14 @@ def hull_evaluate(
         lx, ly, lz = chi[cols[0, s]], chi[cols[1, s]], chi[cols[2, s]]
         rx, ry, rz = chi[cols[3, s]], chi[cols[4, s]], chi[cols[5, s]]
         for r in range(R):
-            if region[5, r, s] == 0.0:
+            if region[s, 5, r] == 0.0:
                 hv[0, r, s] = hv[1, r, s] = hv[2, r, s] = hv[3, r, s] = 0.0
                 continue
-            nx, ny, wl, wr = region[0, r, s], region[1, r, s], region[2, r, s], region[3, r, s]
+            nx, ny, wl, wr = region[s, 0, r], region[s, 1, r], region[s, 2, r], region[s, 3, r]
             an = nx * (px - (wl * lx + wr * rx)) + ny * (py - (wl * ly + wr * ry))
             c = pz - (wl * lz + wr * rz)
             dn = nx * ddx + ny * ddy
-            hv[0, r, s] = an * b - c * dn - region[4, r, s] * b
+            hv[0, r, s] = an * b - c * dn - region[s, 4, r] * b
             hv[1, r, s] = an
             hv[2, r, s] = c
             hv[3, r, s] = dn
@@ -446,7 +446,7 @@ def hull_linearize(
         upper: ``(m,)`` upper row bounds (written: the hull rows).
         chi: ``(n,)`` the evaluated iterate.
         ev: ``(19, S)`` :func:`evaluate`'s output at ``chi``.
-        region: ``(6, R, S)`` the rows (:func:`hull_evaluate`).
+        region: ``(S, 6, R)`` the rows (:func:`hull_evaluate`).
         hv: ``(4, R, S)`` :func:`hull_evaluate`'s output at ``chi``.
         cols: ``(6, S)`` the feet's columns in chi per sample (module's layouts).
         rows: ``(2, K_M, 3, S, N)`` the jerks' position and acceleration rows (module's layouts).
@@ -456,13 +456,13 @@ def hull_linearize(
     """
     K = AM.shape[0]
     n = AM.shape[2]
-    R, S = region.shape[1], region.shape[2]
+    S, R = region.shape[0], region.shape[2]
     N = rows.shape[4]
     for s in range(S):
         b = ev[EV_B, s]
         for r in range(R):
             row = first + r * S + s
-            on = region[5, r, s] != 0.0
+            on = region[s, 5, r] != 0.0
             if not on:
                 for k in range(K):
                     for j in range(3 * N):
@@ -471,7 +471,7 @@ def hull_linearize(
                     AM[0, row, cols[entry, s]] = 0.0
                 upper[row] = np.inf
             else:
-                nx, ny, h = region[0, r, s], region[1, r, s], region[4, r, s]
+                nx, ny, h = region[s, 0, r], region[s, 1, r], region[s, 4, r]
                 an, c, dn = hv[1, r, s], hv[2, r, s], hv[3, r, s]
                 for k in range(K):
                     for t in range(N):
@@ -485,7 +485,7 @@ def hull_linearize(
                 for j in range(3 * N):
                     total += AM[0, row, j] * chi[j]
                 for side in range(2):
-                    weight = region[2 + side, r, s]
+                    weight = region[s, 2 + side, r]
                     for axis in range(3):
                         col = cols[3 * side + axis, s]
                         if axis == 2:
@@ -511,18 +511,18 @@ def hull_residuals(
 
     Args:
         ev: ``(19, S)`` :func:`evaluate`'s output.
-        region: ``(6, R, S)`` the rows (:func:`hull_evaluate`).
+        region: ``(S, 6, R)`` the rows (:func:`hull_evaluate`).
         hv: ``(4, R, S)`` :func:`hull_evaluate`'s output.
         out: ``(2,)`` output: worst excursion, summed violation.
     """
-    R, S = region.shape[1], region.shape[2]
+    S, R = region.shape[0], region.shape[2]
     worst = 0.0
     total = 0.0
     for s in range(S):
         b = ev[EV_B, s]
         scale = b if b > 1e-12 else 1e-12
         for r in range(R):
-            if region[5, r, s] == 0.0:
+            if region[s, 5, r] == 0.0:
                 continue
             g = hv[0, r, s]
             v = g / scale
@@ -665,8 +665,8 @@ def _warm_up(k: SimpleNamespace) -> None:
     k.residuals(
         chi, A_lin, np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64), foot, h, ev, const, N, S, out
     )
-    region, hv = np.zeros((6, 8, S)), np.zeros((4, 8, S))
-    region[5, :4] = 1.0  # (rows on and off)
+    region, hv = np.zeros((S, 6, 8)), np.zeros((4, 8, S))
+    region[:, 5, :4] = 1.0  # (rows on and off)
     AM_hull, bound_hull = np.zeros((K, 8 * S, n)), np.zeros(8 * S)
     k.hull_evaluate(chi, ev, region, cols, hv)
     k.hull_linearize(AM_hull, bound_hull, chi, ev, region, hv, cols, rows, 0, 3 * N, ones)

@@ -61,7 +61,8 @@ class Zmp(RowFamily):
         hull: Whether the rows are the soles' hull.
         region: ``(6, HULL_ROWS, S)`` with the hull, this tick's rows at each sample: normal x,
             normal y [1], left and right weight [1], bound h [m], on (1) or off (0)
-            (:func:`vhwalkgen.mpc.hull.support_rows`); ``(6, HULL_ROWS, 0)`` without.
+            (:func:`vhwalkgen.mpc.hull.support_rows`); ``(6, HULL_ROWS, 0)`` without. A view of
+            ``table``, the same numbers ``(S, 6, HULL_ROWS)`` as the kernels read them.
     """
 
     name = "zmp"
@@ -75,10 +76,12 @@ class Zmp(RowFamily):
         self.rows_per_sample = HULL_ROWS if self.hull else 4
         self.size = self.rows_per_sample * samples
         self.box = (bounds.zmp_x, bounds.zmp_y)
-        self.region = np.zeros((6, HULL_ROWS, samples if self.hull else 0))
+        self.table = np.zeros((samples if self.hull else 0, 6, HULL_ROWS))
+        self.region = self.table.transpose(1, 2, 0)
         self._cache = RegionCache(self.box)
         (x0, x1), (y0, y1) = self.box
         self._extents = np.array([x1, -x0, y1, -y0])  # [m] the box rows' bounds (+x, -x, +y, -y)
+        self._box_normals = np.array([[1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, -1.0]])  # (x, y; row), unturned
         self.low = np.array([bounds.zmp_x[0], bounds.zmp_y[0]])
         self.high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
         self.rho = rho
@@ -145,28 +148,30 @@ class Zmp(RowFamily):
         """This tick's region rows at every sample (each phase's computed once, and cached)."""
         horizon = tick.horizon
         feet, yaw = self.region_feet(horizon)
-        per_phase = np.empty((horizon.phases, 6, HULL_ROWS))
-        for k, support in enumerate(horizon.support):
-            per_phase[k] = self._cache.rows(Support(support), feet[k], yaw[k])
-        region = self.region
-        region[:] = per_phase[tick.phase_of].transpose(1, 2, 0)
+        rows = self._cache.rows
+        per_phase = np.stack([rows(support, feet[k], yaw[k]) for k, support in enumerate(horizon.support)])
+        table = self.table
+        np.take(per_phase, tick.phase_of, axis=0, out=table)
         if self.preview:
             return
         # The preview's later double supports: the box around the moving centre, turned by zmp_yaw.
         double = np.array([support is Support.DOUBLE for support in horizon.support])
-        later = (tick.phase_of > 0) & double[tick.phase_of]
-        if not later.any():
+        later = np.flatnonzero((tick.phase_of > 0) & double[tick.phase_of])
+        if not later.size:
             return
-        yaw_s = np.zeros(later.sum()) if horizon.zmp_yaw is None else np.asarray(horizon.zmp_yaw)[later]
-        c, s = np.cos(yaw_s), np.sin(yaw_s)
-        box = np.zeros((6, HULL_ROWS, len(yaw_s)))
-        box[0, :4] = c, -c, -s, s
-        box[1, :4] = s, -s, c, -c
-        box[2, :4] = tick.weights[later, 0]
-        box[3, :4] = tick.weights[later, 1]
-        box[4, :4] = self._extents[:, None]
-        box[5, :4] = 1.0
-        region[:, :, later] = box
+        box = np.zeros((later.size, 6, HULL_ROWS))
+        if horizon.zmp_yaw is None:
+            box[:, 0, :4] = self._box_normals[0]
+            box[:, 1, :4] = self._box_normals[1]
+        else:
+            c, s = np.cos(horizon.zmp_yaw[later])[:, None], np.sin(horizon.zmp_yaw[later])[:, None]
+            box[:, 0, :4] = c * self._box_normals[0] - s * self._box_normals[1]
+            box[:, 1, :4] = s * self._box_normals[0] + c * self._box_normals[1]
+        box[:, 2, :4] = tick.weights[later, 0:1]
+        box[:, 3, :4] = tick.weights[later, 1:2]
+        box[:, 4, :4] = self._extents
+        box[:, 5, :4] = 1.0
+        table[later] = box
 
     @property
     def foot_entries(self) -> NDArray[np.int64]:

@@ -81,6 +81,8 @@ class Zmp(RowFamily):
         self._cache = RegionCache(self.box)
         (x0, x1), (y0, y1) = self.box
         self._extents = np.array([x1, -x0, y1, -y0])  # [m] the box rows' bounds (+x, -x, +y, -y)
+        self._table_key = b""
+        self._later = np.zeros(0, dtype=np.int64)  # the samples of the preview's later double supports
         self._box_normals = np.array([[1.0, -1.0, 0.0, 0.0], [0.0, 0.0, 1.0, -1.0]])  # (x, y; row), unturned
         self.low = np.array([bounds.zmp_x[0], bounds.zmp_y[0]])
         self.high = np.array([bounds.zmp_x[1], bounds.zmp_y[1]])
@@ -147,31 +149,48 @@ class Zmp(RowFamily):
     def _set_region(self, tick: Tick) -> None:
         """This tick's region rows at every sample (each phase's computed once, and cached)."""
         horizon = tick.horizon
-        feet, yaw = self.region_feet(horizon)
-        rows = self._cache.rows
-        per_phase = np.stack([rows(support, feet[k], yaw[k]) for k, support in enumerate(horizon.support)])
         table = self.table
-        np.take(per_phase, tick.phase_of, axis=0, out=table)
-        if self.preview:
+        # What the rows depend on (the same for most consecutive ticks: then the table stands).
+        given = horizon.foot_reference if horizon.region_feet is None else horizon.region_feet
+        key = b"".join(
+            [
+                tick.phase_of.tobytes(),
+                "".join(support.value[0] for support in horizon.support).encode(),
+                given.tobytes(),
+                horizon.feet_committed.tobytes(),
+                b"" if horizon.feet_pinned is None else horizon.feet_pinned.tobytes(),
+                b"" if horizon.foot_yaw is None else horizon.foot_yaw.tobytes(),
+            ]
+        )
+        fresh = key != self._table_key
+        if fresh:
+            feet, yaw = self.region_feet(horizon)
+            rows = self._cache.rows
+            per_phase = np.stack(
+                [rows(support, feet[k], yaw[k]) for k, support in enumerate(horizon.support)]
+            )
+            np.take(per_phase, tick.phase_of, axis=0, out=table)
+            self._table_key = key
+            double = np.array([support is Support.DOUBLE for support in horizon.support])
+            self._later = np.flatnonzero((tick.phase_of > 0) & double[tick.phase_of])
+        later = self._later
+        if self.preview or not later.size:
             return
-        # The preview's later double supports: the box around the moving centre, turned by zmp_yaw.
-        double = np.array([support is Support.DOUBLE for support in horizon.support])
-        later = np.flatnonzero((tick.phase_of > 0) & double[tick.phase_of])
-        if not later.size:
-            return
-        box = np.zeros((later.size, 6, HULL_ROWS))
-        if horizon.zmp_yaw is None:
-            box[:, 0, :4] = self._box_normals[0]
-            box[:, 1, :4] = self._box_normals[1]
-        else:
-            c, s = np.cos(horizon.zmp_yaw[later])[:, None], np.sin(horizon.zmp_yaw[later])[:, None]
-            box[:, 0, :4] = c * self._box_normals[0] - s * self._box_normals[1]
-            box[:, 1, :4] = s * self._box_normals[0] + c * self._box_normals[1]
-        box[:, 2, :4] = tick.weights[later, 0:1]
-        box[:, 3, :4] = tick.weights[later, 1:2]
-        box[:, 4, :4] = self._extents
-        box[:, 5, :4] = 1.0
-        table[later] = box
+        # The preview's later double supports: the box around the moving centre, turned by zmp_yaw
+        # (the rows' normals and bounds written when the key changed; the centre every tick).
+        if fresh or horizon.zmp_yaw is not None:
+            box = np.zeros((later.size, 6, HULL_ROWS))
+            if horizon.zmp_yaw is None:
+                box[:, 0, :4] = self._box_normals[0]
+                box[:, 1, :4] = self._box_normals[1]
+            else:
+                c, s = np.cos(horizon.zmp_yaw[later])[:, None], np.sin(horizon.zmp_yaw[later])[:, None]
+                box[:, 0, :4] = c * self._box_normals[0] - s * self._box_normals[1]
+                box[:, 1, :4] = s * self._box_normals[0] + c * self._box_normals[1]
+            box[:, 4, :4] = self._extents
+            box[:, 5, :4] = 1.0
+            table[later] = box
+        table[later, 2:4, :4] = tick.weights[later][:, :, None]
 
     @property
     def foot_entries(self) -> NDArray[np.int64]:

@@ -100,11 +100,11 @@ class Zmp(RowFamily):
         L, n, S = self.layout, rows.A.shape[1], self.size // self.rows_per_sample
         entries = np.array([L.foot(axis, side, 0) for axis in range(3) for side in range(2)])
         if self.hull:
-            local = np.arange(self.size).reshape(HULL_ROWS, S)
-            self._flat_base = local[:, None, :] * n + entries[None, :, None]
+            hull = np.arange(self.size).reshape(HULL_ROWS, S)
+            self._flat_base: NDArray[np.int64] = hull[:, None, :] * n + entries[None, :, None]
         else:
-            local = np.arange(self.size).reshape(2, 2, S)
-            self._flat_base = local[:, :, None, :] * n + entries[None, None, :, None]
+            box = np.arange(self.size).reshape(2, 2, S)
+            self._flat_base = box[:, :, None, :] * n + entries[None, None, :, None]
 
     def set_tick(self, rows: Rows, tick: Tick) -> None:
         if self.hull:

@@ -7,12 +7,13 @@ is set (docs/robot.md):
   ``(x_min, x_max)`` and ``(y_min, y_max)`` around the sole frame's origin, so the patch's
   offset (Talos: its centre 6 mm behind the frame) is kept: in single support the ZMP region is
   the real sole's box (turned with the foot's yaw);
-* ``bounds.double_support``, unless the scenario sets it, becomes ``"hull"``: in double support
-  the ZMP region is the convex hull of the two soles, each turned by its foot's yaw, as linear
-  rows in the feet's positions (:mod:`vhwalkgen.mpc.hull`; the normals and which foot owns each
-  edge fixed per tick from the phase's feet). ``"box"`` keeps the former region, the sole box
-  around the support centre (sliding along the segment between the sole frames with the moving
-  centre), which lies inside the hull;
+* ``bounds.double_support``, unless the scenario sets it, becomes ``"hull"``: in the current
+  double support the ZMP region is the convex hull of the two soles, each turned by its foot's
+  yaw, as linear rows in the feet's positions (:mod:`vhwalkgen.mpc.hull`; the normals and which
+  foot owns each edge fixed per tick from the phase's feet), and in the preview's later double
+  supports the sole box around the moving centre (``"hull-preview"``: the hull there too).
+  ``"box"`` keeps the former region everywhere, the sole box around the support centre (sliding
+  along the segment between the sole frames with the moving centre), which lies inside the hull;
 * ``com_height`` becomes the robot's nominal COM height (standing height minus its knee bend);
 * a force push's mass becomes the robot's mass (an impulse is stored as its velocity change);
 * ``reach`` (:class:`~vhwalkgen.mpc.families.reach.LegReach`) becomes the robot's hips and leg

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -33,6 +34,7 @@ from vhwalkgen.io import (
     solution_to_dict,
     write_json_atomic,
 )
+from vhwalkgen.mpc.families.reach import LegReach
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "problem.json"
@@ -615,6 +617,7 @@ def test_every_option_round_trips(example: dict[str, Any]) -> None:
         config,
         zmp_sample_times=(0.005, 0.05),
         capture_height=0.8,
+        reach=LegReach(((0.0, 0.085, -0.1), (0.0, -0.085, -0.1)), 0.55, 0.95),
         sqp=dataclasses.replace(
             config.sqp,
             line_search=True,
@@ -645,6 +648,47 @@ def test_every_option_round_trips(example: dict[str, Any]) -> None:
             np.testing.assert_array_equal(mine, theirs)
         else:
             assert mine == theirs, item.name
+
+
+def test_leg_reach_key_gives_the_reach_rows(example: dict[str, Any]) -> None:
+    """``leg_reach`` is the generator's reach rows: the file's solve is the Python API's, and with a
+    reach that binds the optimum keeps every supporting foot within it (checked from the plan)."""
+    from vhwalkgen.generator import WalkingGenerator
+
+    config, horizon = problem_from_dict(example)
+    free = WalkingGenerator(config).solve(horizon)
+    # the largest hip-to-foot distance the unconstrained optimum has, over supporting feet
+    hips = np.array([[0.0, 0.085, -0.1], [0.0, -0.085, -0.1]])
+    contact = np.array([s.contact for s in horizon.support])
+
+    def longest(plan: Any) -> float:
+        worst = 0.0
+        for j in range(config.steps):
+            k = horizon.preview_phase[j]
+            for side in range(2):
+                if contact[k, side]:
+                    d = plan.com_position[j] + hips[side] - plan.feet[k, side]
+                    worst = max(worst, float(np.linalg.norm(d)))
+        return worst
+
+    limit = longest(free) - 0.02  # 2 cm shorter than the free optimum's longest leg
+    data = copy.deepcopy(example)
+    data["leg_reach"] = {"hips": hips.tolist(), "r_min": 0.3, "r_max": limit}
+    reached = problem_from_dict(data)
+    assert reached.config.reach == LegReach(tuple(map(tuple, hips)), 0.3, limit)  # type: ignore[arg-type]
+    plan = WalkingGenerator(reached.config).solve(reached.horizon)
+    assert plan.status.ok
+    assert longest(plan) <= limit + 1e-6 < longest(free)
+    python = WalkingGenerator(dataclasses.replace(config, reach=reached.config.reach)).solve(horizon)
+    np.testing.assert_array_equal(plan.decision, python.decision)
+    for bad, field in (
+        ({"hips": [[0, 0.1], [0, -0.1, 0]], "r_min": 0.3, "r_max": 0.9}, "leg_reach.hips[0]"),
+        ({"hips": hips.tolist(), "r_min": 0.9, "r_max": 0.5}, "leg_reach.r_max"),
+    ):
+        data["leg_reach"] = bad
+        with pytest.raises(ConfigError) as caught:
+            problem_from_dict(data)
+        assert caught.value.field == field
 
 
 def test_problem_to_dict_refuses_what_the_format_cannot_say(

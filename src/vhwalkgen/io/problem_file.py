@@ -227,6 +227,7 @@ PROBLEM_FILE = Table(
         "max_zdd_plus_g": Key("config.bounds.max_zdd_plus_g", write="set"),
         "com_height_bounds": Key("config.bounds.com_height", write="set"),
         "double_support": Key("config.bounds.double_support", write="set"),
+        "leg_reach": Key("config.reach", write="set"),
         "zmp_yaw": Key("zmp_yaw", Numbers(None), write="set"),
         "zmp_sample_times": Key("config.zmp_sample_times", write="set"),
         "sample_phase": Key("sample_phase", _INDICES, write="set"),

@@ -33,8 +33,9 @@ from vhwalkgen.footsteps.swing import sole_rotation
 from vhwalkgen.model.integrator import propagate
 from vhwalkgen.physics.control import WholeBodyController, support_shares
 from vhwalkgen.physics.estimator import ComEstimator
-from vhwalkgen.physics.model import PhysicsModel, build_model
+from vhwalkgen.physics.model import Gains, PhysicsModel, build_model
 from vhwalkgen.physics.swing import SwingReplanner
+from vhwalkgen.physics.tsid import ContactRamps, SoleTask, TaskSpaceController
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.loop import closed_loop
 from vhwalkgen.sim.plans import PlanRecord
@@ -44,6 +45,10 @@ from vhwalkgen.sim.result import SimulationResult, summarise
 __all__ = ["simulate_physics", "PHYSICS_COLUMNS", "contact_wrenches", "zmp_of", "leg_torque_columns"]
 
 Array = NDArray[np.float64]
+
+#: With ``controller = "tsid"``: a sole the plan has supporting touches down when it carries
+#: this share of the weight (measured).
+TOUCH_SHARE = 0.02
 
 
 def leg_torque_columns(physics: PhysicsModel) -> list[str]:
@@ -182,6 +187,8 @@ def simulate_physics(
         friction=settings.friction,
         payload=settings.payload,
         meshes=settings.meshes,
+        # (the QP's torques alone: no joint impedance around them)
+        gains=Gains(0.0, 0.0, 0.0, 0.0) if settings.controller == "tsid" else None,
     )
     mujoco, model = physics.mujoco, physics.model
     data = mujoco.MjData(model)
@@ -204,6 +211,11 @@ def simulate_physics(
         )
 
     q0 = body.start(com0, soles_at(first, yaw0), float(mean_yaw(*yaw0)))
+    tsid: TaskSpaceController | None = None
+    ramps = ContactRamps(2.0 * weight, TOUCH_SHARE * weight)
+    if settings.controller == "tsid":  # (the IK's start is the posture it holds)
+        tsid = TaskSpaceController(robot, settings.friction, q0)
+        ramps.start(tuple(bool(c) for c in plan.phases[0].support.contact))  # type: ignore[arg-type]
     qpos, qvel = physics.to_mujoco(q0)
     data.qpos[:], data.qvel[:] = qpos, qvel
     mujoco.mj_forward(model, data)
@@ -244,6 +256,7 @@ def simulate_physics(
     # per supporting foot with support_target "latched": where it is held (x [m], y [m], yaw [rad])
     latch: list[tuple[float, float, float] | None] = [None, None]
     force = np.zeros((2, 3))  # the soles' contact forces at the end of the previous tick [N]
+    swing_from = list(soles_at(first, yaw0))  # with "tsid": each sole's target at the tick's start
     t_start = time.perf_counter()
     for i in range(scenario.ticks):
         tick_start = time.perf_counter()
@@ -319,15 +332,12 @@ def simulate_physics(
             normal = profile.normal(terrain, position[0], position[1])
             targets[k] = pin.SE3(sole_rotation(normal, yaw_ahead[k] + fade * turn), position)
         ik_start = time.perf_counter()
-        reference = body.plan_tick(
-            nxt[:, 0],
-            nxt[:, 2],
-            planned_com - com,
-            (targets[0], targets[1]),
-            float(mean_yaw(*yaw_ahead)),
-            shares,
-            base=q[:7],
-        )
+        heading = float(mean_yaw(*yaw_ahead))
+        reference = None
+        if tsid is None:
+            reference = body.plan_tick(
+                nxt[:, 0], nxt[:, 2], planned_com - com, (targets[0], targets[1]), heading, shares, base=q[:7]
+            )
         n["wholebody_ms"][i] = 1e3 * (time.perf_counter() - ik_start)
         # log what the tick measured and decided
         log.record(i, t, state, outcome, bounds, g, feet=feet, feet_yaw=yaw)
@@ -336,18 +346,76 @@ def simulate_physics(
         for k, a in enumerate("xyz"):
             n[f"true_com_{a}"][i], n[f"true_com_v{a}"][i] = true_com[k], true_vcom[k]
             n[f"measured_com_{a}"][i], n[f"measured_com_v{a}"][i] = measured_com[k], measured_vcom[k]
-        n["ik_error"][i] = reference.ik_error
-        n["ik_iterations"][i] = reference.ik_iterations
+        n["ik_error"][i] = reference.ik_error if reference is not None else 0.0
+        n["ik_iterations"][i] = reference.ik_iterations if reference is not None else 0
         plans.t[i], plans.com[i], plans.feet[i] = t, p.com_position, p.feet
         # the physics steps
         ratio = 0.0
         physics_start = time.perf_counter()
+        if tsid is not None:
+            lift_off = [np.inf, np.inf]  # the lift-off of the foot that lifts after this double support
+            if outcome.support.value == "double" and np.isfinite(outcome.phase_end):
+                following = plan.phases[plan.phase_at(float(outcome.phase_end) + 1e-6)].support.value
+                if following in ("left", "right"):
+                    lift_off[1 if following == "left" else 0] = float(outcome.phase_end)
+            supported = [outcome.support.value in (side, "double") for side in ("left", "right")]
+            for k in range(2):  # a landing foot not yet touching: aimed just below the floor
+                if supported[k] and not ramps.contact[k]:
+                    below = targets[k].translation - 3e-3 * targets[k].rotation[:, 2]
+                    targets[k] = pin.SE3(targets[k].rotation, below)
+            offset = (com - true_com, vcom - true_vcom)  # (the tick's estimation error, held)
+            pelvis = sole_rotation(np.array([0.0, 0.0, 1.0]), heading)
+        wholebody_ms = 0.0
         for k in range(substeps):
             now = t + k * settings.timestep
             data.xfrc_applied[physics.root_body, :3] = 0.0
             for start, end, f in pushes:
                 if start <= now < end:
                     data.xfrc_applied[physics.root_body, :3] += f
+            if tsid is not None:
+                qp_start = time.perf_counter()
+                qk, vk = physics.to_pinocchio(data.qpos, data.qvel)
+                pin.centerOfMass(pm, pd, qk, vk)
+                reference_com = np.stack(
+                    [propagate(state[a], outcome.jerk[a], k * settings.timestep) for a in range(3)]
+                )
+                measured = None
+                if any(supported[f] and not ramps.contact[f] for f in range(2)):
+                    measured = contact_wrenches(physics, data)[0]
+                tasks = []
+                for f in range(2):
+                    fz = 0.0 if measured is None else float(measured[f, 2])
+                    if ramps.update(f, now, supported[f], fz):
+                        tasks.append(SoleTask(True, ramps.max_force(f, now, lift_off[f])))
+                        continue
+                    s = (k + 1) / substeps
+                    begin, goal = swing_from[f], targets[f]
+                    turn = pin.log3(begin.rotation.T @ goal.rotation)
+                    tasks.append(
+                        SoleTask(
+                            False,
+                            position=(1.0 - s) * begin.translation + s * goal.translation,
+                            rotation=begin.rotation @ pin.exp3(s * turn),
+                            velocity=np.r_[
+                                (goal.translation - begin.translation) / scenario.tick,
+                                begin.rotation @ turn / scenario.tick,
+                            ],
+                        )
+                    )
+                solution = tsid.step(
+                    qk,
+                    vk,
+                    (reference_com[:, 0], reference_com[:, 1], reference_com[:, 2]),
+                    (pd.com[0] + offset[0], pd.vcom[0] + offset[1]),
+                    (tasks[0], tasks[1]),
+                    pelvis,
+                )
+                data.ctrl[physics.motor_actuators] = solution.tau
+                ratio = max(ratio, float(np.max(np.abs(solution.tau) / physics.effort)))
+                wholebody_ms += 1e3 * (time.perf_counter() - qp_start)
+                mujoco.mj_step(model, data)
+                continue
+            assert reference is not None
             qj = data.qpos[physics.qpos_index]
             vj = data.qvel[physics.dof_index]
             q_ref = reference.at((k + 1) / substeps)
@@ -356,7 +424,8 @@ def simulate_physics(
             demanded = reference.tau_ff + physics.kp * (q_ref - qj) + physics.kd * (reference.v[6:] - vj)
             ratio = max(ratio, float(np.max(np.abs(demanded) / physics.effort)))
             mujoco.mj_step(model, data)
-        n["mujoco_ms"][i] = 1e3 * (time.perf_counter() - physics_start)
+        n["mujoco_ms"][i] = 1e3 * (time.perf_counter() - physics_start) - wholebody_ms
+        n["wholebody_ms"][i] += wholebody_ms
         if estimator is not None:
             estimator.predict(state[:, 2], outcome.jerk)
         acceleration = nxt[:, 2]
@@ -378,6 +447,16 @@ def simulate_physics(
         applied = data.qfrc_actuator[physics.dof_index]
         for name, j in zip(leg_columns, legs, strict=True):
             n[name][i] = applied[j]
+        if tsid is not None:  # where the next tick's swing targets start from
+            for f in range(2):
+                body_id = physics.sole_bodies[f]
+                swing_from[f] = (
+                    targets[f]
+                    if not ramps.contact[f]
+                    else pin.SE3(
+                        np.asarray(data.xmat[body_id]).reshape(3, 3).copy(), np.asarray(data.xpos[body_id]).copy()
+                    )
+                )
         n["physics_ms"][i] = 1e3 * (time.perf_counter() - tick_start)
         if progress is not None and (i + 1) % 100 == 0:
             progress(i + 1)

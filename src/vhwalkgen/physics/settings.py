@@ -14,7 +14,7 @@ import numpy as np
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS", "ESTIMATORS", "SWINGS"]
+__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS", "ESTIMATORS", "SWINGS", "CONTROLLERS"]
 
 #: The plants a scenario can run on: the paper's point mass, or a robot in MuJoCo.
 PLANTS = ("point_mass", "mujoco")
@@ -24,6 +24,8 @@ SUPPORT_TARGETS = ("measured", "loaded", "plan", "latched")
 ESTIMATORS = ("auto", "kalman", "off")
 #: How the whole-body IK's swing target moves (:attr:`PhysicsSettings.swing`).
 SWINGS = ("replan", "profile")
+#: The whole-body controller (:attr:`PhysicsSettings.controller`).
+CONTROLLERS = ("ik", "tsid")
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,10 @@ class PhysicsSettings:
             to the landing now (jumps when the landing moves).
         estimator_acceleration: The filter's process noise: standard deviation of the COM
             acceleration the plan does not predict, constant over a tick [m/s^2].
+        controller: The whole-body controller (:data:`CONTROLLERS`): ``"ik"`` the whole-body
+            IK, the inverse dynamics of its motion as feed-forward and a joint impedance
+            (:mod:`vhwalkgen.physics.control`); ``"tsid"`` the task-space inverse-dynamics QP
+            at every physics step, joint torques only (:mod:`vhwalkgen.physics.tsid`).
     """
 
     timestep: float = 0.001
@@ -79,6 +85,7 @@ class PhysicsSettings:
     estimator: str = "auto"
     swing: str = "replan"
     estimator_acceleration: float = 1.0
+    controller: str = "ik"
 
     def __post_init__(self) -> None:
         v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)
@@ -103,6 +110,8 @@ class PhysicsSettings:
             raise ConfigError("physics.estimator", self.estimator, f"one of {', '.join(ESTIMATORS)}")
         if self.swing not in SWINGS:
             raise ConfigError("physics.swing", self.swing, f"one of {', '.join(SWINGS)}")
+        if self.controller not in CONTROLLERS:
+            raise ConfigError("physics.controller", self.controller, f"one of {', '.join(CONTROLLERS)}")
         v.real("physics.estimator_acceleration", self.estimator_acceleration, minimum=0.0, exclusive=True)
 
     @property

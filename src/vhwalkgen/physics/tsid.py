@@ -1,0 +1,406 @@
+r"""A task-space inverse-dynamics QP: joint accelerations and contact wrenches, then torques.
+
+:class:`TaskSpaceController` (``physics.controller = "tsid"``) solves at every physics step
+(1 ms) one quadratic program in
+
+.. math:: x = (\dot v, F_1, \dots, F_k) \in \mathbb{R}^{n_v + 6 k},
+
+the generalised acceleration ``(nv,)`` (Pinocchio's: the free flyer's in its own frame) and the
+contact wrench ``(6,)`` of each sole in contact, in the sole frame (force [N], then moment
+[N m] about the sole frame's origin). Constraints (hard):
+
+* the free flyer's rows of the dynamics, :math:`M_{b} \dot v + h_{b} = \sum_i J_{i,b}^T F_i`
+  (6 equations: no actuator there);
+* no acceleration of a sole in contact: :math:`J_i \dot v + \dot J_i v = -K_c J_i v` (6 each,
+  the sole frame's classical acceleration, LOCAL);
+* each contact wrench in the sole's wrench cone, linearised: :math:`f_z \ge f_{min}`,
+  :math:`f_z \le f_{max}` (the ramps of a landing or lifting foot), the friction pyramid
+  inscribed in the cone of the scenario's friction :math:`|f_x|, |f_y| \le \mu / \sqrt 2 \, f_z`,
+  the centre of pressure inside the sole patch shrunk by ``cop_margin``
+  (:math:`x_0 f_z \le -m_y \le x_1 f_z`, :math:`y_0 f_z \le m_x \le y_1 f_z`) and the yaw moment
+  :math:`|m_z| \le \mu / \sqrt 2 \; \min(X, Y) f_z` (X, Y the patch's half sizes);
+* the joint torques within the URDF's effort limits,
+  :math:`|\tau| = |M_j \dot v + h_j - \sum_i J_{i,j}^T F_i| \le \tau_{max}`.
+
+Cost (weighted least squares, :class:`TSIDGains`): the COM acceleration at the plan's plus a PD
+on the plan's COM state (the force-level feedback), the centroidal angular momentum damped, a
+swinging sole's pose on its reference (PD), the pelvis upright along the heading (PD), every
+joint towards a posture (PD; the legs weakly: the COM, the soles and the pelvis fix them), and a
+small regularisation of the accelerations and the wrenches. The torques are then
+:math:`\tau = M_j \dot v + h_j - \sum_i J_{i,j}^T F_i` (``(nv - 6,)``), applied as they are.
+
+The QP is solved by DAQP (dense, dual active set); an infeasible problem is solved
+again without the torque limits (then clamped at them) and, should that fail too, the previous
+torques are kept (:attr:`TSIDSolution.status`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import numpy as np
+from numpy.typing import NDArray
+
+from vhwalkgen import _validate as v_
+from vhwalkgen.robot.model import RobotModel
+
+__all__ = ["TSIDGains", "TaskSpaceController", "TSIDSolution", "SoleTask", "ContactRamps", "wrench_cone"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TSIDGains:
+    """Gains and weights of :class:`TaskSpaceController`.
+
+    Attributes:
+        com_kp: COM stiffness [1/s^2].
+        com_kd: COM damping [1/s].
+        com_weight: COM task weight.
+        momentum_kd: Angular momentum damping [1/s] (the task: :math:`\\dot L = -k L`).
+        momentum_weight: Its weight.
+        swing_kp: Swinging sole's stiffness [1/s^2] (position and orientation).
+        swing_kd: Its damping [1/s].
+        swing_weight: Its weight.
+        pelvis_kp: Pelvis orientation stiffness [1/s^2].
+        pelvis_kd: Its damping [1/s].
+        pelvis_weight: Its weight.
+        posture_kp: Joint posture stiffness [1/s^2].
+        posture_kd: Its damping [1/s].
+        posture_weight: Posture weight of the torso, arms and head.
+        leg_posture_weight: Posture weight of the leg joints.
+        contact_kd: Velocity damping of a sole in contact [1/s].
+        acceleration_weight: Regularisation of the accelerations.
+        force_weight: Regularisation of the contact wrenches [1/N^2].
+        min_force: Smallest normal force of a sole in contact [N].
+        cop_margin: The CoP is kept this far inside the sole patch [m].
+    """
+
+    com_kp: float = 100.0
+    com_kd: float = 20.0
+    com_weight: float = 1.0
+    momentum_kd: float = 10.0
+    momentum_weight: float = 0.01
+    swing_kp: float = 400.0
+    swing_kd: float = 40.0
+    swing_weight: float = 1.0
+    pelvis_kp: float = 100.0
+    pelvis_kd: float = 20.0
+    pelvis_weight: float = 0.3
+    posture_kp: float = 100.0
+    posture_kd: float = 20.0
+    posture_weight: float = 0.1
+    leg_posture_weight: float = 1e-3
+    contact_kd: float = 0.0
+    acceleration_weight: float = 1e-6
+    force_weight: float = 1e-8
+    min_force: float = 10.0
+    cop_margin: float = 0.01
+
+    def __post_init__(self) -> None:
+        for name, value in self.__dict__.items():
+            v_.real(f"tsid.{name}", value, minimum=0.0)
+
+
+@dataclass
+class SoleTask:
+    """What one sole does in a step of :class:`TaskSpaceController`.
+
+    Attributes:
+        contact: Whether it is in contact (its wrench a variable, its acceleration zero).
+        max_force: In contact: the largest normal force allowed [N] (a landing foot's ramp).
+        position: ``(3,)`` swinging: the reference position of the sole frame [m] (world).
+        rotation: ``(3, 3)`` its reference orientation.
+        velocity: ``(6,)`` its reference velocity, linear [m/s] then angular [rad/s] (world).
+        acceleration: ``(6,)`` its reference acceleration [m/s^2, rad/s^2].
+    """
+
+    contact: bool
+    max_force: float = np.inf
+    position: Array | None = None
+    rotation: Array | None = None
+    velocity: Array | None = None
+    acceleration: Array | None = None
+
+
+@dataclass
+class TSIDSolution:
+    """One step's solution.
+
+    Attributes:
+        acceleration: ``(nv,)`` the generalised acceleration [m/s^2, rad/s^2].
+        wrench: ``(2, 6)`` each sole's contact wrench in its frame (zeros when not in contact)
+            [N, N m].
+        tau: ``(nv - 6,)`` the joint torques [N m].
+        status: ``"solved"``, ``"no torque limits"`` (solved without them, the torques clamped)
+            or ``"failed"`` (the previous torques kept).
+    """
+
+    acceleration: Array
+    wrench: Array
+    tau: Array
+    status: str
+
+
+def wrench_cone(friction: float, patch: tuple[float, float, float, float], margin: float) -> Array:
+    r"""``(10, 6)`` rows ``C`` with :math:`C F \le 0` for a sole wrench ``F`` in the sole frame.
+
+    Args:
+        friction: The friction coefficient (the pyramid inscribed in its cone).
+        patch: ``(x_min, x_max, y_min, y_max)`` the sole patch in the sole frame [m].
+        margin: The CoP is kept this far inside the patch [m].
+    """
+    mu = friction / np.sqrt(2.0)
+    x0, x1, y0, y1 = patch[0] + margin, patch[1] - margin, patch[2] + margin, patch[3] - margin
+    half = min(patch[1] - patch[0], patch[3] - patch[2]) / 2 - margin
+    # F = (fx, fy, fz, mx, my, mz); CoP = (-my / fz, mx / fz)
+    return np.array(
+        [
+            [1.0, 0.0, -mu, 0.0, 0.0, 0.0],
+            [-1.0, 0.0, -mu, 0.0, 0.0, 0.0],
+            [0.0, 1.0, -mu, 0.0, 0.0, 0.0],
+            [0.0, -1.0, -mu, 0.0, 0.0, 0.0],
+            [0.0, 0.0, x0, 0.0, 1.0, 0.0],  # -my >= x0 fz
+            [0.0, 0.0, -x1, 0.0, -1.0, 0.0],  # -my <= x1 fz
+            [0.0, 0.0, y0, -1.0, 0.0, 0.0],  # mx >= y0 fz
+            [0.0, 0.0, -y1, 1.0, 0.0, 0.0],  # mx <= y1 fz
+            [0.0, 0.0, -mu * half, 0.0, 0.0, 1.0],
+            [0.0, 0.0, -mu * half, 0.0, 0.0, -1.0],
+        ]
+    )
+
+
+class TaskSpaceController:
+    """The task-space inverse-dynamics QP of the module notes, on a robot's Pinocchio model.
+
+    Args:
+        robot: The robot (its Pinocchio model is the dynamics; the MuJoCo model matches it).
+        friction: The friction coefficient of the soles on the floor.
+        posture: ``(nq,)`` the posture reference of the joints.
+        gains: Gains and weights.
+    """
+
+    def __init__(
+        self, robot: RobotModel, friction: float, posture: Array, gains: TSIDGains | None = None
+    ) -> None:
+        self.robot = robot
+        self.pin = robot.pin
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.gains = gains or TSIDGains()
+        m = self.model
+        self.nv = m.nv
+        self.mass = float(sum(inertia.mass for inertia in m.inertias))
+        self.posture = np.asarray(posture, dtype=float).copy()
+        self.effort = np.asarray(robot.description.joints.torque, dtype=float)
+        polygon = np.asarray(robot.description.sole_polygon)
+        (x0, y0), (x1, y1) = polygon.min(axis=0), polygon.max(axis=0)
+        self.patch = (float(x0), float(x1), float(y0), float(y1))
+        self.cone = wrench_cone(friction, self.patch, self.gains.cop_margin)
+        legs = {m.idx_vs[j] for chain in robot.leg_joints for j in chain}
+        g = self.gains
+        self._posture_w = np.array(
+            [g.leg_posture_weight if i in legs else g.posture_weight for i in range(6, m.nv)]
+        )
+        self._tau = np.zeros(m.nv - 6)
+        self._zero = np.zeros(m.nv)
+        self._lower = np.tril_indices(m.nv, -1)
+        self._diag = np.arange(m.nv)
+        self._diag_all = np.arange(12)
+        self._centroidal_w = np.r_[np.full(3, g.com_weight), np.full(3, g.momentum_weight)]
+        diagonal = np.full(m.nv, g.acceleration_weight)
+        diagonal[3:6] += g.pelvis_weight
+        diagonal[6:] += self._posture_w
+        self._diagonal_w = diagonal
+
+    def reset(self, tau: Array | None = None) -> None:
+        """Forget the previous torques (the fallback of a failed solve)."""
+        self._tau = np.zeros(self.nv - 6) if tau is None else np.asarray(tau, dtype=float).copy()
+
+    def step(
+        self,
+        q: Array,
+        v: Array,
+        com: tuple[Array, Array, Array],
+        com_measured: tuple[Array, Array],
+        soles: tuple[SoleTask, SoleTask],
+        pelvis: Array,
+    ) -> TSIDSolution:
+        """Solve the QP at state ``q`` ``(nq,)``, ``v`` ``(nv,)``.
+
+        Args:
+            q: Configuration (Pinocchio).
+            v: Velocity (Pinocchio).
+            com: The plan's COM position, velocity and acceleration now, ``(3,)`` each [m, m/s, m/s^2].
+            com_measured: The COM position and velocity the feedback compares with the plan
+                (the estimate), ``(3,)`` each.
+            soles: Left and right sole tasks.
+            pelvis: ``(3, 3)`` the pelvis's reference orientation (world).
+        """
+        pin, m, d, g = self.pin, self.model, self.data, self.gains
+        nv = self.nv
+        pin.computeCentroidalMapTimeVariation(m, d, q, v)
+        Ag, drift = d.Ag, d.dAg @ v  # (6, nv), (6,): the centroidal momentum's rate
+        hg = d.hg.angular
+        pin.crba(m, d, q)
+        M = d.M.copy()
+        M[self._lower] = M.T[self._lower]  # (crba fills the upper triangle)
+        h = pin.nonLinearEffects(m, d, q, v)
+        pin.forwardKinematics(m, d, q, v, self._zero)
+        pin.computeJointJacobians(m, d, q)
+        pin.updateFramePlacements(m, d)
+        contacts = [k for k in range(2) if soles[k].contact]
+        nf = 6 * len(contacts)
+        n = nv + nf
+        H = np.zeros((n, n))
+        c = np.zeros(n)
+        Hq = H[:nv, :nv]
+        # the COM (the plan's acceleration plus a PD on the plan's state) and the angular
+        # momentum (damped): rows of the centroidal momentum's rate
+        c_ref, cv_ref, ca_ref = com
+        c_now, cv_now = com_measured
+        a_com = ca_ref + g.com_kp * (c_ref - c_now) + g.com_kd * (cv_ref - cv_now)
+        A = Ag.copy()
+        A[:3] /= self.mass
+        b = np.concatenate([a_com - drift[:3] / self.mass, -g.momentum_kd * hg - drift[3:]])
+        w = self._centroidal_w
+        Aw = A * w[:, None]
+        Hq += Aw.T @ A
+        c[:nv] += Aw.T @ b
+        # the pelvis upright along the heading (the free flyer's angular acceleration, its frame)
+        R = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
+        e = pin.log3(R.T @ pelvis)
+        diagonal = self._diagonal_w  # (nv,): pelvis, posture and regularisation weights
+        Hq[self._diag, self._diag] += diagonal
+        target = np.zeros(nv)
+        target[3:6] = g.pelvis_kp * e - g.pelvis_kd * v[3:6]
+        target[6:] = g.posture_kp * (self.posture[7:] - q[7:]) - g.posture_kd * v[6:]
+        c[:nv] += diagonal * target
+        # the soles: in contact, no acceleration (equalities); swinging, a pose PD
+        jacobians = []
+        Aeq = np.zeros((6 + nf, n))
+        beq = np.zeros(6 + nf)
+        for k in range(2):
+            fid = self.robot.sole_ids[k]
+            s = soles[k]
+            if s.contact:
+                J = pin.getFrameJacobian(m, d, fid, pin.LOCAL)
+                dJv = pin.getFrameClassicalAcceleration(m, d, fid, pin.LOCAL).vector
+                i = len(jacobians)
+                jacobians.append(J)
+                Aeq[6 + 6 * i : 12 + 6 * i, :nv] = J
+                beq[6 + 6 * i : 12 + 6 * i] = -dJv - g.contact_kd * (J @ v)
+                continue
+            assert s.position is not None and s.rotation is not None
+            J = pin.getFrameJacobian(m, d, fid, pin.LOCAL_WORLD_ALIGNED)
+            dJv = pin.getFrameClassicalAcceleration(m, d, fid, pin.LOCAL_WORLD_ALIGNED).vector
+            placement = d.oMf[fid]
+            velocity = J @ v
+            v_ref = np.zeros(6) if s.velocity is None else s.velocity
+            a_ref = np.zeros(6) if s.acceleration is None else s.acceleration
+            error = np.concatenate(
+                [s.position - placement.translation, pin.log3(s.rotation @ placement.rotation.T)]
+            )
+            a_des = a_ref + g.swing_kp * error + g.swing_kd * (v_ref - velocity)
+            Hq += g.swing_weight * (J.T @ J)
+            c[:nv] += g.swing_weight * (J.T @ (a_des - dJv))
+        H[self._diag_all[:nf] + nv, self._diag_all[:nf] + nv] += g.force_weight
+        # the free flyer's dynamics: M_b a - J_b^T F = -h_b; the torques tau = T x + h_j
+        Aeq[:6, :nv] = M[:6]
+        beq[:6] = -h[:6]
+        T = np.zeros((nv - 6, n))
+        T[:, :nv] = M[6:]
+        for i, J in enumerate(jacobians):
+            Aeq[:6, nv + 6 * i : nv + 6 * i + 6] = -J[:, :6].T
+            T[:, nv + 6 * i : nv + 6 * i + 6] = -J[:, 6:].T
+        t0 = h[6:]
+        # the wrench cones (C F <= 0) and the normal force's bounds (rows of lower <= G x <= upper)
+        G = np.zeros((11 * len(contacts), n))
+        upper = np.zeros(len(G))
+        lower = np.full(len(G), -np.inf)
+        for i, k in enumerate(contacts):
+            G[11 * i : 11 * i + 10, nv + 6 * i : nv + 6 * i + 6] = self.cone
+            G[11 * i + 10, nv + 6 * i + 2] = 1.0
+            f_max = float(soles[k].max_force)
+            upper[11 * i + 10] = f_max if np.isfinite(f_max) else 1e6
+            lower[11 * i + 10] = min(g.min_force, max(f_max, 0.0))
+        status = "solved"
+        x = _solve(H, c, Aeq, beq, np.vstack([G, T]), np.concatenate([lower, -self.effort - t0]),
+                   np.concatenate([upper, self.effort - t0]))
+        if x is None:
+            status = "no torque limits"
+            x = _solve(H, c, Aeq, beq, G, lower, upper)
+        if x is None:
+            return TSIDSolution(np.zeros(nv), np.zeros((2, 6)), self._tau.copy(), "failed")
+        tau = T @ x + t0
+        if status != "solved":
+            tau = np.clip(tau, -self.effort, self.effort)
+        wrench = np.zeros((2, 6))
+        for i, k in enumerate(contacts):
+            wrench[k] = x[nv + 6 * i : nv + 6 * i + 6]
+        self._tau = tau
+        return TSIDSolution(x[:nv].copy(), wrench, tau, status)
+
+
+def _solve(
+    H: Array, c: Array, Aeq: Array, beq: Array, G: Array, lower: Array, upper: Array
+) -> Array | None:
+    """``argmin 1/2 x^T H x - c^T x`` s.t. ``Aeq x = beq``, ``lower <= G x <= upper`` (DAQP).
+
+    ``None`` when the solver does not solve it (infeasible, or its iteration limit).
+    """
+    import daqp
+
+    A = np.vstack([Aeq, G])
+    high = np.concatenate([beq, upper])
+    low = np.concatenate([beq, np.maximum(lower, -1e30)])
+    sense = np.zeros(len(A), dtype=np.intc)
+    sense[: len(beq)] = 5  # (equalities)
+    x, _, flag, _ = daqp.solve(H, -c, A, high, low, sense)
+    return np.asarray(x) if flag == 1 else None
+
+
+class ContactRamps:
+    """Which sole is in contact for the QP, and the normal force each may carry.
+
+    A sole the plan has supporting is in contact once it is measured to carry ``touch_share``
+    of the weight (until then it keeps its swing task, aimed at the floor); the plan's swing
+    ends it. Its largest normal force ramps from ``floor`` of ``full`` to ``full`` over
+    ``ramp_up`` after the touchdown (a landing foot takes its load over a few milliseconds:
+    no torque transient at the impact) and, for the foot that lifts at the end of a double
+    support, down to 0 over the last ``ramp_down`` before the lift-off.
+
+    Args:
+        full: The largest normal force of a sole [N].
+        touch_share: The measured normal force of a touchdown [N].
+        ramp_up: [s].
+        ramp_down: [s].
+        floor: The ramp's start, a share of ``full``.
+    """
+
+    def __init__(
+        self, full: float, touch: float, ramp_up: float = 0.02, ramp_down: float = 0.03, floor: float = 0.05
+    ) -> None:
+        self.full, self.touch, self.ramp_up, self.ramp_down, self.floor = full, touch, ramp_up, ramp_down, floor
+        self.contact = [False, False]
+        self._since = [-np.inf, -np.inf]
+
+    def start(self, planned: tuple[bool, bool]) -> None:
+        """At the start: the planned supports are in contact, fully loaded."""
+        self.contact = list(planned)
+        self._since = [-np.inf, -np.inf]
+
+    def update(self, foot: int, now: float, planned: bool, force: float) -> bool:
+        """Whether ``foot`` is in contact at ``now`` [s], the plan supporting it or not, measured
+        ``force`` [N] normal."""
+        if not planned:
+            self.contact[foot] = False
+        elif not self.contact[foot] and force >= self.touch:
+            self.contact[foot], self._since[foot] = True, now
+        return self.contact[foot]
+
+    def max_force(self, foot: int, now: float, lift_off: float = np.inf) -> float:
+        """The largest normal force [N] of ``foot`` in contact at ``now``; ``lift_off`` [s] its
+        lift-off when it is the one that lifts at the end of this double support."""
+        up = min(max((now - self._since[foot]) / self.ramp_up, self.floor), 1.0)
+        down = min(max((lift_off - now) / self.ramp_down, 0.0), 1.0)
+        return self.full * min(up, down)

@@ -73,11 +73,15 @@ class TSIDGains:
         force_weight: Regularisation of the contact wrenches [1/N^2].
         min_force: Smallest normal force of a sole in contact [N].
         cop_margin: The CoP is kept this far inside the sole patch [m].
+        limit_margin: The joints are kept this far inside their position limits [rad].
+        limit_horizon: A joint's acceleration is bounded so that, at its velocity now, it
+            would stop at its limit within this time [s]:
+            :math:`\dot v \le 2 (q_{max} - q - v h) / h^2` (and at the lower limit alike).
     """
 
     com_kp: float = 100.0
     com_kd: float = 20.0
-    com_weight: float = 1.0
+    com_weight: float = 10.0
     momentum_kd: float = 10.0
     momentum_weight: float = 0.01
     swing_kp: float = 400.0
@@ -95,6 +99,8 @@ class TSIDGains:
     force_weight: float = 1e-8
     min_force: float = 10.0
     cop_margin: float = 0.01
+    limit_margin: float = 0.01
+    limit_horizon: float = 0.05
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
@@ -191,6 +197,8 @@ class TaskSpaceController:
         self.nv = m.nv
         self.mass = float(sum(inertia.mass for inertia in m.inertias))
         self.posture = np.asarray(posture, dtype=float).copy()
+        low, high = m.lowerPositionLimit[7:] + self.gains.limit_margin, m.upperPositionLimit[7:] - self.gains.limit_margin
+        self.posture[7:] = np.clip(self.posture[7:], low, np.maximum(low, high))
         self.effort = np.asarray(robot.description.joints.torque, dtype=float)
         polygon = np.asarray(robot.description.sole_polygon)
         (x0, y0), (x1, y1) = polygon.min(axis=0), polygon.max(axis=0)
@@ -203,6 +211,8 @@ class TaskSpaceController:
         )
         self._tau = np.zeros(m.nv - 6)
         self._zero = np.zeros(m.nv)
+        self._q_min = m.lowerPositionLimit[7:] + g.limit_margin
+        self._q_max = m.upperPositionLimit[7:] - g.limit_margin
         self._lower = np.tril_indices(m.nv, -1)
         self._diag = np.arange(m.nv)
         self._diag_all = np.arange(12)
@@ -323,12 +333,19 @@ class TaskSpaceController:
             f_max = float(soles[k].max_force)
             upper[11 * i + 10] = f_max if np.isfinite(f_max) else 1e6
             lower[11 * i + 10] = min(g.min_force, max(f_max, 0.0))
+        # the joints' position limits, as bounds on their accelerations
+        hz = g.limit_horizon
+        qj, vj = q[7:], v[6:]
+        bounds = np.empty((2, nv))
+        bounds[0, :6], bounds[1, :6] = -1e30, 1e30
+        bounds[1, 6:] = 2.0 * (self._q_max - qj - vj * hz) / hz**2
+        bounds[0, 6:] = np.minimum(2.0 * (self._q_min - qj - vj * hz) / hz**2, bounds[1, 6:])
         status = "solved"
-        x = _solve(H, c, Aeq, beq, np.vstack([G, T]), np.concatenate([lower, -self.effort - t0]),
-                   np.concatenate([upper, self.effort - t0]))
+        limits = (np.concatenate([lower, -self.effort - t0]), np.concatenate([upper, self.effort - t0]))
+        x = _solve(H, c, Aeq, beq, np.vstack([G, T]), *limits, bounds)
         if x is None:
             status = "no torque limits"
-            x = _solve(H, c, Aeq, beq, G, lower, upper)
+            x = _solve(H, c, Aeq, beq, G, lower, upper, bounds)
         if x is None:
             return TSIDSolution(np.zeros(nv), np.zeros((2, 6)), self._tau.copy(), "failed")
         tau = T @ x + t0
@@ -342,19 +359,21 @@ class TaskSpaceController:
 
 
 def _solve(
-    H: Array, c: Array, Aeq: Array, beq: Array, G: Array, lower: Array, upper: Array
+    H: Array, c: Array, Aeq: Array, beq: Array, G: Array, lower: Array, upper: Array, bounds: Array
 ) -> Array | None:
-    """``argmin 1/2 x^T H x - c^T x`` s.t. ``Aeq x = beq``, ``lower <= G x <= upper`` (DAQP).
+    """``argmin 1/2 x^T H x - c^T x`` s.t. ``Aeq x = beq``, ``lower <= G x <= upper`` and
+    ``bounds[0] <= x[:k] <= bounds[1]`` (``bounds`` ``(2, k)``), by DAQP.
 
     ``None`` when the solver does not solve it (infeasible, or its iteration limit).
     """
     import daqp
 
     A = np.vstack([Aeq, G])
-    high = np.concatenate([beq, upper])
-    low = np.concatenate([beq, np.maximum(lower, -1e30)])
-    sense = np.zeros(len(A), dtype=np.intc)
-    sense[: len(beq)] = 5  # (equalities)
+    k = bounds.shape[1]
+    high = np.concatenate([bounds[1], beq, upper])
+    low = np.concatenate([bounds[0], beq, np.maximum(lower, -1e30)])
+    sense = np.zeros(k + len(A), dtype=np.intc)
+    sense[k : k + len(beq)] = 5  # (equalities)
     x, _, flag, _ = daqp.solve(H, -c, A, high, low, sense)
     return np.asarray(x) if flag == 1 else None
 

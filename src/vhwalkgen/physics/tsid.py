@@ -211,12 +211,16 @@ class TaskSpaceController:
         )
         self._tau = np.zeros(m.nv - 6)
         self._zero = np.zeros(m.nv)
+        self._target = np.zeros(m.nv)
+        self._force_diag = np.arange(m.nv, m.nv + 12)
+        self._bounds = np.empty((2, m.nv))
+        self._bounds[0, :6], self._bounds[1, :6] = -1e30, 1e30
+        self._cache: dict[int, tuple[Array, Array, Array]] = {}
         self._q_min = m.lowerPositionLimit[7:] + g.limit_margin
         self._q_max = m.upperPositionLimit[7:] - g.limit_margin
         self._lower = np.tril_indices(m.nv, -1)
         self._diag = np.arange(m.nv)
-        self._diag_all = np.arange(12)
-        self._centroidal_w = np.r_[np.full(3, g.com_weight), np.full(3, g.momentum_weight)]
+        self._centroidal_w = np.r_[np.full(3, g.com_weight / self.mass**2), np.full(3, g.momentum_weight)]
         diagonal = np.full(m.nv, g.acceleration_weight)
         diagonal[3:6] += g.pelvis_weight
         diagonal[6:] += self._posture_w
@@ -249,103 +253,97 @@ class TaskSpaceController:
         pin, m, d, g = self.pin, self.model, self.data, self.gains
         nv = self.nv
         pin.computeCentroidalMapTimeVariation(m, d, q, v)
-        Ag, drift = d.Ag, d.dAg @ v  # (6, nv), (6,): the centroidal momentum's rate
+        drift = d.dAg @ v  # (6,): the centroidal momentum's rate at zero acceleration
         hg = d.hg.angular
         pin.crba(m, d, q)
-        M = d.M.copy()
+        M = d.M
         M[self._lower] = M.T[self._lower]  # (crba fills the upper triangle)
         h = pin.nonLinearEffects(m, d, q, v)
         pin.forwardKinematics(m, d, q, v, self._zero)
         pin.computeJointJacobians(m, d, q)
         pin.updateFramePlacements(m, d)
-        contacts = [k for k in range(2) if soles[k].contact]
-        nf = 6 * len(contacts)
-        n = nv + nf
-        H = np.zeros((n, n))
-        c = np.zeros(n)
-        Hq = H[:nv, :nv]
+        contacts = tuple(k for k in range(2) if soles[k].contact)
+        nc = len(contacts)
+        n = nv + 6 * nc
         # the COM (the plan's acceleration plus a PD on the plan's state) and the angular
-        # momentum (damped): rows of the centroidal momentum's rate
+        # momentum (damped): rows of the centroidal momentum's rate, weighted
         c_ref, cv_ref, ca_ref = com
         c_now, cv_now = com_measured
         a_com = ca_ref + g.com_kp * (c_ref - c_now) + g.com_kd * (cv_ref - cv_now)
-        A = Ag.copy()
-        A[:3] /= self.mass
-        b = np.concatenate([a_com - drift[:3] / self.mass, -g.momentum_kd * hg - drift[3:]])
-        w = self._centroidal_w
-        Aw = A * w[:, None]
-        Hq += Aw.T @ A
-        c[:nv] += Aw.T @ b
-        # the pelvis upright along the heading (the free flyer's angular acceleration, its frame)
+        b = np.concatenate([self.mass * a_com - drift[:3], -g.momentum_kd * hg - drift[3:]])
+        Aw = d.Ag * self._centroidal_w[:, None]  # (weights over the mass squared for the COM)
+        H = np.zeros((n, n))
+        Hq = H[:nv, :nv]
+        Hq += Aw.T @ d.Ag
+        c = np.zeros(n)
+        cq = c[:nv]
+        cq += Aw.T @ b
+        # the pelvis upright along the heading (the free flyer's angular acceleration, its
+        # frame), the posture and the regularisation: diagonal
         R = pin.Quaternion(q[6], q[3], q[4], q[5]).toRotationMatrix()
-        e = pin.log3(R.T @ pelvis)
-        diagonal = self._diagonal_w  # (nv,): pelvis, posture and regularisation weights
-        Hq[self._diag, self._diag] += diagonal
-        target = np.zeros(nv)
-        target[3:6] = g.pelvis_kp * e - g.pelvis_kd * v[3:6]
+        target = self._target
+        target[3:6] = g.pelvis_kp * pin.log3(R.T @ pelvis) - g.pelvis_kd * v[3:6]
         target[6:] = g.posture_kp * (self.posture[7:] - q[7:]) - g.posture_kd * v[6:]
-        c[:nv] += diagonal * target
-        # the soles: in contact, no acceleration (equalities); swinging, a pose PD
-        jacobians = []
-        Aeq = np.zeros((6 + nf, n))
-        beq = np.zeros(6 + nf)
-        for k in range(2):
+        Hq[self._diag, self._diag] += self._diagonal_w
+        cq += self._diagonal_w * target
+        H[self._force_diag[: 6 * nc], self._force_diag[: 6 * nc]] += g.force_weight
+        # constraints: rows [free-flyer dynamics (6), no sole acceleration (6 per contact),
+        # the wrench cones and normal forces (11 per contact), the torques (nv - 6)]
+        A, low, high = self._constraints(contacts)
+        A[:6, :nv] = M[:6]
+        low[:6] = high[:6] = -h[:6]
+        t0 = h[6:]
+        T = A[6 + 17 * nc :]
+        T[:, :nv] = M[6:]
+        low[6 + 17 * nc :] = -self.effort - t0
+        high[6 + 17 * nc :] = self.effort - t0
+        for i, k in enumerate(contacts):
             fid = self.robot.sole_ids[k]
+            J = pin.getFrameJacobian(m, d, fid, pin.LOCAL)
+            dJv = pin.getFrameClassicalAcceleration(m, d, fid, pin.LOCAL).vector
+            cols = slice(nv + 6 * i, nv + 6 * i + 6)
+            A[:6, cols] = -J[:, :6].T
+            T[:, cols] = -J[:, 6:].T
+            rows = slice(6 + 6 * i, 12 + 6 * i)
+            A[rows, :nv] = J
+            low[rows] = high[rows] = -dJv - g.contact_kd * (J @ v)
+            f_max = float(soles[k].max_force)
+            r = 6 + 6 * nc + 11 * i + 10  # (the normal force's row)
+            high[r] = min(f_max, 1e6)
+            low[r] = min(g.min_force, max(f_max, 0.0))
+        # a swinging sole: its pose PD
+        for k in range(2):
             s = soles[k]
             if s.contact:
-                J = pin.getFrameJacobian(m, d, fid, pin.LOCAL)
-                dJv = pin.getFrameClassicalAcceleration(m, d, fid, pin.LOCAL).vector
-                i = len(jacobians)
-                jacobians.append(J)
-                Aeq[6 + 6 * i : 12 + 6 * i, :nv] = J
-                beq[6 + 6 * i : 12 + 6 * i] = -dJv - g.contact_kd * (J @ v)
                 continue
             assert s.position is not None and s.rotation is not None
+            fid = self.robot.sole_ids[k]
             J = pin.getFrameJacobian(m, d, fid, pin.LOCAL_WORLD_ALIGNED)
             dJv = pin.getFrameClassicalAcceleration(m, d, fid, pin.LOCAL_WORLD_ALIGNED).vector
             placement = d.oMf[fid]
-            velocity = J @ v
-            v_ref = np.zeros(6) if s.velocity is None else s.velocity
-            a_ref = np.zeros(6) if s.acceleration is None else s.acceleration
             error = np.concatenate(
                 [s.position - placement.translation, pin.log3(s.rotation @ placement.rotation.T)]
             )
-            a_des = a_ref + g.swing_kp * error + g.swing_kd * (v_ref - velocity)
-            Hq += g.swing_weight * (J.T @ J)
-            c[:nv] += g.swing_weight * (J.T @ (a_des - dJv))
-        H[self._diag_all[:nf] + nv, self._diag_all[:nf] + nv] += g.force_weight
-        # the free flyer's dynamics: M_b a - J_b^T F = -h_b; the torques tau = T x + h_j
-        Aeq[:6, :nv] = M[:6]
-        beq[:6] = -h[:6]
-        T = np.zeros((nv - 6, n))
-        T[:, :nv] = M[6:]
-        for i, J in enumerate(jacobians):
-            Aeq[:6, nv + 6 * i : nv + 6 * i + 6] = -J[:, :6].T
-            T[:, nv + 6 * i : nv + 6 * i + 6] = -J[:, 6:].T
-        t0 = h[6:]
-        # the wrench cones (C F <= 0) and the normal force's bounds (rows of lower <= G x <= upper)
-        G = np.zeros((11 * len(contacts), n))
-        upper = np.zeros(len(G))
-        lower = np.full(len(G), -np.inf)
-        for i, k in enumerate(contacts):
-            G[11 * i : 11 * i + 10, nv + 6 * i : nv + 6 * i + 6] = self.cone
-            G[11 * i + 10, nv + 6 * i + 2] = 1.0
-            f_max = float(soles[k].max_force)
-            upper[11 * i + 10] = f_max if np.isfinite(f_max) else 1e6
-            lower[11 * i + 10] = min(g.min_force, max(f_max, 0.0))
+            a_des = g.swing_kp * error - g.swing_kd * (J @ v) - dJv
+            if s.velocity is not None:
+                a_des += g.swing_kd * s.velocity
+            if s.acceleration is not None:
+                a_des += s.acceleration
+            Jw = g.swing_weight * J
+            Hq += Jw.T @ J
+            cq += Jw.T @ a_des
         # the joints' position limits, as bounds on their accelerations
         hz = g.limit_horizon
         qj, vj = q[7:], v[6:]
-        bounds = np.empty((2, nv))
-        bounds[0, :6], bounds[1, :6] = -1e30, 1e30
+        bounds = self._bounds
         bounds[1, 6:] = 2.0 * (self._q_max - qj - vj * hz) / hz**2
         bounds[0, 6:] = np.minimum(2.0 * (self._q_min - qj - vj * hz) / hz**2, bounds[1, 6:])
         status = "solved"
-        limits = (np.concatenate([lower, -self.effort - t0]), np.concatenate([upper, self.effort - t0]))
-        x = _solve(H, c, Aeq, beq, np.vstack([G, T]), *limits, bounds)
+        x = _solve(H, c, A, low, high, bounds, 6 + 6 * nc)
         if x is None:
             status = "no torque limits"
-            x = _solve(H, c, Aeq, beq, G, lower, upper, bounds)
+            end = 6 + 17 * nc
+            x = _solve(H, c, A[:end], low[:end], high[:end], bounds, 6 + 6 * nc)
         if x is None:
             return TSIDSolution(np.zeros(nv), np.zeros((2, 6)), self._tau.copy(), "failed")
         tau = T @ x + t0
@@ -357,69 +355,36 @@ class TaskSpaceController:
         self._tau = tau
         return TSIDSolution(x[:nv].copy(), wrench, tau, status)
 
+    def _constraints(self, contacts: tuple[int, ...]) -> tuple[Array, Array, Array]:
+        """The constraint matrix and bounds for ``contacts``, their constant entries filled
+        (the wrench cones): ``(6 + 17 k + nv - 6, nv + 6 k)`` and ``(rows,)`` twice."""
+        nc, nv = len(contacts), self.nv
+        if nc not in self._cache:
+            n = nv + 6 * nc
+            rows = 6 + 17 * nc + nv - 6
+            A = np.zeros((rows, n))
+            low = np.full(rows, -1e30)
+            high = np.zeros(rows)
+            for i in range(nc):
+                r = 6 + 6 * nc + 11 * i
+                A[r : r + 10, nv + 6 * i : nv + 6 * i + 6] = self.cone
+                A[r + 10, nv + 6 * i + 2] = 1.0
+            self._cache[nc] = (A, low, high)
+        return self._cache[nc]
+
 
 def _solve(
-    H: Array, c: Array, Aeq: Array, beq: Array, G: Array, lower: Array, upper: Array, bounds: Array
+    H: Array, c: Array, A: Array, low: Array, high: Array, bounds: Array, equalities: int
 ) -> Array | None:
-    """``argmin 1/2 x^T H x - c^T x`` s.t. ``Aeq x = beq``, ``lower <= G x <= upper`` and
-    ``bounds[0] <= x[:k] <= bounds[1]`` (``bounds`` ``(2, k)``), by DAQP.
+    """``argmin 1/2 x^T H x - c^T x`` s.t. ``low <= A x <= high`` (its first ``equalities`` rows
+    equalities) and ``bounds[0] <= x[:k] <= bounds[1]`` (``bounds`` ``(2, k)``), by DAQP.
 
     ``None`` when the solver does not solve it (infeasible, or its iteration limit).
     """
     import daqp
 
-    A = np.vstack([Aeq, G])
     k = bounds.shape[1]
-    high = np.concatenate([bounds[1], beq, upper])
-    low = np.concatenate([bounds[0], beq, np.maximum(lower, -1e30)])
     sense = np.zeros(k + len(A), dtype=np.intc)
-    sense[k : k + len(beq)] = 5  # (equalities)
-    x, _, flag, _ = daqp.solve(H, -c, A, high, low, sense)
+    sense[k : k + equalities] = 5
+    x, _, flag, _ = daqp.solve(H, -c, A, np.concatenate([bounds[1], high]), np.concatenate([bounds[0], low]), sense)
     return np.asarray(x) if flag == 1 else None
-
-
-class ContactRamps:
-    """Which sole is in contact for the QP, and the normal force each may carry.
-
-    A sole the plan has supporting is in contact once it is measured to carry ``touch_share``
-    of the weight (until then it keeps its swing task, aimed at the floor); the plan's swing
-    ends it. Its largest normal force ramps from ``floor`` of ``full`` to ``full`` over
-    ``ramp_up`` after the touchdown (a landing foot takes its load over a few milliseconds:
-    no torque transient at the impact) and, for the foot that lifts at the end of a double
-    support, down to 0 over the last ``ramp_down`` before the lift-off.
-
-    Args:
-        full: The largest normal force of a sole [N].
-        touch_share: The measured normal force of a touchdown [N].
-        ramp_up: [s].
-        ramp_down: [s].
-        floor: The ramp's start, a share of ``full``.
-    """
-
-    def __init__(
-        self, full: float, touch: float, ramp_up: float = 0.02, ramp_down: float = 0.03, floor: float = 0.05
-    ) -> None:
-        self.full, self.touch, self.ramp_up, self.ramp_down, self.floor = full, touch, ramp_up, ramp_down, floor
-        self.contact = [False, False]
-        self._since = [-np.inf, -np.inf]
-
-    def start(self, planned: tuple[bool, bool]) -> None:
-        """At the start: the planned supports are in contact, fully loaded."""
-        self.contact = list(planned)
-        self._since = [-np.inf, -np.inf]
-
-    def update(self, foot: int, now: float, planned: bool, force: float) -> bool:
-        """Whether ``foot`` is in contact at ``now`` [s], the plan supporting it or not, measured
-        ``force`` [N] normal."""
-        if not planned:
-            self.contact[foot] = False
-        elif not self.contact[foot] and force >= self.touch:
-            self.contact[foot], self._since[foot] = True, now
-        return self.contact[foot]
-
-    def max_force(self, foot: int, now: float, lift_off: float = np.inf) -> float:
-        """The largest normal force [N] of ``foot`` in contact at ``now``; ``lift_off`` [s] its
-        lift-off when it is the one that lifts at the end of this double support."""
-        up = min(max((now - self._since[foot]) / self.ramp_up, self.floor), 1.0)
-        down = min(max((lift_off - now) / self.ramp_down, 0.0), 1.0)
-        return self.full * min(up, down)

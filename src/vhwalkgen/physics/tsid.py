@@ -50,13 +50,13 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class TSIDGains:
-    """Gains and weights of :class:`TaskSpaceController`.
+    r"""Gains and weights of :class:`TaskSpaceController`.
 
     Attributes:
         com_kp: COM stiffness [1/s^2].
         com_kd: COM damping [1/s].
         com_weight: COM task weight.
-        momentum_kd: Angular momentum damping [1/s] (the task: :math:`\\dot L = -k L`).
+        momentum_kd: Angular momentum damping [1/s] (the task: :math:`\dot L = -k L`).
         momentum_weight: Its weight.
         swing_kp: Swinging sole's stiffness [1/s^2] (position and orientation).
         swing_kd: Its damping [1/s].
@@ -388,3 +388,50 @@ def _solve(
     sense[k : k + equalities] = 5
     x, _, flag, _ = daqp.solve(H, -c, A, np.concatenate([bounds[1], high]), np.concatenate([bounds[0], low]), sense)
     return np.asarray(x) if flag == 1 else None
+
+
+class ContactRamps:
+    """Which sole is in contact for the QP, and the normal force each may carry.
+
+    A sole the plan has supporting is in contact once it is measured to carry ``touch_share``
+    of the weight (until then it keeps its swing task, aimed at the floor); the plan's swing
+    ends it. Its largest normal force ramps from ``floor`` of ``full`` to ``full`` over
+    ``ramp_up`` after the touchdown (a landing foot takes its load over a few milliseconds:
+    no torque transient at the impact) and, for the foot that lifts at the end of a double
+    support, down to 0 over the last ``ramp_down`` before the lift-off.
+
+    Args:
+        full: The largest normal force of a sole [N].
+        touch_share: The measured normal force of a touchdown [N].
+        ramp_up: [s].
+        ramp_down: [s].
+        floor: The ramp's start, a share of ``full``.
+    """
+
+    def __init__(
+        self, full: float, touch: float, ramp_up: float = 0.02, ramp_down: float = 0.03, floor: float = 0.05
+    ) -> None:
+        self.full, self.touch, self.ramp_up, self.ramp_down, self.floor = full, touch, ramp_up, ramp_down, floor
+        self.contact = [False, False]
+        self._since = [-np.inf, -np.inf]
+
+    def start(self, planned: tuple[bool, bool]) -> None:
+        """At the start: the planned supports are in contact, fully loaded."""
+        self.contact = list(planned)
+        self._since = [-np.inf, -np.inf]
+
+    def update(self, foot: int, now: float, planned: bool, force: float) -> bool:
+        """Whether ``foot`` is in contact at ``now`` [s], the plan supporting it or not, measured
+        ``force`` [N] normal."""
+        if not planned:
+            self.contact[foot] = False
+        elif not self.contact[foot] and force >= self.touch:
+            self.contact[foot], self._since[foot] = True, now
+        return self.contact[foot]
+
+    def max_force(self, foot: int, now: float, lift_off: float = np.inf) -> float:
+        """The largest normal force [N] of ``foot`` in contact at ``now``; ``lift_off`` [s] its
+        lift-off when it is the one that lifts at the end of this double support."""
+        up = min(max((now - self._since[foot]) / self.ramp_up, self.floor), 1.0)
+        down = min(max((lift_off - now) / self.ramp_down, 0.0), 1.0)
+        return self.full * min(up, down)

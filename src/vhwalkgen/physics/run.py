@@ -392,7 +392,8 @@ def simulate_physics(
                 for f in range(2):
                     fz = 0.0 if measured is None else float(measured[f, 2])
                     if ramps.update(f, now, supported[f], fz):
-                        tasks.append(SoleTask(True, ramps.max_force(f, now, lift_off[f])))
+                        flat = targets[f].rotation  # (the terrain's normal, the latched yaw)
+                        tasks.append(SoleTask(True, ramps.max_force(f, now, lift_off[f]), rotation=flat))
                         continue
                     s = (k + 1) / substeps
                     begin, goal = swing_from[f], targets[f]

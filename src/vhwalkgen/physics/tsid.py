@@ -11,8 +11,10 @@ contact wrench ``(6,)`` of each sole in contact, in the sole frame (force [N], t
 
 * the free flyer's rows of the dynamics, :math:`M_{b} \dot v + h_{b} = \sum_i J_{i,b}^T F_i`
   (6 equations: no actuator there);
-* no acceleration of a sole in contact: :math:`J_i \dot v + \dot J_i v = -K_c J_i v` (6 each,
-  the sole frame's classical acceleration, LOCAL);
+* no acceleration of a sole in contact: :math:`J_i \dot v + \dot J_i v = a_i` (6 each, the
+  sole frame's classical acceleration, LOCAL), :math:`a_i` zero but for its angular part,
+  :math:`k_p \log(R^T R_{ref}) - k_d \omega` (``contact_kp``, ``contact_kd``: a sole rolling
+  onto an edge of its patch turned back flat);
 * each contact wrench in the sole's wrench cone, linearised: :math:`f_z \ge f_{min}`,
   :math:`f_z \le f_{max}` (the ramps of a landing or lifting foot), the friction pyramid
   inscribed in the cone of the scenario's friction :math:`|f_x|, |f_y| \le \mu / \sqrt 2 \, f_z`,
@@ -68,7 +70,9 @@ class TSIDGains:
         posture_kd: Its damping [1/s].
         posture_weight: Posture weight of the torso, arms and head.
         leg_posture_weight: Posture weight of the leg joints.
-        contact_kd: Velocity damping of a sole in contact [1/s].
+        contact_kp: Orientation stiffness of a sole in contact towards its reference (flat on
+            the floor) [1/s^2]: a sole that rolls onto an edge is turned back.
+        contact_kd: Angular velocity damping of a sole in contact [1/s].
         acceleration_weight: Regularisation of the accelerations.
         force_weight: Regularisation of the contact wrenches [1/N^2].
         min_force: Smallest normal force of a sole in contact [N].
@@ -94,6 +98,7 @@ class TSIDGains:
     posture_kd: float = 20.0
     posture_weight: float = 0.1
     leg_posture_weight: float = 1e-3
+    contact_kp: float = 0.0
     contact_kd: float = 0.0
     acceleration_weight: float = 1e-6
     force_weight: float = 1e-8
@@ -115,7 +120,8 @@ class SoleTask:
         contact: Whether it is in contact (its wrench a variable, its acceleration zero).
         max_force: In contact: the largest normal force allowed [N] (a landing foot's ramp).
         position: ``(3,)`` swinging: the reference position of the sole frame [m] (world).
-        rotation: ``(3, 3)`` its reference orientation.
+        rotation: ``(3, 3)`` its reference orientation (world); in contact, optional: the
+            orientation flat on the floor that ``contact_kp`` turns it back to.
         velocity: ``(6,)`` its reference velocity, linear [m/s] then angular [rad/s] (world).
         acceleration: ``(6,)`` its reference acceleration [m/s^2, rad/s^2].
     """
@@ -306,7 +312,11 @@ class TaskSpaceController:
             T[:, cols] = -J[:, 6:].T
             rows = slice(6 + 6 * i, 12 + 6 * i)
             A[rows, :nv] = J
-            low[rows] = high[rows] = -dJv - g.contact_kd * (J @ v)
+            desired = np.zeros(6)  # (no linear acceleration; the rotation back to flat, damped)
+            desired[3:] = -g.contact_kd * (J[3:] @ v)
+            if soles[k].rotation is not None:
+                desired[3:] += g.contact_kp * pin.log3(d.oMf[fid].rotation.T @ soles[k].rotation)
+            low[rows] = high[rows] = desired - dJv
             f_max = float(soles[k].max_force)
             r = 6 + 6 * nc + 11 * i + 10  # (the normal force's row)
             high[r] = min(f_max, 1e6)

@@ -1,4 +1,4 @@
-"""The generator in closed loop with Talos in MuJoCo (issue #17).
+"""The generator in closed loop with Talos in MuJoCo (issue #17), the IK controller's walks.
 
 The model is checked against Pinocchio (inverse dynamics, COM velocity), the contact forces
 against statics, and one shared short walk (2.5 s: standing, the first step landed) against the
@@ -47,9 +47,14 @@ def physics(talos):
     return build_model(talos, FlatTerrain())
 
 
+def _ik(scenario):
+    """``scenario`` with the IK controller (these tests are its; tests/test_tsid.py the QP's)."""
+    return scenario.replace(physics=dataclasses.replace(scenario.physics, controller="ik"))
+
+
 @pytest.fixture(scope="module")
 def walk():
-    scenario = load_scenario("flat").replace(robot="talos", plant="mujoco", duration=DURATION)
+    scenario = _ik(load_scenario("flat").replace(robot="talos", plant="mujoco", duration=DURATION))
     result = simulate(scenario)
     p = result.summary["physics"]
     print(
@@ -313,6 +318,7 @@ def test_plant_and_physics_settings_in_a_scenario_file():
     [
         ({"plant": "mujoco"}, "plant"),
         ({"robot": "talos", "plant": "mujoco", "physics": {"swing": "jump"}}, "physics.swing"),
+        ({"robot": "talos", "plant": "mujoco", "physics": {"controller": "pd"}}, "physics.controller"),
         ({"robot": "talos", "plant": "mujoco", "physics": {"estimator": "ekf"}}, "physics.estimator"),
         (
             {"robot": "talos", "plant": "mujoco", "physics": {"estimator_acceleration": 0.0}},
@@ -416,7 +422,7 @@ def test_noisy_walk_needs_the_estimator(estimator):
     Unfiltered, the noise goes into each tick's plan and the IK's COM target: the stance foot
     tips over its edge (the measured ZMP leaves the sole) and the robot falls in the first step.
     """
-    scenario = load_scenario("flat").replace(robot="talos", plant="mujoco", duration=2.0)
+    scenario = _ik(load_scenario("flat").replace(robot="talos", plant="mujoco", duration=2.0))
     settings = dataclasses.replace(
         scenario.physics, noise_position=0.001, noise_velocity=0.01, estimator=estimator
     )
@@ -499,7 +505,7 @@ def test_forward_push_at_mid_swing(swing):
     scenario = load_scenario("flat").replace(
         robot="talos", plant="mujoco", duration=3.2, disturbances=(Impulse(2.4, (0.2, 0.0, 0.0)),)
     )
-    scenario = scenario.replace(physics=dataclasses.replace(scenario.physics, swing=swing))
+    scenario = _ik(scenario.replace(physics=dataclasses.replace(scenario.physics, swing=swing)))
     result = simulate(scenario)
     checks = result.summary["physics"]["checks"]
     assert result.summary["outcome"] == "completed"
@@ -518,7 +524,7 @@ def test_unmodelled_payload_keeps_the_stance_foot_flat():
     sole. (With the profile's swing, over the 6 s the stance foot tipped by 174 mm.)
     """
     scenario = load_scenario("flat").replace(robot="talos", plant="mujoco", duration=3.2)
-    scenario = scenario.replace(physics=dataclasses.replace(scenario.physics, payload=5.0))
+    scenario = _ik(scenario.replace(physics=dataclasses.replace(scenario.physics, payload=5.0)))
     result = simulate(scenario)
     checks = result.summary["physics"]["checks"]
     assert result.summary["outcome"] == "completed"
@@ -537,4 +543,5 @@ def test_latched_support_keeps_a_landing_foot_where_it_touched_down(walk):
     scenario = walk.scenario.replace(physics=settings)
     measured = simulate(scenario).summary["physics"]["checks"]["landing_error_max_m"]["value"]
     assert walk.scenario.physics.support_target == "latched"
+    assert walk.scenario.physics.controller == "ik"
     assert latched < 0.016 and measured > 0.019

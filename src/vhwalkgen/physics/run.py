@@ -366,7 +366,7 @@ def simulate_physics(
                 if supported[k] and not ramps.contact[k]:
                     below = targets[k].translation - 3e-3 * targets[k].rotation[:, 2]
                     targets[k] = pin.SE3(targets[k].rotation, below)
-            offset = (com - true_com, vcom - true_vcom)  # (the tick's estimation error, held)
+            estimation_error = (com - true_com, vcom - true_vcom)  # (the tick's, held over it)
             pelvis = sole_rotation(np.array([0.0, 0.0, 1.0]), heading)
         wholebody_ms = 0.0
         for k in range(substeps):
@@ -413,7 +413,7 @@ def simulate_physics(
                     qk,
                     vk,
                     (reference_com[:, 0], reference_com[:, 1], reference_com[:, 2]),
-                    (pd.com[0] + offset[0], pd.vcom[0] + offset[1]),
+                    (pd.com[0] + estimation_error[0], pd.vcom[0] + estimation_error[1]),
                     (tasks[0], tasks[1]),
                     pelvis,
                 )
@@ -461,7 +461,8 @@ def simulate_physics(
                     targets[f]
                     if not ramps.contact[f]
                     else pin.SE3(
-                        np.asarray(data.xmat[body_id]).reshape(3, 3).copy(), np.asarray(data.xpos[body_id]).copy()
+                        np.asarray(data.xmat[body_id]).reshape(3, 3).copy(),
+                        np.asarray(data.xpos[body_id]).copy(),
                     )
                 )
         n["physics_ms"][i] = 1e3 * (time.perf_counter() - tick_start)

@@ -65,10 +65,12 @@ class PhysicsSettings:
             to the landing now (jumps when the landing moves).
         estimator_acceleration: The filter's process noise: standard deviation of the COM
             acceleration the plan does not predict, constant over a tick [m/s^2].
-        controller: The whole-body controller (:data:`CONTROLLERS`): ``"ik"`` the whole-body
-            IK, the inverse dynamics of its motion as feed-forward and a joint impedance
-            (:mod:`vhwalkgen.physics.control`); ``"tsid"`` the task-space inverse-dynamics QP
-            at every physics step, joint torques only (:mod:`vhwalkgen.physics.tsid`).
+        controller: The whole-body controller (:data:`CONTROLLERS`): ``"tsid"`` the
+            task-space inverse-dynamics QP at every physics step, joint torques only
+            (:mod:`vhwalkgen.physics.tsid`); ``"ik"`` the whole-body IK, the inverse dynamics
+            of its motion as feed-forward and a joint impedance (:mod:`vhwalkgen.physics.control`).
+            ``balance_gain`` is the IK's only; of ``support_target``, ``"tsid"`` uses the
+            orientation of a supporting sole (its contact's reference).
     """
 
     timestep: float = 0.001
@@ -85,7 +87,7 @@ class PhysicsSettings:
     estimator: str = "auto"
     swing: str = "replan"
     estimator_acceleration: float = 1.0
-    controller: str = "ik"
+    controller: str = "tsid"
 
     def __post_init__(self) -> None:
         v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)

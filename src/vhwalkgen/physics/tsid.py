@@ -39,6 +39,7 @@ torques are kept (:attr:`TSIDSolution.status`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -203,7 +204,10 @@ class TaskSpaceController:
         self.nv = m.nv
         self.mass = float(sum(inertia.mass for inertia in m.inertias))
         self.posture = np.asarray(posture, dtype=float).copy()
-        low, high = m.lowerPositionLimit[7:] + self.gains.limit_margin, m.upperPositionLimit[7:] - self.gains.limit_margin
+        low, high = (
+            m.lowerPositionLimit[7:] + self.gains.limit_margin,
+            m.upperPositionLimit[7:] - self.gains.limit_margin,
+        )
         self.posture[7:] = np.clip(self.posture[7:], low, np.maximum(low, high))
         self.effort = np.asarray(robot.description.joints.torque, dtype=float)
         polygon = np.asarray(robot.description.sole_polygon)
@@ -366,8 +370,11 @@ class TaskSpaceController:
         return TSIDSolution(x[:nv].copy(), wrench, tau, status)
 
     def _constraints(self, contacts: tuple[int, ...]) -> tuple[Array, Array, Array]:
-        """The constraint matrix and bounds for ``contacts``, their constant entries filled
-        (the wrench cones): ``(6 + 17 k + nv - 6, nv + 6 k)`` and ``(rows,)`` twice."""
+        """The constraint matrix and its bounds for ``contacts``.
+
+        ``(6 + 17 k + nv - 6, nv + 6 k)`` and ``(rows,)`` twice, the constant entries (the
+        wrench cones) filled.
+        """
         nc, nv = len(contacts), self.nv
         if nc not in self._cache:
             n = nv + 6 * nc
@@ -386,17 +393,20 @@ class TaskSpaceController:
 def _solve(
     H: Array, c: Array, A: Array, low: Array, high: Array, bounds: Array, equalities: int
 ) -> Array | None:
-    """``argmin 1/2 x^T H x - c^T x`` s.t. ``low <= A x <= high`` (its first ``equalities`` rows
-    equalities) and ``bounds[0] <= x[:k] <= bounds[1]`` (``bounds`` ``(2, k)``), by DAQP.
+    """``argmin 1/2 x^T H x - c^T x`` by DAQP, or ``None`` when it does not solve it.
 
-    ``None`` when the solver does not solve it (infeasible, or its iteration limit).
+    Subject to ``low <= A x <= high`` (its first ``equalities`` rows equalities) and
+    ``bounds[0] <= x[:k] <= bounds[1]`` (``bounds`` ``(2, k)``); not solved: infeasible, or
+    the solver's iteration limit.
     """
     import daqp
 
     k = bounds.shape[1]
     sense = np.zeros(k + len(A), dtype=np.intc)
     sense[k : k + equalities] = 5
-    x, _, flag, _ = daqp.solve(H, -c, A, np.concatenate([bounds[1], high]), np.concatenate([bounds[0], low]), sense)
+    x, _, flag, _ = daqp.solve(
+        H, -c, A, np.concatenate([bounds[1], high]), np.concatenate([bounds[0], low]), sense
+    )
     return np.asarray(x) if flag == 1 else None
 
 
@@ -421,7 +431,13 @@ class ContactRamps:
     def __init__(
         self, full: float, touch: float, ramp_up: float = 0.02, ramp_down: float = 0.03, floor: float = 0.05
     ) -> None:
-        self.full, self.touch, self.ramp_up, self.ramp_down, self.floor = full, touch, ramp_up, ramp_down, floor
+        self.full, self.touch, self.ramp_up, self.ramp_down, self.floor = (
+            full,
+            touch,
+            ramp_up,
+            ramp_down,
+            floor,
+        )
         self.contact = [False, False]
         self._since = [-np.inf, -np.inf]
 
@@ -431,8 +447,14 @@ class ContactRamps:
         self._since = [-np.inf, -np.inf]
 
     def update(self, foot: int, now: float, planned: bool, force: float) -> bool:
-        """Whether ``foot`` is in contact at ``now`` [s], the plan supporting it or not, measured
-        ``force`` [N] normal."""
+        """Whether ``foot`` is in contact at ``now`` [s].
+
+        Args:
+            foot: 0 left, 1 right.
+            now: [s].
+            planned: Whether the plan has it supporting.
+            force: Its measured normal force [N].
+        """
         if not planned:
             self.contact[foot] = False
         elif not self.contact[foot] and force >= self.touch:
@@ -440,8 +462,11 @@ class ContactRamps:
         return self.contact[foot]
 
     def max_force(self, foot: int, now: float, lift_off: float = np.inf) -> float:
-        """The largest normal force [N] of ``foot`` in contact at ``now``; ``lift_off`` [s] its
-        lift-off when it is the one that lifts at the end of this double support."""
+        """The largest normal force [N] of ``foot`` in contact at ``now`` [s].
+
+        ``lift_off`` [s]: its lift-off, when it is the foot that lifts at the end of this
+        double support.
+        """
         up = min(max((now - self._since[foot]) / self.ramp_up, self.floor), 1.0)
         down = min(max((lift_off - now) / self.ramp_down, 0.0), 1.0)
         return self.full * min(up, down)

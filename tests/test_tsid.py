@@ -79,6 +79,40 @@ def _random_problem(talos, q0, com, rng, contacts):
     return q, v, reference, measured, (tasks[0], tasks[1])
 
 
+def test_wrench_cone_is_the_corners_pyramids():
+    """Wrenches of point forces at the patch's four corners, each in the friction pyramid, are
+    in the cone (some on its boundary); a CoP beyond the patch or a yaw moment beyond what the
+    corners can hold is not."""
+    from vhwalkgen.physics.tsid import wrench_cone
+
+    patch = (-0.108, 0.097, -0.062, 0.062)
+    C = wrench_cone(1.0, patch, 0.0)
+    mu = 1.0 / np.sqrt(2.0)
+    corners = np.array(
+        [[patch[0], patch[2], 0], [patch[1], patch[2], 0], [patch[1], patch[3], 0], [patch[0], patch[3], 0]]
+    )
+    rng = np.random.default_rng(2)
+    worst = -np.inf
+    for _ in range(2000):
+        fz = rng.uniform(0.0, 100.0, 4)
+        fxy = np.sign(rng.normal(size=(4, 2))) * mu * fz[:, None]  # (on the pyramid's edges)
+        f = np.column_stack([fxy, fz])
+        F = np.r_[f.sum(axis=0), np.cross(corners, f).sum(axis=0)]
+        worst = max(worst, float((C @ F).max() / F[2]))
+    assert -1e-3 < worst <= 1e-12
+    fz = 100.0
+    X, Y = (patch[1] - patch[0]) / 2, (patch[3] - patch[2]) / 2
+    outside = [
+        np.array([0.0, 0.0, fz, 0.0, 0.0, 1.01 * mu * (X + Y) * fz]),
+        np.array([0.0, 0.0, fz, 1.01 * patch[3] * fz, 0.0, 0.0]),
+        np.array([0.0, 0.0, fz, 0.0, -1.01 * patch[1] * fz, 0.0]),
+        np.array([1.01 * mu * fz, 0.0, fz, 0.0, 0.0, 0.0]),
+    ]
+    for F in outside:
+        assert (C @ F).max() > 0.0
+    assert (C @ np.array([0.0, 0.0, fz, 0.0, -0.99 * patch[0] * fz, 0.0])).max() <= 0.0
+
+
 @pytest.mark.parametrize("contacts", [(True, True), (True, False), (False, True)])
 def test_qp_solution_satisfies_the_dynamics_and_the_contact_limits(talos, standing, contacts):
     """At random states: RNEA of the solution's accelerations minus the contact wrenches' J^T F

@@ -49,9 +49,6 @@ Array = NDArray[np.float64]
 #: With ``controller = "tsid"``: a sole the plan has supporting touches down when it carries
 #: this share of the weight (measured).
 TOUCH_SHARE = 0.02
-#: With ``controller = "tsid"``: the QP is solved every this many physics steps (the torques
-#: held between).
-TSID_EVERY = 1
 
 
 def leg_torque_columns(physics: PhysicsModel) -> list[str]:
@@ -375,7 +372,7 @@ def simulate_physics(
             for start, end, f in pushes:
                 if start <= now < end:
                     data.xfrc_applied[physics.root_body, :3] += f
-            if tsid is not None and k % TSID_EVERY:  # (the torques held between solves)
+            if tsid is not None and k % settings.tsid_steps:  # (the torques held between solves)
                 mujoco.mj_step(model, data)
                 continue
             if tsid is not None:

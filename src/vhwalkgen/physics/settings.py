@@ -71,6 +71,8 @@ class PhysicsSettings:
             of its motion as feed-forward and a joint impedance (:mod:`vhwalkgen.physics.control`).
             ``balance_gain`` is the IK's only; of ``support_target``, ``"tsid"`` uses the
             orientation of a supporting sole (its contact's reference).
+        tsid_steps: With ``controller = "tsid"``: the QP is solved every this many physics
+            steps, its torques held in between (1: at every step).
     """
 
     timestep: float = 0.001
@@ -88,6 +90,7 @@ class PhysicsSettings:
     swing: str = "replan"
     estimator_acceleration: float = 1.0
     controller: str = "tsid"
+    tsid_steps: int = 1
 
     def __post_init__(self) -> None:
         v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)
@@ -114,6 +117,7 @@ class PhysicsSettings:
             raise ConfigError("physics.swing", self.swing, f"one of {', '.join(SWINGS)}")
         if self.controller not in CONTROLLERS:
             raise ConfigError("physics.controller", self.controller, f"one of {', '.join(CONTROLLERS)}")
+        object.__setattr__(self, "tsid_steps", v.whole("physics.tsid_steps", self.tsid_steps, minimum=1))
         v.real("physics.estimator_acceleration", self.estimator_acceleration, minimum=0.0, exclusive=True)
 
     @property

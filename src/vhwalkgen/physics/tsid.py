@@ -1,7 +1,7 @@
 r"""A task-space inverse-dynamics QP: joint accelerations and contact wrenches, then torques.
 
-:class:`TaskSpaceController` (``physics.controller = "tsid"``) solves at every physics step
-(1 ms) one quadratic program in
+:class:`TaskSpaceController` (``physics.controller = "tsid"``) solves every
+``physics.tsid_steps`` physics steps one quadratic program in
 
 .. math:: x = (\dot v, F_1, \dots, F_k) \in \mathbb{R}^{n_v + 6 k},
 
@@ -15,14 +15,15 @@ contact wrench ``(6,)`` of each sole in contact, in the sole frame (force [N], t
   sole frame's classical acceleration, LOCAL), :math:`a_i` zero but for its angular part,
   :math:`k_p \log(R^T R_{ref}) - k_d \omega` (``contact_kp``, ``contact_kd``: a sole rolling
   onto an edge of its patch turned back flat);
-* each contact wrench in the sole's wrench cone, linearised: :math:`f_z \ge f_{min}`,
-  :math:`f_z \le f_{max}` (the ramps of a landing or lifting foot), the friction pyramid
-  inscribed in the cone of the scenario's friction :math:`|f_x|, |f_y| \le \mu / \sqrt 2 \, f_z`,
-  the centre of pressure inside the sole patch shrunk by ``cop_margin``
-  (:math:`x_0 f_z \le -m_y \le x_1 f_z`, :math:`y_0 f_z \le m_x \le y_1 f_z`) and the yaw moment
-  :math:`|m_z| \le \mu / \sqrt 2 \; \min(X, Y) f_z` (X, Y the patch's half sizes);
+* each contact wrench in the wrench cone of its rectangular sole patch (shrunk by
+  ``cop_margin``; :func:`wrench_cone`: the friction pyramid inscribed in the cone of the
+  scenario's friction, :math:`|f_x|, |f_y| \le \mu / \sqrt 2 \, f_z`, the centre of pressure
+  inside the patch and the yaw moment that its corners can hold), and
+  :math:`f_{min} \le f_z \le f_{max}` (:class:`ContactRamps`: a landing or lifting foot);
 * the joint torques within the URDF's effort limits,
   :math:`|\tau| = |M_j \dot v + h_j - \sum_i J_{i,j}^T F_i| \le \tau_{max}`.
+* the joints' accelerations bounded so that each would stop at its position limit (less
+  ``limit_margin``) within ``limit_horizon``.
 
 Cost (weighted least squares, :class:`TSIDGains`): the COM acceleration at the plan's plus a PD
 on the plan's COM state (the force-level feedback), the centroidal angular momentum damped, a
@@ -49,6 +50,11 @@ from vhwalkgen.robot.model import RobotModel
 __all__ = ["TSIDGains", "TaskSpaceController", "TSIDSolution", "SoleTask", "ContactRamps", "wrench_cone"]
 
 Array = NDArray[np.float64]
+
+#: Rows of one contact's inequalities: its wrench cone (16) and its normal force's bounds.
+CONE_ROWS = 17
+#: Constraint rows per contact: no acceleration (6) and :data:`CONE_ROWS`.
+ROWS = 6 + CONE_ROWS
 
 
 @dataclass(frozen=True)
@@ -155,31 +161,50 @@ class TSIDSolution:
 
 
 def wrench_cone(friction: float, patch: tuple[float, float, float, float], margin: float) -> Array:
-    r"""``(10, 6)`` rows ``C`` with :math:`C F \le 0` for a sole wrench ``F`` in the sole frame.
+    r"""``(16, 6)`` rows ``C`` with :math:`C F \le 0`: the wrench cone of a rectangular sole.
+
+    Caron, Pham and Nakamura, "Stability of surface contacts for humanoid robots" (ICRA
+    2015): a wrench ``F = (f, m)`` (in the sole frame, the moment about its origin) that point
+    contacts at the patch's four corners, each in the friction pyramid of coefficient
+    :math:`\mu` (the one inscribed in the cone of ``friction``), can exert. About the patch's
+    centre :math:`c`, :math:`m_c = m - c \times f`, with half sizes :math:`X, Y`:
+    :math:`|f_x|, |f_y| \le \mu f_z`, the CoP in the patch (:math:`|m_{c,x}| \le Y f_z`,
+    :math:`|m_{c,y}| \le X f_z`), and the yaw moment within
+    :math:`\pm \mu (X + Y) f_z \mp |Y f_x \mp \mu m_{c,x}| \mp |X f_y \mp \mu m_{c,y}|`
+    (8 rows: its capacity falls as the CoP nears an edge).
 
     Args:
-        friction: The friction coefficient (the pyramid inscribed in its cone).
+        friction: The friction coefficient.
         patch: ``(x_min, x_max, y_min, y_max)`` the sole patch in the sole frame [m].
-        margin: The CoP is kept this far inside the patch [m].
+        margin: The patch is shrunk by this much on each side [m].
     """
     mu = friction / np.sqrt(2.0)
-    x0, x1, y0, y1 = patch[0] + margin, patch[1] - margin, patch[2] + margin, patch[3] - margin
-    half = min(patch[1] - patch[0], patch[3] - patch[2]) / 2 - margin
-    # F = (fx, fy, fz, mx, my, mz); CoP = (-my / fz, mx / fz)
-    return np.array(
-        [
-            [1.0, 0.0, -mu, 0.0, 0.0, 0.0],
-            [-1.0, 0.0, -mu, 0.0, 0.0, 0.0],
-            [0.0, 1.0, -mu, 0.0, 0.0, 0.0],
-            [0.0, -1.0, -mu, 0.0, 0.0, 0.0],
-            [0.0, 0.0, x0, 0.0, 1.0, 0.0],  # -my >= x0 fz
-            [0.0, 0.0, -x1, 0.0, -1.0, 0.0],  # -my <= x1 fz
-            [0.0, 0.0, y0, -1.0, 0.0, 0.0],  # mx >= y0 fz
-            [0.0, 0.0, -y1, 1.0, 0.0, 0.0],  # mx <= y1 fz
-            [0.0, 0.0, -mu * half, 0.0, 0.0, 1.0],
-            [0.0, 0.0, -mu * half, 0.0, 0.0, -1.0],
-        ]
-    )
+    X = (patch[1] - patch[0]) / 2 - margin
+    Y = (patch[3] - patch[2]) / 2 - margin
+    centre = np.array([(patch[0] + patch[1]) / 2, (patch[2] + patch[3]) / 2, 0.0])
+    # rows on the wrench about the centre, (fx, fy, fz, mx, my, mz)
+    rows = [
+        [1, 0, -mu, 0, 0, 0],
+        [-1, 0, -mu, 0, 0, 0],
+        [0, 1, -mu, 0, 0, 0],
+        [0, -1, -mu, 0, 0, 0],
+        [0, 0, -Y, 1, 0, 0],
+        [0, 0, -Y, -1, 0, 0],
+        [0, 0, -X, 0, 1, 0],
+        [0, 0, -X, 0, -1, 0],
+    ]
+    for a in (1, -1):  # mz <= mu (X + Y) fz - |Y fx + mu mx| - |X fy + mu my|
+        for b in (1, -1):
+            rows.append([a * Y, b * X, -mu * (X + Y), a * mu, b * mu, 1])
+    for a in (1, -1):  # -mz <= mu (X + Y) fz - |Y fx - mu mx| - |X fy - mu my|
+        for b in (1, -1):
+            rows.append([a * Y, b * X, -mu * (X + Y), -a * mu, -b * mu, -1])
+    C = np.array(rows, dtype=float)
+    # the wrench about the centre from the one about the sole frame's origin: m_c = m - c x f
+    shift = np.eye(6)
+    cx, cy, cz = centre
+    shift[3:, :3] = -np.array([[0.0, -cz, cy], [cz, 0.0, -cx], [-cy, cx, 0.0]])
+    return C @ shift
 
 
 class TaskSpaceController:
@@ -303,10 +328,10 @@ class TaskSpaceController:
         A[:6, :nv] = M[:6]
         low[:6] = high[:6] = -h[:6]
         t0 = h[6:]
-        T = A[6 + 17 * nc :]
+        T = A[6 + ROWS * nc :]
         T[:, :nv] = M[6:]
-        low[6 + 17 * nc :] = -self.effort - t0
-        high[6 + 17 * nc :] = self.effort - t0
+        low[6 + ROWS * nc :] = -self.effort - t0
+        high[6 + ROWS * nc :] = self.effort - t0
         for i, k in enumerate(contacts):
             fid = self.robot.sole_ids[k]
             J = pin.getFrameJacobian(m, d, fid, pin.LOCAL)
@@ -322,7 +347,7 @@ class TaskSpaceController:
                 desired[3:] += g.contact_kp * pin.log3(d.oMf[fid].rotation.T @ soles[k].rotation)
             low[rows] = high[rows] = desired - dJv
             f_max = float(soles[k].max_force)
-            r = 6 + 6 * nc + 11 * i + 10  # (the normal force's row)
+            r = 6 + 6 * nc + CONE_ROWS * i + CONE_ROWS - 1  # (the normal force's row)
             high[r] = min(f_max, 1e6)
             low[r] = min(g.min_force, max(f_max, 0.0))
         # a swinging sole: its pose PD
@@ -356,7 +381,7 @@ class TaskSpaceController:
         x = _solve(H, c, A, low, high, bounds, 6 + 6 * nc)
         if x is None:
             status = "no torque limits"
-            end = 6 + 17 * nc
+            end = 6 + ROWS * nc
             x = _solve(H, c, A[:end], low[:end], high[:end], bounds, 6 + 6 * nc)
         if x is None:
             return TSIDSolution(np.zeros(nv), np.zeros((2, 6)), self._tau.copy(), "failed")
@@ -378,14 +403,14 @@ class TaskSpaceController:
         nc, nv = len(contacts), self.nv
         if nc not in self._cache:
             n = nv + 6 * nc
-            rows = 6 + 17 * nc + nv - 6
+            rows = 6 + ROWS * nc + nv - 6
             A = np.zeros((rows, n))
             low = np.full(rows, -1e30)
             high = np.zeros(rows)
             for i in range(nc):
-                r = 6 + 6 * nc + 11 * i
-                A[r : r + 10, nv + 6 * i : nv + 6 * i + 6] = self.cone
-                A[r + 10, nv + 6 * i + 2] = 1.0
+                r = 6 + 6 * nc + CONE_ROWS * i
+                A[r : r + CONE_ROWS - 1, nv + 6 * i : nv + 6 * i + 6] = self.cone
+                A[r + CONE_ROWS - 1, nv + 6 * i + 2] = 1.0
             self._cache[nc] = (A, low, high)
         return self._cache[nc]
 

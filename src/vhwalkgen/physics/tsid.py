@@ -105,8 +105,8 @@ class TSIDGains:
     posture_kd: float = 20.0
     posture_weight: float = 0.1
     leg_posture_weight: float = 1e-3
-    contact_kp: float = 0.0
-    contact_kd: float = 0.0
+    contact_kp: float = 300.0
+    contact_kd: float = 35.0
     acceleration_weight: float = 1e-6
     force_weight: float = 1e-8
     min_force: float = 10.0

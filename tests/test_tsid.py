@@ -159,9 +159,11 @@ def test_qp_solution_satisfies_the_dynamics_and_the_contact_limits(talos, standi
             assert abs(fx) <= mu * fz + tol and abs(fy) <= mu * fz + tol
             cop = np.array([-my / fz, mx / fz])
             assert x0 - 1e-6 <= cop[0] <= x1 + 1e-6 and y0 - 1e-6 <= cop[1] <= y1 + 1e-6
-            # (the sole frame's classical acceleration, with the damping term (0 by default))
+            # the sole frame's classical acceleration: no linear one, its rotation damped
             acceleration = pin.getFrameClassicalAcceleration(m, d, talos.sole_ids[k], pin.LOCAL).vector
-            assert np.abs(acceleration).max() < 1e-6
+            omega = pin.getFrameVelocity(m, d, talos.sole_ids[k], pin.LOCAL).angular
+            assert np.abs(acceleration[:3]).max() < 1e-6
+            assert np.abs(acceleration[3:] + gains.contact_kd * omega).max() < 1e-6
     assert solved == 5
 
 

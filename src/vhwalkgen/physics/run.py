@@ -8,9 +8,14 @@ Every control tick (the scenario's ``tick``, 5 ms):
    previous tick's plan its known input); the acceleration is the one the previous tick's plan
    had for now (a simulator's COM acceleration is the contact forces' chatter);
 2. the controller (:class:`~vhwalkgen.sim.controller.WalkingController`) plans from that state;
-3. the whole-body controller (:mod:`vhwalkgen.physics.control`) turns the plan's COM at the end
-   of the tick and the feet into joint references and feed-forward torques;
-4. MuJoCo steps ``tick / timestep`` times (1 ms) with the joint impedance at the physics rate.
+3. the whole-body controller turns the plan into joint torques (``physics.controller``): with
+   ``"tsid"`` (:mod:`vhwalkgen.physics.tsid`) the task-space inverse-dynamics QP at each physics
+   step (or every ``physics.tsid_steps``), from the plan's COM state along the tick, the soles'
+   contacts (:class:`~vhwalkgen.physics.tsid.ContactRamps`) and the swing targets; with ``"ik"``
+   (:mod:`vhwalkgen.physics.control`) the IK's joint references for the end of the tick and
+   their inverse dynamics as feed-forward;
+4. MuJoCo steps ``tick / timestep`` times (1 ms), with the ``"ik"`` joint impedance at the
+   physics rate.
 
 The log (:class:`~vhwalkgen.sim.log.TrajectoryLog`) keeps the usual columns, the COM being the
 measured one that the generator was given, and adds :data:`PHYSICS_COLUMNS`. The summary gains a
@@ -63,9 +68,11 @@ def leg_torque_columns(physics: PhysicsModel) -> list[str]:
 #: contact force (world); ``{left,right}_cop_{x,y}`` [m] its centre of pressure (``nan``
 #: unloaded); ``{left,right}_sole_{x,y,z}`` [m] the measured sole frame; ``pelvis_height`` [m]
 #: the root link above the terrain; ``torque_ratio`` the largest commanded joint torque over its
-#: limit (before the clamp); ``ik_error`` [m, rad] and ``ik_iterations``; ``physics_ms`` [ms]
-#: the tick's wall time (plan, IK, feed-forward and the physics steps), ``wholebody_ms`` [ms] the IK and
-#: feed-forward's part, ``mujoco_ms`` [ms] the physics steps'; ``true_com_{x,y,z}`` [m] and
+#: limit (before the clamp; with ``controller = "tsid"`` the QP's torque); ``ik_error`` [m, rad]
+#: and ``ik_iterations`` (0 with ``"tsid"``); ``physics_ms`` [ms] the tick's wall time (plan,
+#: whole-body controller and the physics steps), ``wholebody_ms`` [ms] the IK and feed-forward's
+#: part (with ``"tsid"``: the tick's QPs, their set-up included), ``mujoco_ms`` [ms] the physics
+#: steps'; ``true_com_{x,y,z}`` [m] and
 #: ``true_com_v{x,y,z}`` [m/s] the simulator's COM state, ``measured_com_{x,y,z}`` and
 #: ``measured_com_v{x,y,z}`` what the sensor gave (noise included; the ``com_*`` columns are what
 #: the generator was given: the estimate when filtered); then ``tau_<joint>`` [N m] per leg joint.

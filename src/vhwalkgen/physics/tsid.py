@@ -439,10 +439,11 @@ class ContactRamps:
     """Which sole is in contact for the QP, and the normal force each may carry.
 
     A sole the plan has supporting is in contact once it is measured to carry ``touch`` (until
-    then it keeps its swing task, aimed at the floor); the plan's swing ends it. Its largest normal force ramps from ``floor`` of ``full`` to ``full`` over
-    ``ramp_up`` after the touchdown (a landing foot takes its load over a few milliseconds:
-    no torque transient at the impact) and, for the foot that lifts at the end of a double
-    support, down to 0 over the last ``ramp_down`` before the lift-off.
+    then it keeps its swing task, aimed at the floor); the plan's swing ends it. Its largest
+    normal force ramps from ``floor`` of ``full`` to ``full`` over ``ramp_up`` after the
+    touchdown (a landing foot takes its load over a few milliseconds: no torque transient at the
+    impact) and, for the foot that lifts at the end of a double support, down to 0 over the last
+    ``ramp_down`` before the lift-off.
 
     Args:
         full: The largest normal force of a sole [N].

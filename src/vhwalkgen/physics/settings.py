@@ -14,7 +14,7 @@ import numpy as np
 from vhwalkgen import _validate as v
 from vhwalkgen.errors import ConfigError
 
-__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS", "ESTIMATORS", "SWINGS"]
+__all__ = ["PhysicsSettings", "PLANTS", "SUPPORT_TARGETS", "ESTIMATORS", "SWINGS", "CONTROLLERS"]
 
 #: The plants a scenario can run on: the paper's point mass, or a robot in MuJoCo.
 PLANTS = ("point_mass", "mujoco")
@@ -24,6 +24,8 @@ SUPPORT_TARGETS = ("measured", "loaded", "plan", "latched")
 ESTIMATORS = ("auto", "kalman", "off")
 #: How the whole-body IK's swing target moves (:attr:`PhysicsSettings.swing`).
 SWINGS = ("replan", "profile")
+#: The whole-body controller (:attr:`PhysicsSettings.controller`).
+CONTROLLERS = ("ik", "tsid")
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,14 @@ class PhysicsSettings:
             to the landing now (jumps when the landing moves).
         estimator_acceleration: The filter's process noise: standard deviation of the COM
             acceleration the plan does not predict, constant over a tick [m/s^2].
+        controller: The whole-body controller (:data:`CONTROLLERS`): ``"tsid"`` the
+            task-space inverse-dynamics QP at every physics step, joint torques only
+            (:mod:`vhwalkgen.physics.tsid`); ``"ik"`` the whole-body IK, the inverse dynamics
+            of its motion as feed-forward and a joint impedance (:mod:`vhwalkgen.physics.control`).
+            ``balance_gain`` is the IK's only; of ``support_target``, ``"tsid"`` uses the
+            orientation of a supporting sole (its contact's reference).
+        tsid_steps: With ``controller = "tsid"``: the QP is solved every this many physics
+            steps, its torques held in between (1: at every step).
     """
 
     timestep: float = 0.001
@@ -79,6 +89,8 @@ class PhysicsSettings:
     estimator: str = "auto"
     swing: str = "replan"
     estimator_acceleration: float = 1.0
+    controller: str = "tsid"
+    tsid_steps: int = 1
 
     def __post_init__(self) -> None:
         v.real("physics.timestep", self.timestep, minimum=0.0, exclusive=True)
@@ -103,6 +115,9 @@ class PhysicsSettings:
             raise ConfigError("physics.estimator", self.estimator, f"one of {', '.join(ESTIMATORS)}")
         if self.swing not in SWINGS:
             raise ConfigError("physics.swing", self.swing, f"one of {', '.join(SWINGS)}")
+        if self.controller not in CONTROLLERS:
+            raise ConfigError("physics.controller", self.controller, f"one of {', '.join(CONTROLLERS)}")
+        object.__setattr__(self, "tsid_steps", v.whole("physics.tsid_steps", self.tsid_steps, minimum=1))
         v.real("physics.estimator_acceleration", self.estimator_acceleration, minimum=0.0, exclusive=True)
 
     @property

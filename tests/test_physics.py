@@ -343,6 +343,22 @@ def test_bad_physics_input_names_the_field(data, field):
     assert error.value.field == field
 
 
+@pytest.mark.parametrize("given", [None, "hull"])
+def test_physics_double_support_region_is_the_box_unless_set(given):
+    """In MuJoCo the generator keeps the shrunk sole box around the support centre in double
+    support (the hull's extra room slid the sideways push's stance sole, docs/physics.md); a
+    scenario that sets the region keeps it. The box is the sole shrunk by the margin."""
+    scenario = load_scenario("flat").replace(robot="talos", plant="mujoco", duration=0.02)
+    bounds = dataclasses.replace(scenario.generator.bounds, double_support=given)
+    result = simulate(scenario.replace(bounds=bounds))
+    ran = result.scenario.generator.bounds
+    assert ran.double_support == ("box" if given is None else given)
+    assert result.summary["scenario"]["bounds"]["double_support"] == ran.double_support
+    margin = PhysicsSettings().zmp_margin[0]
+    sole = load_robot("talos").description.sole_box
+    assert ran.zmp_x == pytest.approx((sole[0][0] + margin, sole[0][1] - margin))
+
+
 def test_a_margin_wider_than_the_sole_is_refused():
     scenario = load_scenario("flat").replace(robot="talos", plant="mujoco", duration=0.1)
     scenario = scenario.replace(physics=dataclasses.replace(PhysicsSettings(), zmp_margin=(0.2, 0.0)))

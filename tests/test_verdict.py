@@ -268,7 +268,10 @@ def test_a_big_sideways_push_is_a_fall(tmp_path: Path, capsys: pytest.CaptureFix
     assert np.all(np.abs(xi[1][before]) < 0.2)  # between the feet until the push
     height = log["com_z"] - log["support_z"]
     assert height.min() < 0.5 or np.abs(log["com_y"]).max() > 1.0  # it did not walk on
-    assert summary["fall_checks"]["worst"]["dcm"]["worst_m"] > 0.25
+    worst = summary["fall_checks"]["worst"]["dcm"]
+    assert worst["worst_m"] > 0.25  # the largest defined DCM excursion (a finite number)
+    defined = np.isfinite(xi).all(axis=0)
+    assert worst["undefined_ticks"] == int(np.count_nonzero(~defined)) > 0  # the fallen COM: no DCM
 
 
 def test_a_small_push_completes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

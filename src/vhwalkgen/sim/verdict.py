@@ -282,7 +282,9 @@ class Check(NamedTuple):
     Attributes:
         failed: ``(ticks,)`` where it fails.
         describe: The one-line reason at a failing tick (its index).
-        worst: Its worst values over the log and its limits, JSON-ready (units in the keys).
+        worst: Its worst values over the log and its limits, JSON-ready (units in the keys):
+            over the ticks where the quantity is defined (finite), with ``undefined_ticks`` the
+            others (after a fall the COM can sink below its support: no DCM there).
     """
 
     failed: NDArray[Any]
@@ -355,12 +357,21 @@ def fall_checks(
             ~((height >= low) & (height <= high)),
             lambda i: f"COM {height[i]:.3f} m above its support (band [{low:g}, {high:g}] m)",
             {
-                "min_m": float(np.min(height, initial=np.inf)),
-                "max_m": float(np.max(height, initial=-np.inf)),
+                "min_m": float(np.min(height[np.isfinite(height)], initial=np.inf)),
+                "max_m": float(np.max(height[np.isfinite(height)], initial=-np.inf)),
+                "undefined_ticks": int(np.count_nonzero(~np.isfinite(height))),
                 "band_m": [low, high],
             },
         ),
-        "dcm": Check(~(dcm_out <= tol.dcm_m), dcm_reason, {"worst_m": _worst(dcm_out), "limit_m": tol.dcm_m}),
+        "dcm": Check(
+            ~(dcm_out <= tol.dcm_m),
+            dcm_reason,
+            {
+                "worst_m": _worst(dcm_out[np.isfinite(dcm_out)]),
+                "undefined_ticks": int(np.count_nonzero(~np.isfinite(dcm_out))),
+                "limit_m": tol.dcm_m,
+            },
+        ),
     }
     if foot_distance is not None:
         feet = feet_beyond(log, foot_distance)

@@ -85,6 +85,10 @@ class TimingSettings:
         follow_landings: When a step lands off its reference, the plan's later steps move by the
             same offset (the walk carries on from where it is instead of stepping back to the old
             path, as the online planner's ``follow_landings`` does for a joystick walk).
+        hold_stance: With ``keep_schedule``, a deviation towards the stance foot (which the swing
+            foot cannot step under) lands the swing foot as late as the schedule allows (its
+            double support ``min_double_support`` long), unless the rest of the deviation wants
+            it earlier than the plan's time: the stance foot's box holds that deviation longer.
         time_weight: Weight of the landing time's deviation from the plan's [1/s^2].
         offset_weight: Weight of the DCM offset's deviation at landing [1/m^2] (the landing
             position's deviation weighs 1 per m^2).
@@ -99,11 +103,12 @@ class TimingSettings:
     threshold: float = 0.01
     deadband: float = 0.03
     follow_landings: bool = True
+    hold_stance: bool = True
     time_weight: float = 0.1
     offset_weight: float = 10.0
 
     def __post_init__(self) -> None:
-        for flag in ("adapt", "keep_schedule", "follow_landings"):
+        for flag in ("adapt", "keep_schedule", "follow_landings", "hold_stance"):
             if not isinstance(getattr(self, flag), bool):
                 raise ConfigError(f"timing.{flag}", getattr(self, flag), "true or false")
         v.real("timing.min_single_support", self.min_single_support, minimum=0.0, exclusive=True)
@@ -256,19 +261,28 @@ class StepTiming:
         # Landings the foot-distance limits allow, relative to the stance foot (left minus right).
         low, high = self.foot_distance[:, 0], self.foot_distance[:, 1]
         reach_low, reach_high = (-high, -low) if swing == RIGHT else (low, high)
+        latest = None
         if s.keep_schedule:
             # A deviation towards the stance foot's side of an axis on which the swing foot can
             # only land on the other side (sideways: the feet must not cross) is not the
             # landing's to absorb at any time: in the double support after it the ZMP reaches no
             # further than the stance foot's box, and the stance foot steps on its planned time
-            # anyway, so landing earlier or later changes nothing for it (the pendulum limit of
+            # anyway, so an earlier landing does nothing for it (the pendulum limit of
             # docs/push-recovery.md). Without keep_schedule an earlier landing brings that step
             # earlier too (a quick step out), and the deviation counts.
-            deviation = np.where((reach_high <= 0.0) & (deviation > 0.0), 0.0, deviation)
-            deviation = np.where((reach_low >= 0.0) & (deviation < 0.0), 0.0, deviation)
+            held = ((reach_high <= 0.0) & (deviation > 0.0)) | ((reach_low >= 0.0) & (deviation < 0.0))
+            deviation = np.where(held, 0.0, deviation)
+            if s.hold_stance and held.any():
+                # ... but a later one keeps the ZMP on the stance box's edge longer: in the
+                # double support the generator's ZMP box moves on towards the landed foot.
+                end = min(phase.start + s.max_single_support, plan.phases[index + 1].end - s.min_double_support)
+                k = math.floor((end - t) / tick + 1e-6)
+                if k >= first:
+                    latest = float(round(t + tick * k, 9))
         window = (phase.start + s.min_single_support, phase.start + s.max_single_support)
         if (
-            not deviation.any()
+            latest is None
+            and not deviation.any()
             and abs(phase.end - nominal_end) < 1e-9
             and window[0] <= nominal_end <= window[1]
         ):
@@ -281,6 +295,8 @@ class StepTiming:
         move = np.clip(wb * error / (1.0 + wb), reach_low - step, reach_high - step)
         cost = (move**2 + wb * (error - move) ** 2).sum(axis=1) + s.time_weight * (times - nominal_end) ** 2
         best = float(round(times[int(np.argmin(cost))], 9))
+        if latest is not None and best >= nominal_end - 0.5 * tick:
+            best = max(best, latest)  # nothing else wants it earlier than the plan's time
         if abs(best - phase.end) < s.threshold - 1e-9:
             return None
         self.changes += 1

@@ -235,17 +235,19 @@ def test_pendulum_limit_with_adapted_timing_is_at_least_the_fixed_one():
     )
 
 
-def test_a_deviation_towards_the_stance_foot_does_not_move_the_landing():
-    """Sideways towards the stance foot no landing time helps (the feet may not cross): only the
-    deviation the swing foot can step under, and along x, moves the time."""
+def test_a_deviation_towards_the_stance_foot_lands_late_or_not_at_all():
+    """Sideways towards the stance foot no early landing helps (the feet may not cross): without
+    hold_stance only the deviation the swing foot can step under, and along x, moves the time;
+    with it (the default) such a deviation lands the swing foot as late as the schedule allows,
+    unless the rest of the deviation wants an earlier landing than the plan's."""
     plan = FootstepPlan.walk(WalkCommand(steps=4), FlatTerrain())
     omega = math.sqrt(G / 0.8)
     t, index = 2.1, int(plan.phase_at(2.1))  # left stance 2.0-2.8, the right foot swings
     assert plan.phases[index].support is Support.LEFT
     stance = plan.phases[index].feet[0, :2]
 
-    def landing(deviation, keep_schedule=True):
-        settings = TimingSettings(adapt=True, keep_schedule=keep_schedule)
+    def landing(deviation, keep_schedule=True, hold_stance=True):
+        settings = TimingSettings(adapt=True, keep_schedule=keep_schedule, hold_stance=hold_stance)
         timing = StepTiming(settings, plan, omega, 0.005, ((-0.6, 0.6), (0.1, 0.4)))
         nominal_end, step, offset = timing._targets(plan, index, 0, 1)
         state = np.zeros((3, 3))
@@ -254,13 +256,21 @@ def test_a_deviation_towards_the_stance_foot_does_not_move_the_landing():
         return timing.landing(t, state, plan, index, stance)
 
     assert landing((0.0, 0.0)) is None  # on the plan's DCM
-    assert landing((0.0, 0.1)) is None  # left, towards the left stance foot
-    assert landing((0.0, 0.5)) is None  # however far
+    assert landing((0.0, 0.1), hold_stance=False) is None  # left, towards the left stance foot
+    assert landing((0.0, 0.5), hold_stance=False) is None  # however far
+    # hold_stance: as late as the schedule allows (the double support before the left foot's
+    # lift-off at 3.0 s kept at min_double_support, 0.1 s), however far
+    assert landing((0.0, 0.1)) == pytest.approx(2.9)
+    assert landing((0.0, 0.5)) == pytest.approx(2.9)
+    assert landing((0.0, 0.02)) is None  # within the dead band
     early = landing((0.0, -0.1))  # right, where the right foot can step
     assert early is not None and early < 2.8 - 0.1
     along_x = landing((0.15, 0.0))
-    assert along_x is not None and along_x != 2.8
-    assert landing((0.15, 0.1)) == along_x  # the stance-side part changes nothing
+    assert along_x is not None and along_x < 2.8  # ahead of the plan: early
+    assert landing((0.15, 0.1)) == along_x  # an early landing wanted along x wins
+    assert landing((0.15, 0.1), hold_stance=False) == along_x
+    behind = landing((-0.03, 0.1), hold_stance=False)  # a little behind: near the plan's time
+    assert landing((-0.03, 0.1)) == pytest.approx(2.9) and (behind is None or behind < 2.9)
     # without keep_schedule an early landing brings the stance foot's step earlier: it counts
     quick = landing((0.0, 0.1), keep_schedule=False)
     assert quick is not None and quick < 2.8 - 0.1
@@ -324,3 +334,52 @@ def test_online_nominal_step_is_found_after_a_retime_that_shifts_the_later_steps
         assert targets[0] == pytest.approx(nominal)
         gait_timed = planner.nominal_plan().phases[k + 1].feet[1, :2]
         assert np.allclose(targets[1], gait_timed - plan.phases[k].feet[0, :2])
+
+
+#: 90 deg (leftwards, towards the left stance foot) at the right foot's lift-off: the push of the
+#: map's bisection (docs/push-recovery.md) that hold_stance recovers and the earlier rule did not.
+STANCE_PUSH = (0.0, 0.3046875, 0.0)
+
+
+@pytest.fixture(scope="module")
+def stance_side():
+    base = load_scenario("paper-sim1").replace(duration=5.0)
+    out = {}
+    for hold in (True, False):
+        scenario = base.replace(timing=TimingSettings(adapt=True, hold_stance=hold))
+        out[hold] = (scenario, simulate(scenario).log, pushed_run(scenario, STANCE_PUSH, PUSH_TIME))
+    return out
+
+
+def test_a_push_towards_the_stance_foot_lands_late_and_is_recovered(stance_side):
+    scenario, nominal, log = stance_side[True]
+    assert recovery_verdict(log, nominal, PUSH_TIME, scenario).recovered
+    before = stance_side[False]
+    verdict = recovery_verdict(before[2], before[1], PUSH_TIME, before[0])
+    assert not verdict.recovered and not verdict.fall.fell  # absorbed, but not back to speed
+    # the right foot lands 0.1 s late (the double support before the left foot's lift-off at
+    # 3.0 s kept at its 0.1 s minimum), and the left foot's step keeps the plan's times
+    t, support = log["t"], log["support"]
+    switches = [(round(float(t[i]), 6), support[i]) for i in range(1, log.size) if support[i] != support[i - 1]]
+    after = [s for s in switches if s[0] > PUSH_TIME]
+    assert after[:3] == [(2.9, "double"), (3.0, "right"), (3.8, "double")]
+    assert log["phase_end"][int(round(2.5 / 0.005))] == pytest.approx(2.9)
+
+
+def test_the_late_landing_keeps_the_physics(stance_side):
+    scenario, _, log = stance_side[True]
+    assert _zmp_outside(log, 0.1).max() <= 1e-9  # eq. 2 from the logged COM, in its box
+    assert np.all(log["com_az"] + G > 0.0)
+    height = log["com_z"] - log["support_z"]
+    low, high = scenario.generator.bounds.com_height
+    assert low - 0.01 <= height.min() and height.max() <= high + 0.01  # the band, within 1 cm
+    terrain = scenario.generator.terrain
+    for side in ("left", "right"):
+        contact = np.array([sup in (side, "double") for sup in log["support"]])
+        xyz = np.column_stack([log[f"{side}_{a}"] for a in "xyz"])
+        still = contact[1:] & contact[:-1]
+        assert np.max(np.abs(np.diff(xyz, axis=0)[still]), initial=0.0) <= 1e-12, side
+        assert np.max(np.abs(xyz[contact, 2] - terrain.height(xyz[contact, 0], xyz[contact, 1]))) <= 1e-9
+    left_minus_right = log["left_y"] - log["right_y"]
+    double = np.asarray(log["support"] == "double")
+    assert left_minus_right[double].min() >= 0.1 - 1e-6  # the feet did not cross

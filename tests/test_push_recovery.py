@@ -138,3 +138,24 @@ def test_push_map_rows_bisect_every_mode_and_give_the_pendulum_limits():
     nominal = simulate(scenario).log
     assert row["lip_limit"] == pytest.approx(lip_push_limit(nominal, scenario, 90.0, 2.5))
     assert row["max_dv_reactive"] <= row["lip_limit"] + 0.05
+
+
+def test_variable_height_bound_is_the_pendulum_limit_without_a_leg_push_and_more_with_one():
+    from vhwalkgen.sim.push import lip_push_limit, vhip_push_limit
+
+    scenario = load_scenario("flat")
+    omega = np.sqrt(G / scenario.com_height)
+    t, foot = 1.2, (0.0, -0.1)
+    log = _standing_log(t, foot)
+    log.numeric["com_z"][0] = scenario.com_height
+    # z'' + g at most g: the height cannot buy anything; the stance box alone, as the LIP's
+    assert vhip_push_limit(log, scenario, 270.0, t, max_zdd_plus_g=G) == pytest.approx(omega * 0.1, rel=2e-3)
+    assert lip_push_limit(log, scenario, 270.0, t) == pytest.approx(omega * 0.1)
+    # a leg that may push harder: a rise first, braked at the contact margin, holds more
+    bounds = [vhip_push_limit(log, scenario, 270.0, t, max_zdd_plus_g=m * G) for m in (1.5, 2.0, 3.0)]
+    assert omega * 0.1 * 1.1 < bounds[0] <= bounds[1] <= bounds[2] < omega * 0.1 * 1.5
+    # a COM already moving towards the edge leaves less, also with the height
+    moving = _standing_log(t, foot, (0.0, -0.1))
+    moving.numeric["com_z"][0] = scenario.com_height
+    assert vhip_push_limit(moving, scenario, 270.0, t, max_zdd_plus_g=2 * G) < bounds[1] - 0.09
+    assert np.isnan(vhip_push_limit(log, scenario, 0.0, 0.5))  # double support

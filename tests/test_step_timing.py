@@ -360,7 +360,9 @@ def test_a_push_towards_the_stance_foot_lands_late_and_is_recovered(stance_side)
     # the right foot lands 0.1 s late (the double support before the left foot's lift-off at
     # 3.0 s kept at its 0.1 s minimum), and the left foot's step keeps the plan's times
     t, support = log["t"], log["support"]
-    switches = [(round(float(t[i]), 6), support[i]) for i in range(1, log.size) if support[i] != support[i - 1]]
+    switches = [
+        (round(float(t[i]), 6), support[i]) for i in range(1, log.size) if support[i] != support[i - 1]
+    ]
     after = [s for s in switches if s[0] > PUSH_TIME]
     assert after[:3] == [(2.9, "double"), (3.0, "right"), (3.8, "double")]
     assert log["phase_end"][int(round(2.5 / 0.005))] == pytest.approx(2.9)

@@ -22,6 +22,15 @@ the foot-distance limits allow, the walk is capturable at landing only if
 farthest landing), which bounds the push. Just after lift-off T is a whole swing and
 :math:`e^{-\omega T} \approx 0.06`: the landing barely helps, the stance box alone must hold the
 push. Variable height and later steps add a little; it is an estimate, not a proof.
+
+**What the height could add** (:func:`vhip_push_limit`): the same stance box alone (no step), the
+ZMP on its edge, but the COM height free within the scenario's band and :math:`\ddot z + g`
+within ``[min_zdd_plus_g, max_zdd_plus_g]``. With the ZMP fixed, each horizontal axis follows
+:math:`\ddot e = \lambda(t)\, e`, :math:`\lambda = (g + \ddot z) / (z - z_p)`, linear in the
+push for a given height profile: the leg first pushes up (:math:`\ddot z = a` for :math:`t_1`),
+then the rise is braked at the contact margin until the COM stops (at or below the band's top),
+and from then the pendulum of that height must be capturable over the edge. The best profile on a
+grid of :math:`(a, t_1)` is a lower bound on what the height can buy.
 """
 
 from __future__ import annotations
@@ -46,6 +55,7 @@ __all__ = [
     "RECOVERY_TIME",
     "SPEED_TOLERANCE",
     "lip_push_limit",
+    "vhip_push_limit",
     "MODES",
     "mode_scenario",
     "push_map",
@@ -164,6 +174,89 @@ def lip_push_limit(
         elif unit[axis] < -1e-12:
             limit = min(limit, omega * (lower - xi[axis]) / unit[axis])
     return max(float(limit), 0.0)
+
+
+def vhip_push_limit(
+    nominal: TrajectoryLog,
+    scenario: Any,
+    direction_deg: float,
+    push_time: float,
+    *,
+    max_zdd_plus_g: float | None = None,
+    duration: float = 1.5,
+    step: float = 5e-4,
+) -> float:
+    r"""Largest push [m/s] along ``direction_deg`` the stance box alone holds with the height free.
+
+    Module docstring. From the unpushed run's logged COM state and stance foot at ``push_time``,
+    the scenario's ZMP box, COM height band (``bounds.com_height``; none: [0.5, 1.5] times the
+    nominal height) and contact margin ``min_zdd_plus_g``; ``max_zdd_plus_g`` [m/s^2] is how hard
+    the leg may push (default the scenario's bound, else 2 g). ``nan`` in double support.
+
+    Args:
+        nominal: The unpushed run's log.
+        scenario: The walk.
+        direction_deg: 0 forward (+x), 90 left (+y).
+        push_time: When [s].
+        max_zdd_plus_g: Largest :math:`\ddot z + g` [m/s^2].
+        duration: How long the height profile is followed before the pendulum must be at rest
+            vertically [s].
+        step: Integration step [s].
+    """
+    plan = scenario.footstep_plan()
+    phase = plan.phases[int(plan.phase_at(push_time))]
+    if phase.support.value == "double":
+        return float("nan")
+    i = int(np.argmin(np.abs(nominal["t"] - push_time)))
+    gravity = float(scenario.generator.gravity)
+    bounds = scenario.generator.bounds
+    stance = phase.support.value
+    ground = float(nominal["support_z"][i])
+    z0, vz0 = float(nominal["com_z"][i]) - ground, float(nominal["com_vz"][i])
+    band = bounds.com_height or (0.5 * scenario.com_height, 1.5 * scenario.com_height)
+    low_acc = float(bounds.min_zdd_plus_g) - gravity
+    top = max_zdd_plus_g if max_zdd_plus_g is not None else bounds.max_zdd_plus_g
+    high_acc = (2.0 * gravity if top is None else float(top)) - gravity
+    # The profiles: push up at a for t1, then brake the rise at the contact margin (or stop a fall
+    # at the hardest push) until the COM is at rest vertically.
+    a, t1 = np.meshgrid(np.linspace(0.0, max(high_acc, 0.0), 41), np.arange(0.0, 0.6 + 1e-9, 0.01))
+    a, t1 = a.ravel(), t1.ravel()
+    z, vz = np.full(a.shape, z0), np.full(a.shape, vz0)
+    resting = np.zeros(a.shape, dtype=bool)
+    feasible = np.ones(a.shape, dtype=bool)
+    phi = np.zeros((2, 2) + a.shape)  # d/dt (e, e') = (e', lambda e): the transition matrix
+    phi[0, 0] = phi[1, 1] = 1.0
+    for k in range(int(round(duration / step))):
+        first = k * step < t1 - 1e-12
+        braking = np.where(vz > 0.0, low_acc, high_acc)
+        acc = np.where(resting, 0.0, np.where(first, a, braking))
+        phi[1] += step * ((gravity + acc) / z) * phi[0]
+        phi[0] += step * phi[1]
+        z = z + step * vz + 0.5 * step * step * acc
+        new_vz = vz + step * acc
+        stops = ~first & ~resting & (np.sign(new_vz) != np.sign(vz))
+        resting |= stops | (~first & (vz == 0.0))
+        vz = np.where(resting, 0.0, new_vz)
+        feasible &= (z >= band[0] - 1e-9) & (z <= band[1] + 1e-9)
+    feasible &= resting
+    omega = np.sqrt(gravity / z)
+    # the DCM at the end relative to the edge: r0 e0 + r1 v0, which must not be beyond it
+    r0, r1 = phi[0, 0] + phi[1, 0] / omega, phi[0, 1] + phi[1, 1] / omega
+    foot = np.array([nominal[f"{stance}_x"][i], nominal[f"{stance}_y"][i]])
+    angle = np.radians(direction_deg)
+    unit = np.array([np.cos(angle), np.sin(angle)])
+    limit = np.full(a.shape, np.inf)
+    for axis in range(2):
+        if abs(unit[axis]) <= 1e-12:
+            continue
+        low, high = bounds.zmp[axis]
+        sign = 1.0 if unit[axis] > 0.0 else -1.0
+        edge = foot[axis] + (high if sign > 0.0 else low)
+        e0 = sign * (float(nominal[f"com_{'xy'[axis]}"][i]) - edge)  # < 0: inside
+        v0 = sign * float(nominal[f"com_v{'xy'[axis]}"][i])
+        limit = np.minimum(limit, (-r0 * e0 / r1 - v0) / abs(unit[axis]))
+    limit = np.where(feasible & (r1 > 0.0), limit, -np.inf)
+    return max(float(limit.max()), 0.0)
 
 
 def pushed_run(

@@ -275,7 +275,9 @@ class StepTiming:
             if s.hold_stance and held.any():
                 # ... but a later one keeps the ZMP on the stance box's edge longer: in the
                 # double support the generator's ZMP box moves on towards the landed foot.
-                end = min(phase.start + s.max_single_support, plan.phases[index + 1].end - s.min_double_support)
+                end = min(
+                    phase.start + s.max_single_support, plan.phases[index + 1].end - s.min_double_support
+                )
                 k = math.floor((end - t) / tick + 1e-6)
                 if k >= first:
                     latest = float(round(t + tick * k, 9))

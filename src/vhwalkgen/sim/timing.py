@@ -26,8 +26,11 @@ landing position cannot absorb (the step would exceed its limits) brings the lan
 A deviation sideways towards the stance foot, where the swing foot may not land (the
 foot-distance limits keep the feet from crossing), is left out with ``keep_schedule``: no landing
 time helps it, since the double support after the landing reaches no further than the stance
-foot's box and the stance foot steps on its planned time anyway. Without ``keep_schedule`` an
-earlier landing brings that step earlier too, and it counts.
+foot's box and the stance foot steps on its planned time anyway. With ``hold_stance`` it lands
+the swing foot as late as the schedule allows instead (unless the rest of the deviation wants an
+earlier landing than the plan's): the stance foot's box then holds the ZMP on its edge longer,
+and the double support, in which the generator's ZMP box moves on towards the landed foot, is
+shorter. Without ``keep_schedule`` an earlier landing brings that step earlier too, and it counts.
 With ``keep_schedule`` a later step's nominal landing is the schedule's (after a retime that
 shifted it, a late landing's shortest double support, the step aims back at the schedule);
 without it, the schedule's single support from the step's own lift-off (every later step keeps

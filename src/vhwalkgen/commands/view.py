@@ -36,7 +36,9 @@ def view(run_dir: Path, port: int, host: str) -> None:
     def on_signal(number: int, frame: FrameType | None) -> None:
         stop.set()
 
-    previous = signal.signal(signal.SIGTERM, on_signal)
+    # Ctrl-C and SIGTERM alike only set the event: the loop below ends, and the viewer and the
+    # server stop in order (a KeyboardInterrupt could land anywhere in the serving code).
+    previous = {number: signal.signal(number, on_signal) for number in (signal.SIGINT, signal.SIGTERM)}
     viewer = None
     try:
         viewer = RunViewer(data, server)
@@ -50,7 +52,8 @@ def view(run_dir: Path, port: int, host: str) -> None:
     except KeyboardInterrupt:
         pass
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for number, handler in previous.items():
+            signal.signal(number, handler)
         if viewer is not None:
             viewer.close()
         stop_server(server)

@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import mean_yaw
 from vhwalkgen.footsteps.swing import sole_rotation
-from vhwalkgen.model.integrator import propagate
+from vhwalkgen.model.integrator import propagate, transition
 from vhwalkgen.physics.control import WholeBodyController, support_shares
 from vhwalkgen.physics.estimator import ComEstimator
 from vhwalkgen.physics.model import Gains, PhysicsModel, build_model
@@ -271,6 +271,8 @@ def simulate_physics(
     latch: list[tuple[float, float, float] | None] = [None, None]
     force = np.zeros((2, 3))  # the soles' contact forces at the end of the previous tick [N]
     swing_from = list(soles_at(first, yaw0))  # with "tsid": each sole's target at the tick's start
+    # the triple integrator over each physics step's offset in the tick (the plan's COM there)
+    transitions = [transition(k * settings.timestep) for k in range(substeps)]
     t_start = time.perf_counter()
     for i in range(scenario.ticks):
         tick_start = time.perf_counter()
@@ -393,9 +395,8 @@ def simulate_physics(
                 qp_start = time.perf_counter()
                 qk, vk = physics.to_pinocchio(data.qpos, data.qvel)
                 pin.centerOfMass(pm, pd, qk, vk)
-                reference_com = np.stack(
-                    [propagate(state[a], outcome.jerk[a], k * settings.timestep) for a in range(3)]
-                )
+                A_k, B_k = transitions[k]  # (propagate's, per axis)
+                reference_com = np.stack([state[a] @ A_k.T + outcome.jerk[a] * B_k for a in range(3)])
                 measured = None
                 if any(supported[f] and not ramps.contact[f] for f in range(2)):
                     measured = contact_wrenches(physics, data)[0]

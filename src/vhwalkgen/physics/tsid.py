@@ -248,9 +248,7 @@ class TaskSpaceController:
         self._zero = np.zeros(m.nv)
         self._target = np.zeros(m.nv)
         self._force_diag = np.arange(m.nv, m.nv + 12)
-        self._bounds = np.empty((2, m.nv))
-        self._bounds[0, :6], self._bounds[1, :6] = -1e30, 1e30
-        self._cache: dict[int, tuple[Array, Array, Array]] = {}
+        self._cache: dict[int, _Buffers] = {}
         self._q_min = m.lowerPositionLimit[7:] + g.limit_margin
         self._q_max = m.upperPositionLimit[7:] - g.limit_margin
         self._lower = np.tril_indices(m.nv, -1)
@@ -295,11 +293,11 @@ class TaskSpaceController:
         M[self._lower] = M.T[self._lower]  # (crba fills the upper triangle)
         h = pin.nonLinearEffects(m, d, q, v)
         pin.forwardKinematics(m, d, q, v, self._zero)
-        pin.computeJointJacobians(m, d, q)
+        pin.computeJointJacobians(m, d)  # (at the placements forwardKinematics just computed)
         pin.updateFramePlacements(m, d)
         contacts = tuple(k for k in range(2) if soles[k].contact)
         nc = len(contacts)
-        n = nv + 6 * nc
+        buffers = self._buffers(nc)
         # the COM (the plan's acceleration plus a PD on the plan's state) and the angular
         # momentum (damped): rows of the centroidal momentum's rate, weighted
         c_ref, cv_ref, ca_ref = com
@@ -307,10 +305,11 @@ class TaskSpaceController:
         a_com = ca_ref + g.com_kp * (c_ref - c_now) + g.com_kd * (cv_ref - cv_now)
         b = np.concatenate([self.mass * a_com - drift[:3], -g.momentum_kd * hg - drift[3:]])
         Aw = d.Ag * self._centroidal_w[:, None]  # (weights over the mass squared for the COM)
-        H = np.zeros((n, n))
+        H, c = buffers.H, buffers.c
+        H.fill(0.0)
+        c.fill(0.0)
         Hq = H[:nv, :nv]
         Hq += Aw.T @ d.Ag
-        c = np.zeros(n)
         cq = c[:nv]
         cq += Aw.T @ b
         # the pelvis upright along the heading (the free flyer's angular acceleration, its
@@ -324,7 +323,7 @@ class TaskSpaceController:
         H[self._force_diag[: 6 * nc], self._force_diag[: 6 * nc]] += g.force_weight
         # constraints: rows [free-flyer dynamics (6), no sole acceleration (6 per contact),
         # the wrench cones and normal forces (11 per contact), the torques (nv - 6)]
-        A, low, high = self._constraints(contacts)
+        A, low, high = buffers.A, buffers.low, buffers.high
         A[:6, :nv] = M[:6]
         low[:6] = high[:6] = -h[:6]
         t0 = h[6:]
@@ -374,15 +373,18 @@ class TaskSpaceController:
         # the joints' position limits, as bounds on their accelerations
         hz = g.limit_horizon
         qj, vj = q[7:], v[6:]
-        bounds = self._bounds
-        bounds[1, 6:] = 2.0 * (self._q_max - qj - vj * hz) / hz**2
-        bounds[0, 6:] = np.minimum(2.0 * (self._q_min - qj - vj * hz) / hz**2, bounds[1, 6:])
+        upper, lower = buffers.upper[:nv], buffers.lower[:nv]  # (the bounds on the accelerations)
+        upper[6:] = 2.0 * (self._q_max - qj - vj * hz) / hz**2
+        lower[6:] = np.minimum(2.0 * (self._q_min - qj - vj * hz) / hz**2, upper[6:])
         status = "solved"
-        x = _solve(H, c, A, low, high, bounds, 6 + 6 * nc)
+        np.negative(c, out=buffers.f)
+        x = _solve(H, buffers.f, A, buffers.upper, buffers.lower, buffers.sense)
         if x is None:
             status = "no torque limits"
-            end = 6 + ROWS * nc
-            x = _solve(H, c, A[:end], low[:end], high[:end], bounds, 6 + 6 * nc)
+            end = nv + 6 + ROWS * nc  # (the bounds, then the rows before the torques')
+            x = _solve(
+                H, buffers.f, A[: end - nv], buffers.upper[:end], buffers.lower[:end], buffers.sense[:end]
+            )
         if x is None:
             return TSIDSolution(np.zeros(nv), np.zeros((2, 6)), self._tau.copy(), "failed")
         tau = T @ x + t0
@@ -394,44 +396,52 @@ class TaskSpaceController:
         self._tau = tau
         return TSIDSolution(x[:nv].copy(), wrench, tau, status)
 
-    def _constraints(self, contacts: tuple[int, ...]) -> tuple[Array, Array, Array]:
-        """The constraint matrix and its bounds for ``contacts``.
-
-        ``(6 + 17 k + nv - 6, nv + 6 k)`` and ``(rows,)`` twice, the constant entries (the
-        wrench cones) filled.
-        """
-        nc, nv = len(contacts), self.nv
+    def _buffers(self, nc: int) -> _Buffers:
+        """The QP's arrays for ``nc`` contacts, allocated once, the constant entries filled."""
         if nc not in self._cache:
-            n = nv + 6 * nc
-            rows = 6 + ROWS * nc + nv - 6
-            A = np.zeros((rows, n))
-            low = np.full(rows, -1e30)
-            high = np.zeros(rows)
-            for i in range(nc):
-                r = 6 + 6 * nc + CONE_ROWS * i
-                A[r : r + CONE_ROWS - 1, nv + 6 * i : nv + 6 * i + 6] = self.cone
-                A[r + CONE_ROWS - 1, nv + 6 * i + 2] = 1.0
-            self._cache[nc] = (A, low, high)
+            self._cache[nc] = _Buffers(self.nv, nc, self.cone)
         return self._cache[nc]
 
 
-def _solve(
-    H: Array, c: Array, A: Array, low: Array, high: Array, bounds: Array, equalities: int
-) -> Array | None:
-    """``argmin 1/2 x^T H x - c^T x`` by DAQP, or ``None`` when it does not solve it.
+class _Buffers:
+    """The arrays of one QP size (``nc`` contacts), reused at every step.
 
-    Subject to ``low <= A x <= high`` (its first ``equalities`` rows equalities) and
-    ``bounds[0] <= x[:k] <= bounds[1]`` (``bounds`` ``(2, k)``); not solved: infeasible, or
-    the solver's iteration limit.
+    ``H`` ``(n, n)``, ``c`` and ``f = -c`` ``(n,)`` with ``n = nv + 6 nc``; ``A``
+    ``(6 + 23 nc + nv - 6, n)``, its constant entries (the wrench cones and the normal force's
+    rows) filled; ``upper`` and ``lower`` ``(nv + rows,)``: the bounds on the accelerations,
+    then the rows' (``high`` and ``low`` are views of the rows' part); ``sense`` DAQP's
+    constraint types (the free flyer's dynamics and the contacts' accelerations equalities).
+    """
+
+    def __init__(self, nv: int, nc: int, cone: Array) -> None:
+        n = nv + 6 * nc
+        rows = 6 + ROWS * nc + nv - 6
+        self.H = np.zeros((n, n))
+        self.c = np.zeros(n)
+        self.f = np.zeros(n)
+        self.A = np.zeros((rows, n))
+        self.upper = np.zeros(nv + rows)
+        self.lower = np.full(nv + rows, -1e30)
+        self.upper[:6] = 1e30  # (the free flyer's accelerations: unbounded)
+        self.high, self.low = self.upper[nv:], self.lower[nv:]
+        self.sense = np.zeros(nv + rows, dtype=np.intc)
+        self.sense[nv : nv + 6 + 6 * nc] = 5
+        for i in range(nc):
+            r = 6 + 6 * nc + CONE_ROWS * i
+            self.A[r : r + CONE_ROWS - 1, nv + 6 * i : nv + 6 * i + 6] = cone
+            self.A[r + CONE_ROWS - 1, nv + 6 * i + 2] = 1.0
+
+
+def _solve(H: Array, f: Array, A: Array, upper: Array, lower: Array, sense: Array) -> Array | None:
+    """``argmin 1/2 x^T H x + f^T x`` by DAQP, or ``None`` when it does not solve it.
+
+    Subject to ``lower[:k] <= x[:k] <= upper[:k]`` and ``lower[k:] <= A x <= upper[k:]``
+    (``k = len(upper) - len(A)``; the rows whose ``sense`` is 5 equalities); not solved:
+    infeasible, or the solver's iteration limit.
     """
     import daqp
 
-    k = bounds.shape[1]
-    sense = np.zeros(k + len(A), dtype=np.intc)
-    sense[k : k + equalities] = 5
-    x, _, flag, _ = daqp.solve(
-        H, -c, A, np.concatenate([bounds[1], high]), np.concatenate([bounds[0], low]), sense
-    )
+    x, _, flag, _ = daqp.solve(H, f, A, upper, lower, sense)
     return np.asarray(x) if flag == 1 else None
 
 

@@ -137,7 +137,7 @@ class PhysicsModel:
 
 
 def _rotation(quat_wxyz: Array) -> Array:
-    w, x, y, z = quat_wxyz
+    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()  # (Python floats: the same arithmetic, faster)
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],

@@ -155,7 +155,24 @@ def simulate_physics(
 
     The arguments and the result are those of :func:`vhwalkgen.sim.run.simulate`; the run ends
     early when the pelvis falls below :data:`vhwalkgen.physics.verdict.PELVIS_MIN`.
+
+    With ``threadpoolctl`` installed (the ``physics`` extra), BLAS runs on one thread during
+    the walk (its matrices are small: its worker threads only waited on the other core; the
+    results are the same), and as before after it.
     """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # (BLAS as configured)
+        return _simulate_physics(scenario, progress, stop)
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _simulate_physics(scenario, progress, stop)
+
+
+def _simulate_physics(
+    scenario: Any,
+    progress: Callable[[int], None] | None,
+    stop: Callable[[int, TrajectoryLog], bool] | None,
+) -> SimulationResult:
     from vhwalkgen.physics.verdict import LOADED_SHARE, PELVIS_MIN, physics_verdict
     from vhwalkgen.robot import load_robot
     from vhwalkgen.robot.scenario import swing_profile, with_robot
@@ -381,7 +398,10 @@ def simulate_physics(
                     targets[k] = pin.SE3(targets[k].rotation, below)
             estimation_error = (com - true_com, vcom - true_vcom)  # (the tick's, held over it)
             pelvis = sole_rotation(np.array([0.0, 0.0, 1.0]), heading)
+            targets_rotation = [targets[f].rotation for f in range(2)]
+            swing_parts: list[tuple[Array, Array, Array, Array, Array] | None] = [None, None]
         wholebody_ms = 0.0
+        largest_tau = np.zeros(len(physics.effort))  # (with "tsid": each joint's largest |torque| of the tick)
         for k in range(substeps):
             now = t + k * settings.timestep
             data.xfrc_applied[physics.root_body, :3] = 0.0
@@ -404,21 +424,24 @@ def simulate_physics(
                 for f in range(2):
                     fz = 0.0 if measured is None else float(measured[f, 2])
                     if ramps.update(f, now, supported[f], fz):
-                        flat = targets[f].rotation  # (the terrain's normal, the latched yaw)
+                        flat = targets_rotation[f]  # (the terrain's normal, the latched yaw)
                         tasks.append(SoleTask(True, ramps.max_force(f, now, lift_off[f]), rotation=flat))
                         continue
                     s = (k + 1) / substeps
-                    begin, goal = swing_from[f], targets[f]
-                    turn = pin.log3(begin.rotation.T @ goal.rotation)
+                    swing_f = swing_parts[f]
+                    if swing_f is None:  # (the tick's swing from swing_from to the target, once a tick)
+                        begin_rotation = swing_from[f].rotation
+                        begin_at, goal_at = swing_from[f].translation, targets[f].translation
+                        turn = pin.log3(begin_rotation.T @ targets_rotation[f])
+                        velocity = np.r_[(goal_at - begin_at) / scenario.tick, begin_rotation @ turn / scenario.tick]
+                        swing_f = swing_parts[f] = (begin_rotation, begin_at, goal_at, turn, velocity)
+                    begin_rotation, begin_at, goal_at, turn, velocity = swing_f
                     tasks.append(
                         SoleTask(
                             False,
-                            position=(1.0 - s) * begin.translation + s * goal.translation,
-                            rotation=begin.rotation @ pin.exp3(s * turn),
-                            velocity=np.r_[
-                                (goal.translation - begin.translation) / scenario.tick,
-                                begin.rotation @ turn / scenario.tick,
-                            ],
+                            position=(1.0 - s) * begin_at + s * goal_at,
+                            rotation=begin_rotation @ pin.exp3(s * turn),
+                            velocity=velocity,
                         )
                     )
                 solution = tsid.step(
@@ -430,7 +453,7 @@ def simulate_physics(
                     pelvis,
                 )
                 data.ctrl[physics.motor_actuators] = solution.tau
-                ratio = max(ratio, float(np.max(np.abs(solution.tau) / physics.effort)))
+                np.maximum(largest_tau, np.abs(solution.tau), out=largest_tau)
                 wholebody_ms += 1e3 * (time.perf_counter() - qp_start)
                 mujoco.mj_step(model, data)
                 continue
@@ -443,6 +466,8 @@ def simulate_physics(
             demanded = reference.tau_ff + physics.kp * (q_ref - qj) + physics.kd * (reference.v[6:] - vj)
             ratio = max(ratio, float(np.max(np.abs(demanded) / physics.effort)))
             mujoco.mj_step(model, data)
+        if tsid is not None:
+            ratio = float(np.max(largest_tau / physics.effort))
         n["mujoco_ms"][i] = 1e3 * (time.perf_counter() - physics_start) - wholebody_ms
         n["wholebody_ms"][i] += wholebody_ms
         if estimator is not None:

@@ -251,7 +251,7 @@ class TaskSpaceController:
         self._cache: dict[int, _Buffers] = {}
         self._q_min = m.lowerPositionLimit[7:] + g.limit_margin
         self._q_max = m.upperPositionLimit[7:] - g.limit_margin
-        self._lower = np.tril_indices(m.nv, -1)
+        self._lower = np.tri(m.nv, k=-1, dtype=bool)  # (the strict lower triangle)
         self._diag = np.arange(m.nv)
         self._centroidal_w = np.r_[np.full(3, g.com_weight / self.mass**2), np.full(3, g.momentum_weight)]
         diagonal = np.full(m.nv, g.acceleration_weight)
@@ -290,12 +290,12 @@ class TaskSpaceController:
         hg = d.hg.angular
         pin.crba(m, d, q)
         M = d.M
-        M[self._lower] = M.T[self._lower]  # (crba fills the upper triangle)
+        np.copyto(M, M.T, where=self._lower)  # (crba fills the upper triangle)
         h = pin.nonLinearEffects(m, d, q, v)
         pin.forwardKinematics(m, d, q, v, self._zero)
         pin.computeJointJacobians(m, d)  # (at the placements forwardKinematics just computed)
         pin.updateFramePlacements(m, d)
-        contacts = tuple(k for k in range(2) if soles[k].contact)
+        contacts = tuple(k for k, s in enumerate(soles) if s.contact)
         nc = len(contacts)
         buffers = self._buffers(nc)
         # the COM (the plan's acceleration plus a PD on the plan's state) and the angular

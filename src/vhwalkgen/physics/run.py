@@ -401,7 +401,7 @@ def _simulate_physics(
             targets_rotation = [targets[f].rotation for f in range(2)]
             swing_parts: list[tuple[Array, Array, Array, Array, Array] | None] = [None, None]
         wholebody_ms = 0.0
-        largest_tau = np.zeros(len(physics.effort))  # (with "tsid": each joint's largest |torque| of the tick)
+        largest_tau = np.zeros(len(physics.effort))  # ("tsid": each joint's largest |torque| in the tick)
         for k in range(substeps):
             now = t + k * settings.timestep
             data.xfrc_applied[physics.root_body, :3] = 0.0
@@ -432,16 +432,18 @@ def _simulate_physics(
                     if swing_f is None:  # (the tick's swing from swing_from to the target, once a tick)
                         begin_rotation = swing_from[f].rotation
                         begin_at, goal_at = swing_from[f].translation, targets[f].translation
-                        turn = pin.log3(begin_rotation.T @ targets_rotation[f])
-                        velocity = np.r_[(goal_at - begin_at) / scenario.tick, begin_rotation @ turn / scenario.tick]
-                        swing_f = swing_parts[f] = (begin_rotation, begin_at, goal_at, turn, velocity)
-                    begin_rotation, begin_at, goal_at, turn, velocity = swing_f
+                        spin = pin.log3(begin_rotation.T @ targets_rotation[f])
+                        speed = np.r_[
+                            (goal_at - begin_at) / scenario.tick, begin_rotation @ spin / scenario.tick
+                        ]
+                        swing_f = swing_parts[f] = (begin_rotation, begin_at, goal_at, spin, speed)
+                    begin_rotation, begin_at, goal_at, spin, speed = swing_f
                     tasks.append(
                         SoleTask(
                             False,
                             position=(1.0 - s) * begin_at + s * goal_at,
-                            rotation=begin_rotation @ pin.exp3(s * turn),
-                            velocity=velocity,
+                            rotation=begin_rotation @ pin.exp3(s * spin),
+                            velocity=speed,
                         )
                     )
                 solution = tsid.step(

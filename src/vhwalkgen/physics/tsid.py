@@ -432,7 +432,7 @@ class _Buffers:
             self.A[r + CONE_ROWS - 1, nv + 6 * i + 2] = 1.0
 
 
-def _solve(H: Array, f: Array, A: Array, upper: Array, lower: Array, sense: Array) -> Array | None:
+def _solve(H: Array, f: Array, A: Array, upper: Array, lower: Array, sense: NDArray[np.intc]) -> Array | None:
     """``argmin 1/2 x^T H x + f^T x`` by DAQP, or ``None`` when it does not solve it.
 
     Subject to ``lower[:k] <= x[:k] <= upper[:k]`` and ``lower[k:] <= A x <= upper[k:]``

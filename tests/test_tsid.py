@@ -185,7 +185,8 @@ def test_torque_limits_bind(talos, standing):
     effort = np.asarray(talos.description.joints.torque)
     ratio = np.abs(solution.tau) / effort
     assert solution.status == "solved"
-    assert ratio.max() == pytest.approx(1.0, abs=1e-6)
+    assert ratio.max() == pytest.approx(1.0, abs=1e-5)
+    assert ratio.max() <= 1.0  # (the check's limit itself: the QP bounds them inside by its tolerance)
     d = m.createData()
     generalised = pin.rnea(m, d, q0, np.zeros(m.nv), solution.acceleration)
     pin.computeJointJacobians(m, d, q0)
@@ -193,6 +194,39 @@ def test_torque_limits_bind(talos, standing):
         J = pin.getFrameJacobian(m, d, talos.sole_ids[k], pin.LOCAL)
         generalised = generalised - J.T @ solution.wrench[k]
     assert np.abs(generalised[:6]).max() < 1e-6 * (1 + np.abs(solution.tau).max())
+
+
+def test_repeated_steps_are_identical_whatever_came_between(talos, standing):
+    """The QP's arrays are reused per contact count: a step repeated after steps of the other
+    sizes (single and no support) gives the same solution, to the bit."""
+    q0, com = standing
+    rng = np.random.default_rng(7)
+    controller = TaskSpaceController(talos, FRICTION, q0)
+    double = _random_problem(talos, q0, com, rng, (True, True))
+    others = [_random_problem(talos, q0, com, rng, c) for c in ((True, False), (False, True), (False, False))]
+    first = controller.step(*double, np.eye(3))
+    for problem in others:
+        controller.step(*problem, np.eye(3))
+    again = controller.step(*double, np.eye(3))
+    assert first.status == again.status == "solved"
+    for name in ("acceleration", "wrench", "tau"):
+        assert np.array_equal(getattr(first, name), getattr(again, name))
+
+
+def test_swing_normal_blends_lift_off_to_landing():
+    """A swinging sole's normal: the lift-off's at the start, the landing's at the end, unit in
+    between, and on flat ground exactly vertical (the flat runs unchanged)."""
+    from vhwalkgen.physics.swing import swing_normal
+
+    up = np.array([0.0, 0.0, 1.0])
+    slope = np.array([np.sin(0.2), 0.0, np.cos(0.2)])
+    assert np.array_equal(swing_normal(up, slope, 1.0), up)
+    assert np.allclose(swing_normal(up, slope, 0.0), slope)
+    for fade in np.linspace(0.0, 1.0, 11):
+        assert np.linalg.norm(swing_normal(up, slope, fade)) == pytest.approx(1.0)
+        assert np.array_equal(swing_normal(up, up, fade), up)
+    middle = swing_normal(up, slope, 0.5)
+    assert 0.0 < middle[0] < slope[0]
 
 
 def test_contact_ramps():

@@ -39,7 +39,7 @@ from vhwalkgen.model.integrator import propagate, transition
 from vhwalkgen.physics.control import WholeBodyController, support_shares
 from vhwalkgen.physics.estimator import ComEstimator
 from vhwalkgen.physics.model import Gains, PhysicsModel, build_model
-from vhwalkgen.physics.swing import SwingReplanner
+from vhwalkgen.physics.swing import SwingReplanner, swing_normal
 from vhwalkgen.physics.tsid import ContactRamps, SoleTask, TaskSpaceController
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.loop import closed_loop
@@ -282,8 +282,9 @@ def _simulate_physics(
     planned_com = com0.copy()
     previous_feet: Array | None = None
     previous_yaw: Array | None = None
-    # per foot in swing: (lift-off time, landing time, lift-off offset from the plan [m], yaw offset [rad])
-    lift: list[tuple[float, float, Array, float] | None] = [None, None]
+    # per foot in swing: (lift-off time, landing time, lift-off offset from the plan [m], yaw offset
+    # [rad], the terrain's normal at the lift-off)
+    lift: list[tuple[float, float, Array, float, Array] | None] = [None, None]
     # per supporting foot with support_target "latched": where it is held (x [m], y [m], yaw [rad])
     latch: list[tuple[float, float, float] | None] = [None, None]
     force = np.zeros((2, 3))  # the soles' contact forces at the end of the previous tick [N]
@@ -350,19 +351,22 @@ def _simulate_physics(
             latch[k] = None
             if lift[k] is None:  # lift-off: the swing starts from where the sole is
                 offset = np.array([measured_sole[0] - feet[k, 0], measured_sole[1] - feet[k, 1], 0.0])
-                lift[k] = (t, float(outcome.phase_end), offset, measured_yaw - yaw[k])
+                lifted_from = profile.normal(terrain, float(measured_sole[0]), float(measured_sole[1]))
+                lift[k] = (t, float(outcome.phase_end), offset, measured_yaw - yaw[k], lifted_from)
             swing = lift[k]
             assert swing is not None
-            start, end, offset, turn = swing
+            start, end, offset, turn, lift_normal = swing
             fade = 1.0 - min(max((t + scenario.tick - start) / max(end - start, 1e-9), 0.0), 1.0)
             position = ahead[k] + fade * offset
+            landing = ahead[k]
             if replanner is not None:  # the horizontal reference re-planned to the landing now
                 if not replanner.swinging(k):
                     replanner.start(k, measured_sole[:2])
                 landing = p.feet[1, k] if config.phases > 1 else ahead[k]
                 xy, _ = replanner.step(k, t, start, float(outcome.phase_end), landing)
                 position = np.array([xy[0], xy[1], ahead[k, 2]])
-            normal = profile.normal(terrain, position[0], position[1])
+            # the sole turned from the terrain's normal at the lift-off to the one at the landing
+            normal = swing_normal(lift_normal, profile.normal(terrain, landing[0], landing[1]), fade)
             targets[k] = pin.SE3(sole_rotation(normal, yaw_ahead[k] + fade * turn), position)
         ik_start = time.perf_counter()
         heading = float(mean_yaw(*yaw_ahead))

@@ -42,7 +42,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["SwingReplanner", "quintic"]
+__all__ = ["SwingReplanner", "quintic", "swing_normal"]
 
 Array = NDArray[np.float64]
 
@@ -70,6 +70,23 @@ def quintic(
     v = v0 + a0 * s + 3.0 * c3 * s**2 + 4.0 * c4 * s**3 + 5.0 * c5 * s**4
     a = a0 + 6.0 * c3 * s + 12.0 * c4 * s**2 + 20.0 * c5 * s**3
     return p, v, a
+
+
+def swing_normal(lift_off: Array, landing: Array, fade: float) -> Array:
+    """``(3,)`` the unit normal a swinging sole is turned to, blended between lift-off and landing.
+
+    The terrain's normal at the lift-off at ``fade`` 1, the one at the landing at ``fade`` 0.
+
+    Not the terrain's normal under the foot: over a stair's riser (smoothed in the generator's
+    terrain) it tilts by up to 74 deg, and a sole turned to it mid-air swings the leg.
+
+    Args:
+        lift_off: ``(3,)`` the unit normal at the lift-off.
+        landing: ``(3,)`` the unit normal at the landing.
+        fade: The share of the swing left, in [0, 1].
+    """
+    normal = fade * np.asarray(lift_off, dtype=float) + (1.0 - fade) * np.asarray(landing, dtype=float)
+    return normal / np.linalg.norm(normal)
 
 
 class SwingReplanner:

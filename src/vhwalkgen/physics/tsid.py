@@ -55,6 +55,8 @@ Array = NDArray[np.float64]
 CONE_ROWS = 17
 #: Constraint rows per contact: no acceleration (6) and :data:`CONE_ROWS`.
 ROWS = 6 + CONE_ROWS
+#: The QP bounds each joint torque by its limit times ``1 - TORQUE_TOLERANCE``.
+TORQUE_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -235,6 +237,9 @@ class TaskSpaceController:
         )
         self.posture[7:] = np.clip(self.posture[7:], low, np.maximum(low, high))
         self.effort = np.asarray(robot.description.joints.torque, dtype=float)
+        # the QP's torque bound: the limit less DAQP's feasibility tolerance (a joint at its limit
+        # was 1 + 7e-13 of it)
+        self._torque_bound = self.effort * (1.0 - TORQUE_TOLERANCE)
         polygon = np.asarray(robot.description.sole_polygon)
         (x0, y0), (x1, y1) = polygon.min(axis=0), polygon.max(axis=0)
         self.patch = (float(x0), float(x1), float(y0), float(y1))
@@ -329,8 +334,8 @@ class TaskSpaceController:
         t0 = h[6:]
         T = A[6 + ROWS * nc :]
         T[:, :nv] = M[6:]
-        low[6 + ROWS * nc :] = -self.effort - t0
-        high[6 + ROWS * nc :] = self.effort - t0
+        low[6 + ROWS * nc :] = -self._torque_bound - t0
+        high[6 + ROWS * nc :] = self._torque_bound - t0
         for i, k in enumerate(contacts):
             fid = self.robot.sole_ids[k]
             J = pin.getFrameJacobian(m, d, fid, pin.LOCAL)

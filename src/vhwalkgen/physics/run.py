@@ -155,24 +155,7 @@ def simulate_physics(
 
     The arguments and the result are those of :func:`vhwalkgen.sim.run.simulate`; the run ends
     early when the pelvis falls below :data:`vhwalkgen.physics.verdict.PELVIS_MIN`.
-
-    With ``threadpoolctl`` installed (the ``physics`` extra), BLAS runs on one thread during
-    the walk (its matrices are small: its worker threads only waited on the other core; the
-    results are the same), and as before after it.
     """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # (BLAS as configured)
-        return _simulate_physics(scenario, progress, stop)
-    with threadpool_limits(limits=1, user_api="blas"):
-        return _simulate_physics(scenario, progress, stop)
-
-
-def _simulate_physics(
-    scenario: Any,
-    progress: Callable[[int], None] | None,
-    stop: Callable[[int, TrajectoryLog], bool] | None,
-) -> SimulationResult:
     from vhwalkgen.physics.verdict import LOADED_SHARE, PELVIS_MIN, physics_verdict
     from vhwalkgen.robot import load_robot
     from vhwalkgen.robot.scenario import swing_profile, with_robot

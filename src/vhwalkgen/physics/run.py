@@ -348,8 +348,10 @@ def simulate_physics(
                 landing = p.feet[1, k] if config.phases > 1 else ahead[k]
                 xy, _ = replanner.step(k, t, start, float(outcome.phase_end), landing)
                 position = np.array([xy[0], xy[1], ahead[k, 2]])
-            # the sole turned from the terrain's normal at the lift-off to the one at the landing
-            normal = swing_normal(lift_normal, profile.normal(terrain, landing[0], landing[1]), fade)
+            if tsid is not None:  # the sole turned from the terrain's normal at the lift-off to the landing's
+                normal = swing_normal(lift_normal, profile.normal(terrain, landing[0], landing[1]), fade)
+            else:  # (the IK: the normal under the foot; blended, its sine floor and stairs fell earlier)
+                normal = profile.normal(terrain, position[0], position[1])
             targets[k] = pin.SE3(sole_rotation(normal, yaw_ahead[k] + fade * turn), position)
         ik_start = time.perf_counter()
         heading = float(mean_yaw(*yaw_ahead))

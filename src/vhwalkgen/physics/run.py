@@ -35,11 +35,11 @@ from numpy.typing import NDArray
 from vhwalkgen.errors import ConfigError
 from vhwalkgen.footsteps.plan import mean_yaw
 from vhwalkgen.footsteps.swing import sole_rotation
-from vhwalkgen.model.integrator import propagate
+from vhwalkgen.model.integrator import propagate, transition
 from vhwalkgen.physics.control import WholeBodyController, support_shares
 from vhwalkgen.physics.estimator import ComEstimator
 from vhwalkgen.physics.model import Gains, PhysicsModel, build_model
-from vhwalkgen.physics.swing import SwingReplanner
+from vhwalkgen.physics.swing import SwingReplanner, swing_normal
 from vhwalkgen.physics.tsid import ContactRamps, SoleTask, TaskSpaceController
 from vhwalkgen.sim.log import TrajectoryLog
 from vhwalkgen.sim.loop import closed_loop
@@ -265,12 +265,15 @@ def simulate_physics(
     planned_com = com0.copy()
     previous_feet: Array | None = None
     previous_yaw: Array | None = None
-    # per foot in swing: (lift-off time, landing time, lift-off offset from the plan [m], yaw offset [rad])
-    lift: list[tuple[float, float, Array, float] | None] = [None, None]
+    # per foot in swing: (lift-off time, landing time, lift-off offset from the plan [m], yaw offset
+    # [rad], the terrain's normal at the lift-off)
+    lift: list[tuple[float, float, Array, float, Array] | None] = [None, None]
     # per supporting foot with support_target "latched": where it is held (x [m], y [m], yaw [rad])
     latch: list[tuple[float, float, float] | None] = [None, None]
     force = np.zeros((2, 3))  # the soles' contact forces at the end of the previous tick [N]
     swing_from = list(soles_at(first, yaw0))  # with "tsid": each sole's target at the tick's start
+    # the triple integrator over each physics step's offset in the tick (the plan's COM there)
+    transitions = [transition(k * settings.timestep) for k in range(substeps)]
     t_start = time.perf_counter()
     for i in range(scenario.ticks):
         tick_start = time.perf_counter()
@@ -331,19 +334,24 @@ def simulate_physics(
             latch[k] = None
             if lift[k] is None:  # lift-off: the swing starts from where the sole is
                 offset = np.array([measured_sole[0] - feet[k, 0], measured_sole[1] - feet[k, 1], 0.0])
-                lift[k] = (t, float(outcome.phase_end), offset, measured_yaw - yaw[k])
+                lifted_from = profile.normal(terrain, float(measured_sole[0]), float(measured_sole[1]))
+                lift[k] = (t, float(outcome.phase_end), offset, measured_yaw - yaw[k], lifted_from)
             swing = lift[k]
             assert swing is not None
-            start, end, offset, turn = swing
+            start, end, offset, turn, lift_normal = swing
             fade = 1.0 - min(max((t + scenario.tick - start) / max(end - start, 1e-9), 0.0), 1.0)
             position = ahead[k] + fade * offset
+            landing = ahead[k]
             if replanner is not None:  # the horizontal reference re-planned to the landing now
                 if not replanner.swinging(k):
                     replanner.start(k, measured_sole[:2])
                 landing = p.feet[1, k] if config.phases > 1 else ahead[k]
                 xy, _ = replanner.step(k, t, start, float(outcome.phase_end), landing)
                 position = np.array([xy[0], xy[1], ahead[k, 2]])
-            normal = profile.normal(terrain, position[0], position[1])
+            if tsid is not None:  # the sole turned from the terrain's normal at the lift-off to the landing's
+                normal = swing_normal(lift_normal, profile.normal(terrain, landing[0], landing[1]), fade)
+            else:  # (the IK: the normal under the foot; blended, its sine floor and stairs fell earlier)
+                normal = profile.normal(terrain, position[0], position[1])
             targets[k] = pin.SE3(sole_rotation(normal, yaw_ahead[k] + fade * turn), position)
         ik_start = time.perf_counter()
         heading = float(mean_yaw(*yaw_ahead))
@@ -379,7 +387,10 @@ def simulate_physics(
                     targets[k] = pin.SE3(targets[k].rotation, below)
             estimation_error = (com - true_com, vcom - true_vcom)  # (the tick's, held over it)
             pelvis = sole_rotation(np.array([0.0, 0.0, 1.0]), heading)
+            targets_rotation = [targets[f].rotation for f in range(2)]
+            swing_parts: list[tuple[Array, Array, Array, Array, Array] | None] = [None, None]
         wholebody_ms = 0.0
+        largest_tau = np.zeros(len(physics.effort))  # ("tsid": each joint's largest |torque| in the tick)
         for k in range(substeps):
             now = t + k * settings.timestep
             data.xfrc_applied[physics.root_body, :3] = 0.0
@@ -393,9 +404,8 @@ def simulate_physics(
                 qp_start = time.perf_counter()
                 qk, vk = physics.to_pinocchio(data.qpos, data.qvel)
                 pin.centerOfMass(pm, pd, qk, vk)
-                reference_com = np.stack(
-                    [propagate(state[a], outcome.jerk[a], k * settings.timestep) for a in range(3)]
-                )
+                A_k, B_k = transitions[k]  # (propagate's, per axis)
+                reference_com = np.stack([state[a] @ A_k.T + outcome.jerk[a] * B_k for a in range(3)])
                 measured = None
                 if any(supported[f] and not ramps.contact[f] for f in range(2)):
                     measured = contact_wrenches(physics, data)[0]
@@ -403,21 +413,26 @@ def simulate_physics(
                 for f in range(2):
                     fz = 0.0 if measured is None else float(measured[f, 2])
                     if ramps.update(f, now, supported[f], fz):
-                        flat = targets[f].rotation  # (the terrain's normal, the latched yaw)
+                        flat = targets_rotation[f]  # (the terrain's normal, the latched yaw)
                         tasks.append(SoleTask(True, ramps.max_force(f, now, lift_off[f]), rotation=flat))
                         continue
                     s = (k + 1) / substeps
-                    begin, goal = swing_from[f], targets[f]
-                    turn = pin.log3(begin.rotation.T @ goal.rotation)
+                    swing_f = swing_parts[f]
+                    if swing_f is None:  # (the tick's swing from swing_from to the target, once a tick)
+                        begin_rotation = swing_from[f].rotation
+                        begin_at, goal_at = swing_from[f].translation, targets[f].translation
+                        spin = pin.log3(begin_rotation.T @ targets_rotation[f])
+                        speed = np.r_[
+                            (goal_at - begin_at) / scenario.tick, begin_rotation @ spin / scenario.tick
+                        ]
+                        swing_f = swing_parts[f] = (begin_rotation, begin_at, goal_at, spin, speed)
+                    begin_rotation, begin_at, goal_at, spin, speed = swing_f
                     tasks.append(
                         SoleTask(
                             False,
-                            position=(1.0 - s) * begin.translation + s * goal.translation,
-                            rotation=begin.rotation @ pin.exp3(s * turn),
-                            velocity=np.r_[
-                                (goal.translation - begin.translation) / scenario.tick,
-                                begin.rotation @ turn / scenario.tick,
-                            ],
+                            position=(1.0 - s) * begin_at + s * goal_at,
+                            rotation=begin_rotation @ pin.exp3(s * spin),
+                            velocity=speed,
                         )
                     )
                 solution = tsid.step(
@@ -429,7 +444,7 @@ def simulate_physics(
                     pelvis,
                 )
                 data.ctrl[physics.motor_actuators] = solution.tau
-                ratio = max(ratio, float(np.max(np.abs(solution.tau) / physics.effort)))
+                np.maximum(largest_tau, np.abs(solution.tau), out=largest_tau)
                 wholebody_ms += 1e3 * (time.perf_counter() - qp_start)
                 mujoco.mj_step(model, data)
                 continue
@@ -442,6 +457,8 @@ def simulate_physics(
             demanded = reference.tau_ff + physics.kp * (q_ref - qj) + physics.kd * (reference.v[6:] - vj)
             ratio = max(ratio, float(np.max(np.abs(demanded) / physics.effort)))
             mujoco.mj_step(model, data)
+        if tsid is not None:
+            ratio = float(np.max(largest_tau / physics.effort))
         n["mujoco_ms"][i] = 1e3 * (time.perf_counter() - physics_start) - wholebody_ms
         n["wholebody_ms"][i] += wholebody_ms
         if estimator is not None:

@@ -314,3 +314,25 @@ def test_tsid_walk_completes_and_holds_the_checks(walk, talos):
     for name in (n for n in log.numeric if n.startswith("tau_")):
         assert np.abs(log[name]).max() <= limits[name[4:]] * (1 + 1e-9)
     assert walk.summary["physics"]["holds"]
+
+
+def test_tsid_climbs_the_first_stair():
+    """5 s of the stairs (its first tread 5 cm up at 0.6 m): a sole lands on the tread and rests
+    on it (its measured height the terrain's within 2 mm while loaded), and every physics check
+    holds. (With the sole turned to the normal under the swinging foot, the smoothed riser
+    tilted it by up to 74 deg mid-air; the IK controller fell at 4.59 s on this scenario.)"""
+    scenario = load_scenario("stairs").replace(robot="talos", plant="mujoco", duration=5.0)
+    result = simulate(scenario)
+    assert result.summary["outcome"] == "completed"
+    checks = result.summary["physics"]["checks"]
+    assert all(check["holds"] for check in checks.values()), checks
+    log, terrain = result.log, scenario.generator.terrain
+    weight = 90.0 * 9.81  # Talos's mass, rounded down: a tenth of it marks a loaded sole
+    on_tread = 0
+    for side in ("left", "right"):
+        x, y, z = (np.asarray(log[f"{side}_sole_{a}"]) for a in "xyz")
+        loaded = np.asarray(log[f"{side}_force_z"]) > 0.1 * weight
+        ground = terrain.height(x[loaded], y[loaded])
+        assert np.max(np.abs(z[loaded] - ground)) < 0.002
+        on_tread += int(np.count_nonzero(ground > 0.045))
+    assert on_tread > 0  # a loaded sole on the first tread

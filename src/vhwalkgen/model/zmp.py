@@ -69,23 +69,15 @@ def clamp_next_zmp(
         ``(3,)`` jerk; equal to ``jerk`` when its ZMP is already inside.
     """
     out = np.array(jerk, dtype=float)
-    # Scalar arithmetic: a handful of numbers per call, every control tick.
-    (px, vx, ax), (py, vy, ay), (pz, vz, az) = np.asarray(state, dtype=float).tolist()
-    jx, jy, jz = out.tolist()
     cx, cy, cz = np.asarray(centre, dtype=float).tolist()
-    half_tau2, tau3 = tau * tau / 2, tau**3 / 6
-    z = pz + vz * tau + az * half_tau2 + jz * tau3  # height at tau
-    zdd = az + jz * tau + gravity
-    if zdd <= 0:
+    affine = _next_zmp_affine(state, out, tau, cz, gravity)
+    if affine is None:
         return out
-    lever = (z - cz) / zdd
-    slope = tau3 - lever * tau
-    if slope == 0.0:
-        return out
+    zx, zy, slope = affine
+    jx, jy = float(out[0]), float(out[1])
     cos, sin = math.cos(yaw), math.sin(yaw)
     # ZMP offset at tau with zero horizontal jerk, in the world, then in the box frame.
-    bx = px + vx * tau + ax * half_tau2 - lever * ax - cx
-    by = py + vy * tau + ay * half_tau2 - lever * ay - cy
+    bx, by = zx - cx, zy - cy
     jerk_u, jerk_v = cos * jx + sin * jy, -sin * jx + cos * jy
     offset_u = cos * bx + sin * by + slope * jerk_u
     offset_v = -sin * bx + cos * by + slope * jerk_v
@@ -97,6 +89,29 @@ def clamp_next_zmp(
     jerk_v += (target_v - offset_v) / slope
     out[0], out[1] = cos * jerk_u - sin * jerk_v, sin * jerk_u + cos * jerk_v
     return out
+
+
+def _next_zmp_affine(
+    state: NDArray[np.float64], jerk: NDArray[np.float64], tau: float, height: float, gravity: float
+) -> tuple[float, float, float] | None:
+    """The ZMP after ``tau`` as ``(zx, zy) + slope * (jx, jy)``, the vertical jerk fixed: ``(zx, zy, slope)``.
+
+    ``height`` is the support's height at ``tau`` [m]. ``None`` when ``z'' + g <= 0`` or the
+    horizontal jerk does not move the ZMP (``slope == 0``). Scalar arithmetic: a handful of
+    numbers per call, every control tick.
+    """
+    (px, vx, ax), (py, vy, ay), (pz, vz, az) = np.asarray(state, dtype=float).tolist()
+    jz = float(jerk[2])
+    half_tau2, tau3 = tau * tau / 2, tau**3 / 6
+    z = pz + vz * tau + az * half_tau2 + jz * tau3  # height at tau
+    zdd = az + jz * tau + gravity
+    if zdd <= 0:
+        return None
+    lever = (z - height) / zdd
+    slope = tau3 - lever * tau
+    if slope == 0.0:
+        return None
+    return px + vx * tau + ax * half_tau2 - lever * ax, py + vy * tau + ay * half_tau2 - lever * ay, slope
 
 
 def project_on_polygon(
@@ -160,23 +175,11 @@ def clamp_next_zmp_polygon(
         ``(3,)`` jerk; equal to ``jerk`` when its ZMP is already inside.
     """
     out = np.array(jerk, dtype=float)
-    (px, vx, ax), (py, vy, ay), (pz, vz, az) = np.asarray(state, dtype=float).tolist()
-    jx, jy, jz = out.tolist()
-    half_tau2, tau3 = tau * tau / 2, tau**3 / 6
-    z = pz + vz * tau + az * half_tau2 + jz * tau3
-    zdd = az + jz * tau + gravity
-    if zdd <= 0:
+    affine = _next_zmp_affine(state, out, tau, height, gravity)
+    if affine is None:
         return out
-    lever = (z - height) / zdd
-    slope = tau3 - lever * tau
-    if slope == 0.0:
-        return out
-    zmp = np.array(
-        [
-            px + vx * tau + ax * half_tau2 - lever * ax + slope * jx,
-            py + vy * tau + ay * half_tau2 - lever * ay + slope * jy,
-        ]
-    )
+    zx, zy, slope = affine
+    zmp = np.array([zx + slope * float(out[0]), zy + slope * float(out[1])])
     target = project_on_polygon(zmp, normals, offsets)
     if target[0] == zmp[0] and target[1] == zmp[1]:
         return out

@@ -161,13 +161,6 @@ def simulate_physics(
     from vhwalkgen.robot.scenario import swing_profile, with_robot
 
     robot = load_robot(scenario.robot)
-    if scenario.generator.bounds.double_support is None:
-        # The sole box around the support centre in double support, not the soles' hull (which
-        # the point-mass runs with a robot take): the hull's extra room in the current double
-        # support let the 0.2 m/s sideways push at mid-swing slide the stance sole 6.7 mm (4.6 mm
-        # with the box; docs/physics.md). A scenario that sets bounds.double_support keeps it.
-        bounds = dataclasses.replace(scenario.generator.bounds, double_support="box")
-        scenario = scenario.replace(bounds=bounds)
     scenario = with_robot(scenario, robot.description)
     settings = scenario.physics
     sole_box = (scenario.generator.bounds.zmp_x, scenario.generator.bounds.zmp_y)
